@@ -1,0 +1,98 @@
+/*
+ * backlash.c - the backlash characteristics f(x) of paper eqs. (6)-(10)
+ * and their derivatives.
+ */
+#include <math.h>
+
+#include "internal.h"
+
+/* ln(1 + e^z) without overflow for large |z|: e^z is only formed for z <= 0. */
+static double softplus(double z)
+{
+    return (z > 0.0 ? z : 0.0) + log1p(exp(-fabs(z)));
+}
+
+/* 1 / (1 + e^-z), again exponentiating only non-positive arguments. */
+static double sigmoid(double z)
+{
+    if (z >= 0.0) {
+        return 1.0 / (1.0 + exp(-z));
+    }
+    double e = exp(z);
+    return e / (1.0 + e);
+}
+
+static double sign(double z)
+{
+    return (z > 0.0) - (z < 0.0);
+}
+
+double gs_backlash_f(const gs_backlash_t *b, double x)
+{
+    switch (b->model) {
+    case GS_MODEL_DEADZONE:
+        return x > 1.0 ? x - 1.0 : (x < -1.0 ? x + 1.0 : 0.0);
+    case GS_MODEL_CUBIC:
+        return b->a1 * x + b->a2 * x * x * x;
+    case GS_MODEL_MODCUBIC:
+        return b->a1 * (fabs(b->a2 * x - 1.0) - fabs(b->a2 * x + 1.0)) + b->a3 * x * x * x;
+    case GS_MODEL_LOG:
+        return (softplus(b->a1 * (x - 1.0)) - softplus(-b->a1 * (x + 1.0))) / b->a1;
+    default: /* GS_MODEL_LINEAR; the model was validated by gs_backlash_check */
+        return x;
+    }
+}
+
+double gs_backlash_df(const gs_backlash_t *b, double x)
+{
+    switch (b->model) {
+    case GS_MODEL_DEADZONE:
+        return fabs(x) > 1.0 ? 1.0 : 0.0;
+    case GS_MODEL_CUBIC:
+        return b->a1 + 3.0 * b->a2 * x * x;
+    case GS_MODEL_MODCUBIC:
+        return b->a1 * b->a2 * (sign(b->a2 * x - 1.0) - sign(b->a2 * x + 1.0)) + 3.0 * b->a3 * x * x;
+    case GS_MODEL_LOG:
+        return sigmoid(b->a1 * (x - 1.0)) + sigmoid(-b->a1 * (x + 1.0));
+    default:
+        return 1.0;
+    }
+}
+
+gs_status gs_backlash_check(const gs_backlash_t *b)
+{
+    if (b == NULL) {
+        return GS_ERR_NULL;
+    }
+    switch (b->model) {
+    case GS_MODEL_DEADZONE:
+    case GS_MODEL_LINEAR:
+        return GS_OK;
+    case GS_MODEL_CUBIC:
+        return (isfinite(b->a1) && isfinite(b->a2)) ? GS_OK : GS_ERR_BACKLASH;
+    case GS_MODEL_MODCUBIC:
+        return (isfinite(b->a1) && isfinite(b->a2) && isfinite(b->a3)) ? GS_OK : GS_ERR_BACKLASH;
+    case GS_MODEL_LOG:
+        return (isfinite(b->a1) && b->a1 > 0.0) ? GS_OK : GS_ERR_BACKLASH;
+    default:
+        return GS_ERR_BACKLASH;
+    }
+}
+
+gs_status gs_backlash_eval(const gs_backlash_t *b, const double *x, size_t n, double *f, double *df)
+{
+    gs_status st = gs_backlash_check(b);
+    if (st != GS_OK) {
+        return st;
+    }
+    if ((x == NULL || f == NULL) && n > 0) {
+        return GS_ERR_NULL;
+    }
+    for (size_t i = 0; i < n; i++) {
+        f[i] = gs_backlash_f(b, x[i]);
+        if (df != NULL) {
+            df[i] = gs_backlash_df(b, x[i]);
+        }
+    }
+    return GS_OK;
+}

@@ -1,0 +1,190 @@
+/*
+ * gearsun.h - the public C API of libgearsun.
+ *
+ * Nonlinear dynamics of a spur gear pair with backlash (dimensionless model)
+ *
+ *     x'' + 2 h x' + [1 + alpha cos(omega t)] f(x) = F_av + F_e omega^2 cos(omega t)
+ *
+ * integrated with SUNDIALS CVODE.  The dead-zone backlash is integrated
+ * exactly: the integrator stops at every kink |x| = 1 and restarts in the new
+ * region, so the right-hand side it sees is always smooth.
+ *
+ * Conventions: every symbol is prefixed gs_; every fallible function returns
+ * a gs_status (0 ok, < 0 error, > 0 informative) explained by
+ * gs_status_message(); callers own all buffers and the library keeps no
+ * pointer to them after a call returns.  A solver handle is used by one
+ * thread at a time; different handles may run in parallel threads.
+ *
+ * The block between the GS_CDEF markers is read verbatim by the Python
+ * binding generator (cffi), so it holds plain declarations only.
+ */
+#ifndef GEARSUN_H
+#define GEARSUN_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* GS_CDEF_BEGIN */
+typedef int gs_status;
+
+enum gs_status_code {
+    GS_OK = 0,
+    GS_TRUNCATED = 1,          /* a variable-length output did not fit; counts give the size needed */
+    GS_ERR_NULL = -1,          /* a required pointer was NULL */
+    GS_ERR_PARAMS = -2,        /* a model parameter is NaN, infinite or out of range */
+    GS_ERR_BACKLASH = -3,      /* unknown backlash model or bad coefficient */
+    GS_ERR_OPTIONS = -4,       /* bad solver option (tolerance, method, step limits) */
+    GS_ERR_REQUEST = -5,       /* bad request (counts, initial state, eps0, ...) */
+    GS_ERR_MEMORY = -6,        /* allocation failed */
+    GS_ERR_SOLVER = -7,        /* CVODE failed; see gs_solver_error() */
+    GS_ERR_DIVERGED = -8       /* the state became non-finite or left the representable range */
+};
+
+enum gs_model {
+    GS_MODEL_DEADZONE = 0,     /* eq. (6): exact, kinks root-located */
+    GS_MODEL_CUBIC = 1,        /* eq. (8): a1 x + a2 x^3 */
+    GS_MODEL_MODCUBIC = 2,     /* eq. (9): a1 (|a2 x - 1| - |a2 x + 1|) + a3 x^3 */
+    GS_MODEL_LOG = 3,          /* eq. (10): (1/a1) ln[(1 + e^{a1(x-1)}) / (1 + e^{-a1(x+1)})] */
+    GS_MODEL_LINEAR = 4        /* f(x) = x, for analytic tests */
+};
+
+enum gs_method {
+    GS_METHOD_ADAMS = 0,       /* Adams-Moulton with fixed-point iteration (default) */
+    GS_METHOD_BDF = 1          /* BDF with Newton iteration and a dense linear solver */
+};
+
+enum gs_lyap_method {
+    GS_LYAP_BENETTIN = 0,      /* two trajectories, renormalised (paper eq. 11) */
+    GS_LYAP_TANGENT = 1        /* variational equations along the reference trajectory */
+};
+
+typedef struct {
+    int model;                 /* enum gs_model */
+    double a1, a2, a3;         /* coefficients; unused ones are ignored */
+} gs_backlash_t;
+
+typedef struct {
+    double h;                  /* damping ratio */
+    double alpha;              /* relative amplitude of the mesh stiffness variation */
+    double f_av;               /* mean dimensionless load */
+    double f_e;                /* dimensionless transmission error amplitude */
+    double omega;              /* dimensionless mesh frequency (> 0) */
+} gs_params_t;
+
+typedef struct {
+    double rtol;               /* relative tolerance (> 0) */
+    double atol;               /* absolute tolerance (> 0) */
+    double max_step;           /* largest step, 0 for no limit */
+    long max_steps;            /* most internal steps between two outputs (> 0) */
+    int method;                /* enum gs_method */
+} gs_options_t;
+
+typedef struct {
+    long steps;                /* internal CVODE steps */
+    long rhs_evals;            /* right-hand-side evaluations */
+    long kinks;                /* region changes |x| = 1 (dead zone only) */
+    long reinits;              /* integrator restarts */
+} gs_stats_t;
+
+typedef struct {
+    double x0, v0;             /* initial state at t = 0 */
+    long transient;            /* forcing periods integrated before recording (>= 0) */
+    long periods;              /* forcing periods recorded (> 0) */
+    long samples_per_period;   /* uniform samples per period (>= 0; 0 for none) */
+    double poincare_phase;     /* stroboscopic points at t = (transient + n + phase) T, phase in [0, 1) */
+    int record_extrema;        /* locate local extrema of x as roots of x' = 0 */
+    int record_kinks;          /* record the kink times in the window */
+} gs_sim_request_t;
+
+typedef struct {
+    /* samples: (periods * samples_per_period + 1) each, caller-allocated (may be NULL when samples_per_period = 0) */
+    double *t, *x, *v;
+    /* stroboscopic points: periods pairs (x, v), caller-allocated */
+    double *poincare;
+    /* extrema in the window: up to extrema_capacity */
+    double *extrema_t, *extrema_x;
+    int *extrema_is_max;
+    long extrema_capacity;
+    long n_extrema;            /* out: number found (may exceed the capacity: GS_TRUNCATED) */
+    /* kinks in the window: up to kinks_capacity */
+    double *kink_t;
+    long kinks_capacity;
+    long n_kinks;              /* out: number found (may exceed the capacity: GS_TRUNCATED) */
+    double x_end, v_end;       /* out: state at the end of the window */
+    gs_stats_t stats;          /* out */
+} gs_sim_output_t;
+
+typedef struct {
+    double x0, v0;             /* initial state */
+    long transient;            /* periods before averaging (>= 0) */
+    long average;              /* periods averaged (> 0) */
+    double eps0;               /* initial separation (benettin) (> 0) */
+    long renorm_periods;       /* renormalise every so many periods (> 0) */
+    int method;                /* enum gs_lyap_method */
+    int spectrum;              /* both exponents (tangent method with re-orthonormalisation) */
+    int early_stop;            /* stop on a periodic attractor, exponent from its Floquet multipliers */
+    long max_orbit_period;     /* longest period k (in forcing periods) looked for when early_stop */
+    double periodic_tol;       /* stroboscopic points closer than this count as repeating */
+} gs_lyap_request_t;
+
+typedef struct {
+    double lambda1;            /* largest exponent */
+    double lambda2;            /* second exponent (spectrum or early stop), else NaN */
+    double *running;           /* caller buffer: running estimate per renormalisation, or NULL */
+    long running_capacity;
+    long n_running;            /* out: entries written */
+    long periods_done;         /* out: forcing periods integrated (after the transient included) */
+    long orbit_period;         /* out: k when stopped early on a kT-periodic orbit, else 0 */
+    gs_stats_t stats;          /* out: both trajectories together */
+} gs_lyap_result_t;
+
+typedef struct gs_solver gs_solver_t;
+
+const char *gs_version(void);
+int gs_sundials_version_major(void);
+const char *gs_status_message(gs_status status);
+const char *gs_cvode_flag_name(int flag);
+
+void gs_options_default(gs_options_t *options);
+void gs_sim_request_default(gs_sim_request_t *request);
+void gs_lyap_request_default(gs_lyap_request_t *request);
+
+gs_status gs_params_check(const gs_params_t *params);
+gs_status gs_backlash_check(const gs_backlash_t *backlash);
+gs_status gs_options_check(const gs_options_t *options);
+
+/* f(x) and f'(x) at n points; df may be NULL. */
+gs_status gs_backlash_eval(const gs_backlash_t *backlash, const double *x, size_t n,
+                           double *f, double *df);
+
+gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash,
+                        const gs_options_t *options, gs_solver_t **out);
+void gs_solver_free(gs_solver_t *solver);
+/* New parameters for an existing handle: its CVODE memory is reused. */
+gs_status gs_solver_set_params(gs_solver_t *solver, const gs_params_t *params);
+/* The CVODE flag and the time of the last GS_ERR_SOLVER / GS_ERR_DIVERGED. */
+gs_status gs_solver_error(const gs_solver_t *solver, int *flag, double *t);
+
+gs_status gs_simulate(gs_solver_t *solver, const gs_sim_request_t *request,
+                      gs_sim_output_t *output);
+
+gs_status gs_lyapunov(gs_solver_t *solver, const gs_lyap_request_t *request,
+                      gs_lyap_result_t *result);
+
+/* Largest exponent (and second, NaN unless spectrum / early stop) at n parameter
+ * points with one reused handle.  Per-point statuses in status[]; the call
+ * itself fails only for bad shared arguments.  periods_done and seconds may be NULL. */
+gs_status gs_lyapunov_batch(const gs_params_t *params, size_t n, const gs_backlash_t *backlash,
+                            const gs_options_t *options, const gs_lyap_request_t *request,
+                            double *lambda1, double *lambda2, gs_status *status,
+                            long *periods_done, double *seconds);
+/* GS_CDEF_END */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GEARSUN_H */

@@ -1,0 +1,75 @@
+/*
+ * internal.h - structures shared by the library's translation units.
+ * Not installed; the public API is gearsun.h.
+ */
+#ifndef GS_INTERNAL_H
+#define GS_INTERNAL_H
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_types.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "gearsun.h"
+
+#define GS_MAX_TANGENT 2
+
+struct gs_solver;
+
+/* One integrated trajectory: the reference state (x, v) followed by up to
+ * GS_MAX_TANGENT tangent vectors (dx, dv).  Each track owns its CVODE memory
+ * and its own dead-zone region, so a restart of one trajectory never touches
+ * another (the Benettin method runs two tracks side by side). */
+typedef struct {
+    void *mem;
+    N_Vector y;
+    SUNMatrix A;
+    SUNLinearSolver LS;
+    SUNNonlinearSolver NLS;
+    const struct gs_solver *owner;
+    int n_tangent;
+    int region;          /* -1: x < -1, 0: |x| <= 1, +1: x > 1 (dead zone only) */
+    int want_extrema;
+    int n_roots;         /* root functions currently registered */
+    int extremum_root;   /* index of the x' root, or -1 */
+    double t;            /* time of the state held in y */
+    int ready;           /* CVodeInit done */
+    gs_stats_t stats;    /* accumulated over restarts */
+} gs_track_t;
+
+struct gs_solver {
+    SUNContext ctx;
+    gs_params_t params;
+    gs_backlash_t backlash;
+    gs_options_t options;
+    double period;       /* 2 pi / omega */
+    gs_track_t track[3];  /* 0: reference, 1: Benettin partner, 2: with tangent vectors */
+    int last_flag;
+    double fail_time;
+};
+
+/* Event callback: invoked at every located extremum of x in [record_from, ...). */
+typedef struct {
+    double record_from;
+    double *ext_t, *ext_x;
+    int *ext_is_max;
+    long ext_cap, n_ext;
+    double *kink_t;
+    long kink_cap, n_kinks;
+} gs_recorder_t;
+
+double gs_backlash_f(const gs_backlash_t *b, double x);
+double gs_backlash_df(const gs_backlash_t *b, double x);
+
+int gs_region_of(double x, double v);
+
+gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int n_tangent, int want_extrema,
+                         double t0, const double *y0);
+gs_status gs_track_advance(struct gs_solver *s, gs_track_t *tr, double tout, gs_recorder_t *rec);
+gs_status gs_track_restart(struct gs_solver *s, gs_track_t *tr);
+void gs_stats_add(gs_stats_t *acc, const gs_stats_t *add);
+void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out);
+
+#endif

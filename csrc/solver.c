@@ -1,0 +1,612 @@
+/*
+ * solver.c - the CVODE driver: handles, regions, root-finding on |x| = 1,
+ * restarts at kinks, sampled output, stroboscopic points and extrema.
+ */
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_version.h>
+
+#include "internal.h"
+
+#define GS_VERSION "0.1.0"
+#define GS_TWO_PI 6.283185307179586476925286766559
+/* A state this large means the motion has escaped (e.g. a negative-stiffness
+ * polynomial with a huge forcing); stop instead of overflowing. */
+#define GS_STATE_LIMIT 1e100
+/* Root returns at one instant before giving up: guards a pathological
+ * grazing contact that CVODE keeps reporting without progress. */
+#define GS_MAX_STALLED_ROOTS 16
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define GS_SUN_COMM_NULL SUN_COMM_NULL
+#else
+#define GS_SUN_COMM_NULL NULL
+#endif
+
+const char *gs_version(void)
+{
+    return GS_VERSION;
+}
+
+int gs_sundials_version_major(void)
+{
+    return SUNDIALS_VERSION_MAJOR;
+}
+
+const char *gs_status_message(gs_status status)
+{
+    switch (status) {
+    case GS_OK: return "success";
+    case GS_TRUNCATED: return "output buffer too small; the counts give the size needed";
+    case GS_ERR_NULL: return "a required pointer is NULL";
+    case GS_ERR_PARAMS: return "invalid model parameter (NaN, infinite, omega <= 0 or h < 0)";
+    case GS_ERR_BACKLASH: return "invalid backlash model or coefficient";
+    case GS_ERR_OPTIONS: return "invalid solver option (tolerances must be positive and finite)";
+    case GS_ERR_REQUEST: return "invalid request (counts, initial state or Lyapunov settings)";
+    case GS_ERR_MEMORY: return "out of memory";
+    case GS_ERR_SOLVER: return "the CVODE integrator failed";
+    case GS_ERR_DIVERGED: return "the solution diverged (state non-finite or beyond 1e100)";
+    default: return "unknown status";
+    }
+}
+
+/* Our own table: CVodeGetReturnFlagName returns memory SUNDIALS mallocs. */
+const char *gs_cvode_flag_name(int flag)
+{
+    switch (flag) {
+    case CV_SUCCESS: return "CV_SUCCESS";
+    case CV_TSTOP_RETURN: return "CV_TSTOP_RETURN";
+    case CV_ROOT_RETURN: return "CV_ROOT_RETURN";
+    case CV_WARNING: return "CV_WARNING";
+    case CV_TOO_MUCH_WORK: return "CV_TOO_MUCH_WORK";
+    case CV_TOO_MUCH_ACC: return "CV_TOO_MUCH_ACC";
+    case CV_ERR_FAILURE: return "CV_ERR_FAILURE";
+    case CV_CONV_FAILURE: return "CV_CONV_FAILURE";
+    case CV_LINIT_FAIL: return "CV_LINIT_FAIL";
+    case CV_LSETUP_FAIL: return "CV_LSETUP_FAIL";
+    case CV_LSOLVE_FAIL: return "CV_LSOLVE_FAIL";
+    case CV_RHSFUNC_FAIL: return "CV_RHSFUNC_FAIL";
+    case CV_FIRST_RHSFUNC_ERR: return "CV_FIRST_RHSFUNC_ERR";
+    case CV_REPTD_RHSFUNC_ERR: return "CV_REPTD_RHSFUNC_ERR";
+    case CV_UNREC_RHSFUNC_ERR: return "CV_UNREC_RHSFUNC_ERR";
+    case CV_RTFUNC_FAIL: return "CV_RTFUNC_FAIL";
+    case CV_NLS_INIT_FAIL: return "CV_NLS_INIT_FAIL";
+    case CV_NLS_SETUP_FAIL: return "CV_NLS_SETUP_FAIL";
+    case CV_NLS_FAIL: return "CV_NLS_FAIL";
+    case CV_MEM_FAIL: return "CV_MEM_FAIL";
+    case CV_MEM_NULL: return "CV_MEM_NULL";
+    case CV_ILL_INPUT: return "CV_ILL_INPUT";
+    case CV_NO_MALLOC: return "CV_NO_MALLOC";
+    case CV_BAD_T: return "CV_BAD_T";
+    case CV_TOO_CLOSE: return "CV_TOO_CLOSE";
+    case CV_VECTOROP_ERR: return "CV_VECTOROP_ERR";
+    default: return "CV_UNRECOGNIZED_ERR";
+    }
+}
+
+void gs_options_default(gs_options_t *o)
+{
+    if (o == NULL) {
+        return;
+    }
+    o->rtol = 1e-9;
+    o->atol = 1e-11;
+    o->max_step = 0.0;
+    o->max_steps = 100000;
+    o->method = GS_METHOD_ADAMS;
+}
+
+void gs_sim_request_default(gs_sim_request_t *r)
+{
+    if (r == NULL) {
+        return;
+    }
+    memset(r, 0, sizeof *r);
+    r->periods = 1;
+    r->samples_per_period = 64;
+}
+
+gs_status gs_params_check(const gs_params_t *p)
+{
+    if (p == NULL) {
+        return GS_ERR_NULL;
+    }
+    if (!isfinite(p->h) || !isfinite(p->alpha) || !isfinite(p->f_av) || !isfinite(p->f_e) ||
+        !isfinite(p->omega) || p->omega <= 0.0 || p->h < 0.0) {
+        return GS_ERR_PARAMS;
+    }
+    return GS_OK;
+}
+
+gs_status gs_options_check(const gs_options_t *o)
+{
+    if (o == NULL) {
+        return GS_ERR_NULL;
+    }
+    if (!isfinite(o->rtol) || o->rtol <= 0.0 || !isfinite(o->atol) || o->atol <= 0.0 ||
+        !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
+        (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF)) {
+        return GS_ERR_OPTIONS;
+    }
+    return GS_OK;
+}
+
+int gs_region_of(double x, double v)
+{
+    /* Exactly on a boundary, the velocity says which side the motion enters. */
+    if (x > 1.0 || (x == 1.0 && v > 0.0)) {
+        return 1;
+    }
+    if (x < -1.0 || (x == -1.0 && v < 0.0)) {
+        return -1;
+    }
+    return 0;
+}
+
+static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
+{
+    const gs_track_t *tr = user_data;
+    const gs_solver_t *s = tr->owner;
+    const gs_params_t *p = &s->params;
+    const sunrealtype *y = N_VGetArrayPointer(yv);
+    sunrealtype *yd = N_VGetArrayPointer(ydotv);
+    double x = y[0], v = y[1];
+    if (!(fabs(x) < GS_STATE_LIMIT && fabs(v) < GS_STATE_LIMIT)) {
+        return -1; /* unrecoverable: CVODE stops with CV_RHSFUNC_FAIL */
+    }
+    double c = cos(p->omega * t);
+    double k = 1.0 + p->alpha * c;
+    double f, df;
+    if (s->backlash.model == GS_MODEL_DEADZONE) {
+        /* The stored region, never the sign of x: inside a step CVODE may
+         * probe x just across a boundary it has not yet located. */
+        f = tr->region == 0 ? 0.0 : x - (double)tr->region;
+        df = tr->region == 0 ? 0.0 : 1.0;
+    } else {
+        f = gs_backlash_f(&s->backlash, x);
+        df = tr->n_tangent > 0 ? gs_backlash_df(&s->backlash, x) : 0.0;
+    }
+    yd[0] = v;
+    yd[1] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * v - k * f;
+    for (int j = 0; j < tr->n_tangent; j++) {
+        double dx = y[2 + 2 * j], dv = y[3 + 2 * j];
+        yd[2 + 2 * j] = dv;
+        yd[3 + 2 * j] = -2.0 * p->h * dv - k * df * dx;
+    }
+    return 0;
+}
+
+static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
+{
+    (void)t;
+    const gs_track_t *tr = user_data;
+    const sunrealtype *y = N_VGetArrayPointer(yv);
+    int i = 0;
+    if (tr->owner->backlash.model == GS_MODEL_DEADZONE) {
+        g[i++] = y[0] - 1.0;
+        g[i++] = y[0] + 1.0;
+    }
+    if (tr->want_extrema) {
+        g[i] = y[1];
+    }
+    return 0;
+}
+
+#if SUNDIALS_VERSION_MAJOR < 7
+/* Failures are reported through gs_status; CVODE must not print to stderr. */
+static void silent_error_handler(int code, const char *module, const char *function, char *msg,
+                                 void *data)
+{
+    (void)code;
+    (void)module;
+    (void)function;
+    (void)msg;
+    (void)data;
+}
+#endif
+
+static void track_destroy(gs_track_t *tr)
+{
+    if (tr->mem != NULL) {
+        CVodeFree(&tr->mem);
+    }
+    if (tr->LS != NULL) {
+        SUNLinSolFree(tr->LS);
+    }
+    if (tr->A != NULL) {
+        SUNMatDestroy(tr->A);
+    }
+    if (tr->NLS != NULL) {
+        SUNNonlinSolFree(tr->NLS);
+    }
+    if (tr->y != NULL) {
+        N_VDestroy(tr->y);
+    }
+    memset(tr, 0, sizeof *tr);
+}
+
+static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, double t0)
+{
+    const gs_options_t *o = &s->options;
+    int dim = 2 + 2 * n_tangent;
+    memset(tr, 0, sizeof *tr);
+    tr->owner = s;
+    tr->n_tangent = n_tangent;
+    tr->extremum_root = -1;
+    tr->y = N_VNew_Serial(dim, s->ctx);
+    if (tr->y == NULL) {
+        goto fail;
+    }
+    N_VConst(0.0, tr->y);
+    tr->mem = CVodeCreate(o->method == GS_METHOD_BDF ? CV_BDF : CV_ADAMS, s->ctx);
+    if (tr->mem == NULL) {
+        goto fail;
+    }
+#if SUNDIALS_VERSION_MAJOR < 7
+    if (CVodeSetErrHandlerFn(tr->mem, silent_error_handler, NULL) != CV_SUCCESS) {
+        goto fail;
+    }
+#endif
+    if (CVodeInit(tr->mem, rhs, t0, tr->y) != CV_SUCCESS ||
+        CVodeSStolerances(tr->mem, o->rtol, o->atol) != CV_SUCCESS ||
+        CVodeSetUserData(tr->mem, tr) != CV_SUCCESS ||
+        CVodeSetMaxNumSteps(tr->mem, o->max_steps) != CV_SUCCESS ||
+        CVodeSetNoInactiveRootWarn(tr->mem) != CV_SUCCESS) {
+        goto fail;
+    }
+    if (o->max_step > 0.0 && CVodeSetMaxStep(tr->mem, o->max_step) != CV_SUCCESS) {
+        goto fail;
+    }
+    if (o->method == GS_METHOD_BDF) {
+        tr->A = SUNDenseMatrix(dim, dim, s->ctx);
+        if (tr->A == NULL) {
+            goto fail;
+        }
+        tr->LS = SUNLinSol_Dense(tr->y, tr->A, s->ctx);
+        if (tr->LS == NULL || CVodeSetLinearSolver(tr->mem, tr->LS, tr->A) != CV_SUCCESS) {
+            goto fail;
+        }
+    } else {
+        tr->NLS = SUNNonlinSol_FixedPoint(tr->y, 0, s->ctx);
+        if (tr->NLS == NULL || CVodeSetNonlinearSolver(tr->mem, tr->NLS) != CV_SUCCESS) {
+            goto fail;
+        }
+    }
+    tr->ready = 1;
+    return GS_OK;
+fail:
+    track_destroy(tr);
+    return GS_ERR_MEMORY;
+}
+
+static void track_fold_counters(gs_track_t *tr)
+{
+    long nst = 0, nfe = 0;
+    CVodeGetNumSteps(tr->mem, &nst);
+    CVodeGetNumRhsEvals(tr->mem, &nfe);
+    tr->stats.steps += nst;
+    tr->stats.rhs_evals += nfe;
+}
+
+void gs_stats_add(gs_stats_t *acc, const gs_stats_t *add)
+{
+    acc->steps += add->steps;
+    acc->rhs_evals += add->rhs_evals;
+    acc->kinks += add->kinks;
+    acc->reinits += add->reinits;
+}
+
+void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out)
+{
+    /* Counters reset at every CVodeReInit; fold the running ones in first. */
+    long nst = 0, nfe = 0;
+    if (tr->ready) {
+        CVodeGetNumSteps(tr->mem, &nst);
+        CVodeGetNumRhsEvals(tr->mem, &nfe);
+    }
+    gs_stats_t cur = tr->stats;
+    cur.steps += nst;
+    cur.rhs_evals += nfe;
+    gs_stats_add(out, &cur);
+}
+
+gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want_extrema,
+                         double t0, const double *y0)
+{
+    if (tr->ready && tr->n_tangent != n_tangent) {
+        track_destroy(tr);
+    }
+    if (!tr->ready) {
+        gs_status st = track_create(s, tr, n_tangent, t0);
+        if (st != GS_OK) {
+            return st;
+        }
+    }
+    sunrealtype *y = N_VGetArrayPointer(tr->y);
+    for (int i = 0; i < 2 + 2 * n_tangent; i++) {
+        y[i] = y0[i];
+    }
+    tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_of(y[0], y[1]) : 0;
+    tr->t = t0;
+    memset(&tr->stats, 0, sizeof tr->stats);
+    if (CVodeReInit(tr->mem, t0, tr->y) != CV_SUCCESS) {
+        return GS_ERR_SOLVER;
+    }
+    tr->want_extrema = want_extrema;
+    int n_kink_roots = s->backlash.model == GS_MODEL_DEADZONE ? 2 : 0;
+    int n_roots = n_kink_roots + (want_extrema ? 1 : 0);
+    tr->extremum_root = want_extrema ? n_kink_roots : -1;
+    if (n_roots != tr->n_roots) {
+        if (CVodeRootInit(tr->mem, n_roots, n_roots > 0 ? roots : NULL) != CV_SUCCESS) {
+            return GS_ERR_SOLVER;
+        }
+        tr->n_roots = n_roots;
+    }
+    return GS_OK;
+}
+
+gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
+{
+    track_fold_counters(tr);
+    tr->stats.reinits++;
+    int flag = CVodeReInit(tr->mem, tr->t, tr->y);
+    if (flag != CV_SUCCESS) {
+        s->last_flag = flag;
+        s->fail_time = tr->t;
+        return GS_ERR_SOLVER;
+    }
+    return GS_OK;
+}
+
+/* A root of x -/+ 1 changes the region by the crossing direction CVODE
+ * reports (x sits on the boundary at the root, so its sign cannot tell). */
+static int region_after(int root, int direction)
+{
+    if (root == 0) {
+        return direction > 0 ? 1 : 0;
+    }
+    return direction > 0 ? 0 : -1;
+}
+
+gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec)
+{
+    int stalled = 0;
+    while (tr->t != tout) {
+        sunrealtype tret = tr->t;
+        int flag = CVode(tr->mem, tout, tr->y, &tret, CV_NORMAL);
+        stalled = (tret == tr->t) ? stalled + 1 : 0;
+        tr->t = tret;
+        if (flag == CV_SUCCESS) {
+            tr->t = tout;
+            break;
+        }
+        if (flag == CV_TOO_CLOSE) {
+            /* tout lies within roundoff of a restart time: the state there is the answer. */
+            tr->t = tout;
+            break;
+        }
+        if (flag != CV_ROOT_RETURN || stalled > GS_MAX_STALLED_ROOTS) {
+            s->last_flag = flag == CV_ROOT_RETURN ? CV_TOO_CLOSE : flag;
+            s->fail_time = tret;
+            if (flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
+                flag == CV_UNREC_RHSFUNC_ERR) {
+                return GS_ERR_DIVERGED;
+            }
+            return GS_ERR_SOLVER;
+        }
+        int found[3] = {0, 0, 0};
+        if (CVodeGetRootInfo(tr->mem, found) != CV_SUCCESS) {
+            return GS_ERR_SOLVER;
+        }
+        const sunrealtype *y = N_VGetArrayPointer(tr->y);
+        if (tr->extremum_root >= 0 && found[tr->extremum_root] != 0 && rec != NULL &&
+            tret >= rec->record_from) {
+            if (rec->n_ext < rec->ext_cap) {
+                rec->ext_t[rec->n_ext] = tret;
+                rec->ext_x[rec->n_ext] = y[0];
+                rec->ext_is_max[rec->n_ext] = found[tr->extremum_root] < 0;
+            }
+            rec->n_ext++;
+        }
+        if (s->backlash.model != GS_MODEL_DEADZONE) {
+            continue;
+        }
+        int region = tr->region;
+        for (int i = 0; i < 2; i++) {
+            if (found[i] != 0) {
+                region = region_after(i, found[i]);
+            }
+        }
+        if (region == tr->region) {
+            continue;
+        }
+        tr->region = region;
+        tr->stats.kinks++;
+        if (rec != NULL && tret >= rec->record_from) {
+            if (rec->n_kinks < rec->kink_cap) {
+                rec->kink_t[rec->n_kinks] = tret;
+            }
+            rec->n_kinks++;
+        }
+        /* The right-hand side's derivative jumps at the kink; a multistep
+         * method must not carry its history across it. */
+        gs_status st = gs_track_restart(s, tr);
+        if (st != GS_OK) {
+            return st;
+        }
+    }
+    return GS_OK;
+}
+
+gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash,
+                        const gs_options_t *options, gs_solver_t **out)
+{
+    if (out == NULL) {
+        return GS_ERR_NULL;
+    }
+    *out = NULL;
+    gs_status st = gs_params_check(params);
+    if (st == GS_OK) {
+        st = gs_backlash_check(backlash);
+    }
+    if (st == GS_OK) {
+        st = gs_options_check(options);
+    }
+    if (st != GS_OK) {
+        return st;
+    }
+    gs_solver_t *s = calloc(1, sizeof *s);
+    if (s == NULL) {
+        return GS_ERR_MEMORY;
+    }
+    if (SUNContext_Create(GS_SUN_COMM_NULL, &s->ctx) != 0) {
+        free(s);
+        return GS_ERR_MEMORY;
+    }
+#if SUNDIALS_VERSION_MAJOR >= 7
+    /* Failures are reported through gs_status; nothing is printed to stderr. */
+    SUNContext_ClearErrHandlers(s->ctx);
+#endif
+    s->params = *params;
+    s->backlash = *backlash;
+    s->options = *options;
+    s->period = GS_TWO_PI / params->omega;
+    *out = s;
+    return GS_OK;
+}
+
+void gs_solver_free(gs_solver_t *s)
+{
+    if (s == NULL) {
+        return;
+    }
+    for (int i = 2; i >= 0; i--) {
+        track_destroy(&s->track[i]);
+    }
+    SUNContext_Free(&s->ctx);
+    free(s);
+}
+
+gs_status gs_solver_set_params(gs_solver_t *s, const gs_params_t *params)
+{
+    if (s == NULL) {
+        return GS_ERR_NULL;
+    }
+    gs_status st = gs_params_check(params);
+    if (st != GS_OK) {
+        return st;
+    }
+    s->params = *params;
+    s->period = GS_TWO_PI / params->omega;
+    return GS_OK;
+}
+
+gs_status gs_solver_error(const gs_solver_t *s, int *flag, double *t)
+{
+    if (s == NULL || flag == NULL || t == NULL) {
+        return GS_ERR_NULL;
+    }
+    *flag = s->last_flag;
+    *t = s->fail_time;
+    return GS_OK;
+}
+
+/* Counts are bounded so that products of them stay far from overflow. */
+#define GS_MAX_PERIODS 1000000000L
+#define GS_MAX_SAMPLES_PER_PERIOD 1000000L
+
+static gs_status check_sim(const gs_sim_request_t *r, const gs_sim_output_t *o)
+{
+    if (!isfinite(r->x0) || !isfinite(r->v0) || r->transient < 0 || r->periods <= 0 ||
+        r->transient > GS_MAX_PERIODS || r->periods > GS_MAX_PERIODS ||
+        r->samples_per_period < 0 || r->samples_per_period > GS_MAX_SAMPLES_PER_PERIOD ||
+        !isfinite(r->poincare_phase) || r->poincare_phase < 0.0 || r->poincare_phase >= 1.0 ||
+        o->extrema_capacity < 0 || o->kinks_capacity < 0) {
+        return GS_ERR_REQUEST;
+    }
+    if ((double)r->periods * (double)r->samples_per_period > (double)(LONG_MAX / 4)) {
+        return GS_ERR_REQUEST;
+    }
+    if ((r->samples_per_period > 0 && (o->t == NULL || o->x == NULL || o->v == NULL)) ||
+        o->poincare == NULL ||
+        (r->record_extrema && o->extrema_capacity > 0 &&
+         (o->extrema_t == NULL || o->extrema_x == NULL || o->extrema_is_max == NULL)) ||
+        (r->record_kinks && o->kinks_capacity > 0 && o->kink_t == NULL)) {
+        return GS_ERR_NULL;
+    }
+    return GS_OK;
+}
+
+gs_status gs_simulate(gs_solver_t *s, const gs_sim_request_t *r, gs_sim_output_t *o)
+{
+    if (s == NULL || r == NULL || o == NULL) {
+        return GS_ERR_NULL;
+    }
+    gs_status st = check_sim(r, o);
+    if (st != GS_OK) {
+        return st;
+    }
+    const double T = s->period;
+    const long spp = r->samples_per_period;
+    const long n_samples = spp > 0 ? r->periods * spp + 1 : 0;
+    const double dt = spp > 0 ? T / (double)spp : 0.0;
+    gs_track_t *tr = &s->track[0];
+    double y0[2] = {r->x0, r->v0};
+    memset(&o->stats, 0, sizeof o->stats);
+    o->n_extrema = 0;
+    o->n_kinks = 0;
+    st = gs_track_start(s, tr, 0, r->record_extrema, 0.0, y0);
+    if (st != GS_OK) {
+        return st;
+    }
+    gs_recorder_t rec = {
+        .record_from = (double)r->transient * T,
+        .ext_t = o->extrema_t, .ext_x = o->extrema_x, .ext_is_max = o->extrema_is_max,
+        .ext_cap = r->record_extrema ? o->extrema_capacity : 0,
+        .kink_t = o->kink_t,
+        .kink_cap = r->record_kinks ? o->kinks_capacity : 0,
+    };
+    st = gs_track_advance(s, tr, rec.record_from, &rec);
+    long i = 0, j = 0;
+    while (st == GS_OK && (i < n_samples || j < r->periods)) {
+        double ts = i < n_samples ? (double)(r->transient * spp + i) * dt : INFINITY;
+        double tp = j < r->periods ? ((double)(r->transient + j) + r->poincare_phase) * T : INFINITY;
+        double next = ts < tp ? ts : tp;
+        st = gs_track_advance(s, tr, next, &rec);
+        if (st != GS_OK) {
+            break;
+        }
+        const sunrealtype *y = N_VGetArrayPointer(tr->y);
+        if (ts == next) {
+            o->t[i] = ts;
+            o->x[i] = y[0];
+            o->v[i] = y[1];
+            i++;
+        }
+        if (tp == next) {
+            o->poincare[2 * j] = y[0];
+            o->poincare[2 * j + 1] = y[1];
+            j++;
+        }
+    }
+    if (st == GS_OK && n_samples == 0) {
+        st = gs_track_advance(s, tr, (double)(r->transient + r->periods) * T, &rec);
+    }
+    gs_track_collect_stats(tr, &o->stats);
+    if (st != GS_OK) {
+        return st;
+    }
+    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    o->x_end = y[0];
+    o->v_end = y[1];
+    o->n_extrema = r->record_extrema ? rec.n_ext : 0;
+    o->n_kinks = r->record_kinks ? rec.n_kinks : 0;
+    if (o->n_extrema > o->extrema_capacity || o->n_kinks > o->kinks_capacity) {
+        return GS_TRUNCATED;
+    }
+    return GS_OK;
+}

@@ -1,0 +1,27 @@
+"""gearsun: event-exact nonlinear dynamics of a spur gear pair with backlash.
+
+The dead-zone backlash is integrated exactly with SUNDIALS CVODE (the
+integrator stops at every kink |x| = 1); the smooth approximations of the
+backlash (cubic, modified cubic, logarithmic) are integrated adaptively, so
+the distortion each approximation brings can be measured.
+"""
+
+from gearsun._core import SolverOptions
+from gearsun.errors import GearsunError, InputError, SolverError
+from gearsun.params import Backlash, GearPair, ModelParams
+from gearsun.simulate import Trajectory, simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Backlash",
+    "GearPair",
+    "GearsunError",
+    "InputError",
+    "ModelParams",
+    "SolverError",
+    "SolverOptions",
+    "Trajectory",
+    "__version__",
+    "simulate",
+]

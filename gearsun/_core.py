@@ -1,0 +1,263 @@
+"""The one module that touches the cffi binding of libgearsun.
+
+Everything else in gearsun calls the functions here; C statuses become
+:class:`InputError` / :class:`SolverError`, numpy arrays become C buffers.
+cffi releases the GIL for the duration of each C call, so threads run in
+parallel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from gearsun._gearsun_cffi import ffi, lib
+from gearsun.errors import InputError, SolverError
+from gearsun.params import Backlash, ModelParams
+
+MODEL_CODES = {
+    "deadzone": lib.GS_MODEL_DEADZONE,
+    "cubic": lib.GS_MODEL_CUBIC,
+    "modcubic": lib.GS_MODEL_MODCUBIC,
+    "log": lib.GS_MODEL_LOG,
+    "linear": lib.GS_MODEL_LINEAR,
+}
+METHOD_CODES = {"adams": lib.GS_METHOD_ADAMS, "bdf": lib.GS_METHOD_BDF}
+LYAP_CODES = {"benettin": lib.GS_LYAP_BENETTIN, "tangent": lib.GS_LYAP_TANGENT}
+
+#: Status codes (for the per-point status arrays of sweeps).
+OK = lib.GS_OK
+ERR_SOLVER = lib.GS_ERR_SOLVER
+ERR_DIVERGED = lib.GS_ERR_DIVERGED
+
+
+def version() -> str:
+    """Version of libgearsun."""
+    return ffi.string(lib.gs_version()).decode()
+
+
+def sundials_version_major() -> int:
+    """Major version of the SUNDIALS the library was built against."""
+    return int(lib.gs_sundials_version_major())
+
+
+def status_message(status: int) -> str:
+    """The C library's message for a status code."""
+    return ffi.string(lib.gs_status_message(status)).decode()
+
+
+def flag_name(flag: int) -> str:
+    """The name of a CVODE return flag."""
+    return ffi.string(lib.gs_cvode_flag_name(flag)).decode()
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Integrator settings shared by every computation.
+
+    ``method`` is ``"adams"`` (Adams-Moulton, fixed-point iteration) or
+    ``"bdf"`` (BDF, Newton with a dense linear solver).
+    """
+
+    rtol: float = 1e-9
+    atol: float = 1e-11
+    method: str = "adams"
+    max_step: float = 0.0
+    max_steps: int = 100000
+
+    def __post_init__(self) -> None:
+        from gearsun import _validate
+
+        _validate.real("rtol", self.rtol, minimum=0.0, strict=True)
+        _validate.real("atol", self.atol, minimum=0.0, strict=True)
+        _validate.real("max_step", self.max_step, minimum=0.0)
+        _validate.count("max_steps", self.max_steps, minimum=1, maximum=2**31 - 1)
+        if self.method not in METHOD_CODES:
+            raise InputError(f"method must be one of {', '.join(METHOD_CODES)}, got {self.method!r}")
+
+
+def _params(p: ModelParams) -> Any:
+    c = ffi.new("gs_params_t *")
+    c.h, c.alpha, c.f_av, c.f_e, c.omega = p.h, p.alpha, p.f_av, p.f_e, p.omega
+    return c
+
+
+def _backlash(b: Backlash) -> Any:
+    c = ffi.new("gs_backlash_t *")
+    c.model = MODEL_CODES[b.model]
+    c.a1, c.a2, c.a3 = b.a1, b.a2, b.a3
+    return c
+
+
+def _options(o: SolverOptions) -> Any:
+    c = ffi.new("gs_options_t *")
+    c.rtol, c.atol, c.max_step, c.max_steps = o.rtol, o.atol, o.max_step, o.max_steps
+    c.method = METHOD_CODES[o.method]
+    return c
+
+
+def _buffer(arr: np.ndarray, ctype: str = "double[]") -> Any:
+    return ffi.from_buffer(ctype, arr, require_writable=True)
+
+
+def _stats(s: Any) -> dict[str, int]:
+    return {"steps": s.steps, "rhs_evals": s.rhs_evals, "kinks": s.kinks, "reinits": s.reinits}
+
+
+class Solver:
+    """A libgearsun solver handle (CVODE memory reused across calls).
+
+    Use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self, params: ModelParams, backlash: Backlash, options: SolverOptions) -> None:
+        out = ffi.new("gs_solver_t **")
+        status = lib.gs_solver_new(_params(params), _backlash(backlash), _options(options), out)
+        if status != lib.GS_OK:
+            raise InputError(status_message(status))
+        self._handle = out[0]
+
+    def close(self) -> None:
+        """Free the C handle (idempotent)."""
+        if self._handle is not None:
+            lib.gs_solver_free(self._handle)
+            self._handle = None
+
+    def __enter__(self) -> Solver:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        self.close()
+
+    def _raise(self, status: int) -> None:
+        if status in (lib.GS_ERR_SOLVER, lib.GS_ERR_DIVERGED):
+            flag, t = ffi.new("int *"), ffi.new("double *")
+            lib.gs_solver_error(self._handle, flag, t)
+            name = flag_name(flag[0])
+            raise SolverError(f"{status_message(status)}: {name} at t = {t[0]:.6g}",
+                              flag=name, time=float(t[0]))
+        raise InputError(status_message(status))
+
+    def set_params(self, params: ModelParams) -> None:
+        """Change the model parameters, keeping the CVODE memory."""
+        status = lib.gs_solver_set_params(self._handle, _params(params))
+        if status != lib.GS_OK:
+            self._raise(status)
+
+    def simulate(self, *, x0: float, v0: float, transient: int, periods: int,
+                 samples_per_period: int, poincare_phase: float, extrema: bool,
+                 kinks: bool) -> dict[str, Any]:
+        """One integration; returns the arrays of :class:`gs_sim_output_t`."""
+        req = ffi.new("gs_sim_request_t *")
+        req.x0, req.v0, req.transient, req.periods = x0, v0, transient, periods
+        req.samples_per_period, req.poincare_phase = samples_per_period, poincare_phase
+        req.record_extrema, req.record_kinks = int(extrema), int(kinks)
+        n_samples = periods * samples_per_period + 1 if samples_per_period > 0 else 0
+        # A first guess for the event buffers; C reports the real counts and
+        # the call is repeated once with room for all of them.
+        capacity = 8 * periods + 16
+        while True:
+            t, x, v = (np.empty(n_samples) for _ in range(3))
+            poincare = np.empty((periods, 2))
+            ext_t, ext_x = np.empty(capacity), np.empty(capacity)
+            ext_max = np.empty(capacity, dtype=np.intc)
+            kink_t = np.empty(capacity)
+            out = ffi.new("gs_sim_output_t *")
+            out.t, out.x, out.v = _buffer(t), _buffer(x), _buffer(v)
+            out.poincare = _buffer(poincare)
+            out.extrema_t, out.extrema_x = _buffer(ext_t), _buffer(ext_x)
+            out.extrema_is_max = _buffer(ext_max, "int[]")
+            out.extrema_capacity = capacity
+            out.kink_t, out.kinks_capacity = _buffer(kink_t), capacity
+            status = lib.gs_simulate(self._handle, req, out)
+            if status != lib.GS_TRUNCATED:
+                break
+            capacity = max(out.n_extrema, out.n_kinks) + 1
+        if status != lib.GS_OK:
+            self._raise(status)
+        ne, nk = out.n_extrema, out.n_kinks
+        return {
+            "t": t, "x": x, "v": v, "poincare": poincare,
+            "extrema_t": ext_t[:ne].copy(), "extrema_x": ext_x[:ne].copy(),
+            "extrema_is_max": ext_max[:ne].astype(bool),
+            "kink_times": kink_t[:nk].copy(),
+            "x_end": out.x_end, "v_end": out.v_end,
+            "stats": _stats(out.stats),
+        }
+
+    def lyapunov(self, request: dict[str, Any], running_capacity: int) -> dict[str, Any]:
+        """Lyapunov exponents at the handle's parameters."""
+        req = lyap_request(request)
+        running = np.empty(max(running_capacity, 1))
+        res = ffi.new("gs_lyap_result_t *")
+        res.running, res.running_capacity = _buffer(running), running_capacity
+        status = lib.gs_lyapunov(self._handle, req, res)
+        if status != lib.GS_OK:
+            self._raise(status)
+        return {
+            "lambda1": res.lambda1, "lambda2": res.lambda2,
+            "running": running[: res.n_running].copy(),
+            "periods_done": res.periods_done, "orbit_period": res.orbit_period,
+            "stats": _stats(res.stats),
+        }
+
+
+def lyap_request(r: dict[str, Any]) -> Any:
+    """A ``gs_lyap_request_t`` from a dict of already validated settings."""
+    req = ffi.new("gs_lyap_request_t *")
+    lib.gs_lyap_request_default(req)
+    req.x0, req.v0 = r["x0"], r["v0"]
+    req.transient, req.average = r["transient"], r["average"]
+    req.eps0, req.renorm_periods = r["eps0"], r["renorm_periods"]
+    req.method = LYAP_CODES[r["method"]]
+    req.spectrum = int(r["spectrum"])
+    req.early_stop = int(r["early_stop"])
+    req.max_orbit_period = r["max_orbit_period"]
+    req.periodic_tol = r["periodic_tol"]
+    return req
+
+
+def lyapunov_batch(points: np.ndarray, backlash: Backlash, options: SolverOptions,
+                   request: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Exponents at many points; ``points`` is (n, 5): h, alpha, f_av, f_e, omega.
+
+    Per-point failures are in ``status`` (0 ok) with NaN exponents.
+    """
+    pts = np.ascontiguousarray(points, dtype=float)
+    n = pts.shape[0]
+    cparams = ffi.new("gs_params_t[]", max(n, 1))
+    for i, (h, alpha, f_av, f_e, omega) in enumerate(pts):
+        cparams[i].h, cparams[i].alpha, cparams[i].f_av = h, alpha, f_av
+        cparams[i].f_e, cparams[i].omega = f_e, omega
+    out = {
+        "lambda1": np.empty(n), "lambda2": np.empty(n),
+        "status": np.empty(n, dtype=np.intc), "periods_done": np.empty(n, dtype=np.int64),
+        "seconds": np.empty(n),
+    }
+    periods_done = np.empty(n, dtype=np.dtype("l"))
+    status = lib.gs_lyapunov_batch(
+        cparams, n, _backlash(backlash), _options(options), lyap_request(request),
+        _buffer(out["lambda1"]), _buffer(out["lambda2"]), _buffer(out["status"], "int[]"),
+        _buffer(periods_done, "long[]"), _buffer(out["seconds"]),
+    )
+    if status != lib.GS_OK:
+        raise InputError(status_message(status))
+    out["periods_done"][:] = periods_done
+    return out
+
+
+def backlash_eval(backlash: Backlash, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """f(x) and f'(x) of a backlash model, evaluated by the C core."""
+    arr = np.ascontiguousarray(x, dtype=float)
+    flat = arr.reshape(-1)
+    f, df = np.empty_like(flat), np.empty_like(flat)
+    status = lib.gs_backlash_eval(_backlash(backlash), ffi.from_buffer("double[]", flat),
+                                  flat.size, _buffer(f), _buffer(df))
+    if status != lib.GS_OK:
+        raise InputError(status_message(status))
+    return f.reshape(arr.shape), df.reshape(arr.shape)

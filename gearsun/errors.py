@@ -1,0 +1,28 @@
+"""The exception hierarchy of gearsun."""
+
+from __future__ import annotations
+
+
+class GearsunError(Exception):
+    """Base class of every error gearsun raises."""
+
+
+class InputError(GearsunError, ValueError):
+    """An argument is invalid; the message names it."""
+
+
+class SolverError(GearsunError, RuntimeError):
+    """The integrator failed.
+
+    Attributes
+    ----------
+    flag:
+        Name of the CVODE return flag (e.g. ``"CV_TOO_MUCH_WORK"``).
+    time:
+        Dimensionless time at which the failure happened.
+    """
+
+    def __init__(self, message: str, flag: str = "", time: float = float("nan")) -> None:
+        super().__init__(message)
+        self.flag = flag
+        self.time = time

@@ -1,0 +1,302 @@
+"""Model parameters: the physical gear pair (paper Table 2), its dimensionless
+form (paper section 2.1) and the backlash characteristics (eqs. 6-10, Table 1)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearsun import _validate
+from gearsun.errors import InputError
+
+#: The dimensionless mesh frequency the paper's single-point figures use.
+PAPER_OMEGA = 1.05
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Dimensionless parameters of eq. (5).
+
+    ``x'' + 2 h x' + [1 + alpha cos(omega t)] f(x) = f_av + f_e omega^2 cos(omega t)``
+
+    Examples
+    --------
+    >>> p = ModelParams.paper()
+    >>> round(p.h, 5), p.f_e, p.omega
+    (0.08984, 0.1, 1.05)
+    >>> p.replace(omega=0.5).omega
+    0.5
+    """
+
+    h: float
+    alpha: float
+    f_av: float
+    f_e: float
+    omega: float
+
+    def __post_init__(self) -> None:
+        for name in ("h", "alpha", "f_av", "f_e", "omega"):
+            object.__setattr__(self, name, _validate.real(name, getattr(self, name)))
+        if self.omega <= 0:
+            raise InputError(f"omega must be > 0, got {self.omega}")
+        if self.h < 0:
+            raise InputError(f"h must be >= 0, got {self.h}")
+
+    @classmethod
+    def paper(cls) -> ModelParams:
+        """The paper's gear (Table 2) at omega = 1.05, F_e = 0.1."""
+        return GearPair.paper().dimensionless()
+
+    @property
+    def period(self) -> float:
+        """The forcing period 2 pi / omega."""
+        return 2.0 * math.pi / self.omega
+
+    def replace(self, **changes: float) -> ModelParams:
+        """A copy with some fields changed (validated again)."""
+        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise InputError(f"unknown model parameter(s): {', '.join(sorted(unknown))}")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, float]:
+        """The fields as a plain dict."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class GearPair:
+    """A single-stage spur gear pair in physical units (SI), paper Table 2.
+
+    Examples
+    --------
+    >>> g = GearPair.paper()
+    >>> round(g.dimensionless().f_av, 5)
+    0.02499
+    """
+
+    module: float = 5e-3  #: m
+    z1: int = 14
+    z2: int = 85
+    J1: float = 0.0011  #: kg m^2
+    J2: float = 0.2811  #: kg m^2
+    b: float = 3.57e3  #: N s / m
+    c0: float = 5.03e8  #: N / m
+    c1: float = 3.27e7  #: N / m
+    e1: float = 1e-5  #: m
+    power: float = 7.5e3  #: W, motor rating
+    speed_rpm: float = 1450.0  #: motor speed
+    mu: float = 0.8  #: load moment / drive moment
+    backlash_factor: float = 0.04  #: backlash = factor * module
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("z1", "z2"):
+                _validate.count(f.name, value, minimum=1, maximum=10**6)
+            elif f.name == "mu":
+                _validate.real(f.name, value, minimum=0.0)
+            elif f.name in ("c1", "e1"):
+                _validate.real(f.name, value)
+            else:
+                _validate.real(f.name, value, minimum=0.0, strict=True)
+
+    @classmethod
+    def paper(cls) -> GearPair:
+        """The hoist gear of the paper (Table 2, 7.5 kW motor at 1450 rpm)."""
+        return cls()
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> GearPair:
+        """Read a gear from a TOML file whose keys are this class's fields.
+
+        Missing keys keep the paper's values; unknown keys are an error.
+        """
+        try:
+            data = tomllib.loads(Path(path).read_text())
+        except OSError as exc:
+            raise InputError(f"cannot read gear file {path}: {exc.strerror}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"gear file {path} is not valid TOML: {exc}") from None
+        table: dict[str, Any] = data.get("gear", data)
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(table) - known
+        if unknown:
+            raise InputError(f"unknown key(s) in {path}: {', '.join(sorted(unknown))}")
+        return cls(**table)
+
+    @property
+    def R1(self) -> float:
+        """Pitch radius of wheel 1, m."""
+        return self.module * self.z1 / 2.0
+
+    @property
+    def R2(self) -> float:
+        """Pitch radius of wheel 2, m."""
+        return self.module * self.z2 / 2.0
+
+    @property
+    def m_red(self) -> float:
+        """Reduced mass J1 J2 / (J2 R1^2 + J1 R2^2), kg."""
+        return self.J1 * self.J2 / (self.J2 * self.R1**2 + self.J1 * self.R2**2)
+
+    @property
+    def omega0(self) -> float:
+        """Natural frequency sqrt(c0 / m_red), rad/s (tau = omega0 t)."""
+        return math.sqrt(self.c0 / self.m_red)
+
+    @property
+    def L_Z(self) -> float:
+        """Half the backlash, m."""
+        return self.backlash_factor * self.module / 2.0
+
+    @property
+    def omega_S(self) -> float:
+        """Motor angular speed, rad/s."""
+        return 2.0 * math.pi * self.speed_rpm / 60.0
+
+    @property
+    def M_N(self) -> float:
+        """Drive torque P / omega_S, N m."""
+        return self.power / self.omega_S
+
+    @property
+    def delta(self) -> float:
+        """(R1/J1 + R2 mu/J2) M_N, m/s^2."""
+        return (self.R1 / self.J1 + self.R2 * self.mu / self.J2) * self.M_N
+
+    @property
+    def omega_operating(self) -> float:
+        """Dimensionless mesh frequency z1 omega_S / omega0 at the rated motor speed."""
+        return self.z1 * self.omega_S / self.omega0
+
+    def dimensionless(self, omega: float = PAPER_OMEGA) -> ModelParams:
+        """The dimensionless parameters of eq. (5).
+
+        ``omega`` is the paper's control parameter and defaults to its study
+        value 1.05; :attr:`omega_operating` is the rated-speed value.
+        """
+        return ModelParams(
+            h=self.b / (2.0 * math.sqrt(self.m_red * self.c0)),
+            alpha=self.c1 / self.c0,
+            f_av=self.m_red * self.delta / (self.L_Z * self.c0),
+            f_e=self.e1 / self.L_Z,
+            omega=omega,
+        )
+
+    def to_dict(self) -> dict[str, float]:
+        """The fields as a plain dict."""
+        return dataclasses.asdict(self)
+
+
+MODELS = ("deadzone", "cubic", "modcubic", "log", "linear")
+_COEFFICIENTS = {
+    "deadzone": (),
+    "cubic": ("a1", "a2"),
+    "modcubic": ("a1", "a2", "a3"),
+    "log": ("a1",),
+    "linear": (),
+}
+
+
+@dataclass(frozen=True)
+class Backlash:
+    """A backlash characteristic f(x); call it on an array to evaluate it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Backlash.deadzone()(np.array([-2.0, 0.5, 3.0])).tolist()
+    [-1.0, 0.0, 2.0]
+    >>> Backlash.log(60.0).name
+    'log(a1=60)'
+    """
+
+    model: str
+    a1: float = 0.0
+    a2: float = 0.0
+    a3: float = 0.0
+    coefficients: tuple[str, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise InputError(f"model must be one of {', '.join(MODELS)}, got {self.model!r}")
+        object.__setattr__(self, "coefficients", _COEFFICIENTS[self.model])
+        for name in ("a1", "a2", "a3"):
+            object.__setattr__(self, name, _validate.real(name, getattr(self, name)))
+        if self.model == "log" and self.a1 <= 0:
+            raise InputError(f"a1 of the log model must be > 0, got {self.a1}")
+
+    @classmethod
+    def deadzone(cls) -> Backlash:
+        """The discontinuous dead zone, eq. (6): integrated exactly."""
+        return cls("deadzone")
+
+    @classmethod
+    def cubic(cls, a1: float = -0.1667, a2: float = 0.1667) -> Backlash:
+        """The cubic polynomial a1 x + a2 x^3, eq. (8)."""
+        return cls("cubic", a1, a2)
+
+    @classmethod
+    def modcubic(cls, a1: float = 0.0283, a2: float = 1.1569, a3: float = 0.146) -> Backlash:
+        """The modified cubic a1 (|a2 x - 1| - |a2 x + 1|) + a3 x^3, eq. (9)."""
+        return cls("modcubic", a1, a2, a3)
+
+    @classmethod
+    def log(cls, a1: float = 60.0) -> Backlash:
+        """The logarithmic (softplus) approximation, eq. (10)."""
+        return cls("log", a1)
+
+    @classmethod
+    def linear(cls) -> Backlash:
+        """f(x) = x: no backlash, for analytic checks."""
+        return cls("linear")
+
+    @classmethod
+    def from_name(cls, model: str, a1: float | None = None, a2: float | None = None,
+                  a3: float | None = None) -> Backlash:
+        """Build a model by name; coefficients left as None take Table 1's values."""
+        factories = {"deadzone": cls.deadzone, "cubic": cls.cubic, "modcubic": cls.modcubic,
+                     "log": cls.log, "linear": cls.linear}
+        if model not in factories:
+            raise InputError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
+        given = {k: v for k, v in (("a1", a1), ("a2", a2), ("a3", a3)) if v is not None}
+        extra = set(given) - set(_COEFFICIENTS[model])
+        if extra:
+            raise InputError(f"the {model} model takes no coefficient {', '.join(sorted(extra))}")
+        return factories[model](**given)
+
+    @property
+    def name(self) -> str:
+        """A short label such as ``log(a1=685)``."""
+        if not self.coefficients:
+            return self.model
+        args = ", ".join(f"{c}={getattr(self, c):g}" for c in self.coefficients)
+        return f"{self.model}({args})"
+
+    def __call__(self, x: np.ndarray | float) -> np.ndarray:
+        """f(x), evaluated by the C core."""
+        from gearsun import _core
+
+        return _core.backlash_eval(self, x)[0]
+
+    def derivative(self, x: np.ndarray | float) -> np.ndarray:
+        """f'(x), evaluated by the C core."""
+        from gearsun import _core
+
+        return _core.backlash_eval(self, x)[1]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Model name and its coefficients."""
+        return {"model": self.model, **{c: getattr(self, c) for c in self.coefficients}}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Backlash:
+        """Inverse of :meth:`to_dict`."""
+        return cls(data["model"], *(float(data.get(c, 0.0)) for c in ("a1", "a2", "a3")))

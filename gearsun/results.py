@@ -1,0 +1,53 @@
+"""Saving results: numpy arrays plus a JSON header with everything that made them.
+
+Every result class stores itself as one ``.npz`` file whose ``_meta`` entry is
+JSON (kind, parameters, settings, gearsun version), so a figure can be
+regenerated from the file alone.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearsun.errors import InputError
+
+
+def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> Path:
+    """Write ``arrays`` and ``meta`` to ``path`` atomically (rename of a temporary file)."""
+    from gearsun import __version__
+
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
+    header = json.dumps({"kind": kind, "gearsun": __version__, **meta})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, _meta=np.array(header), **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def load_npz(path: str | Path, kind: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Read a file written by :func:`save_npz`, checking that it holds a ``kind``."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["_meta"]))
+            arrays = {k: data[k] for k in data.files if k != "_meta"}
+    except (OSError, ValueError, KeyError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from None
+    if meta.get("kind") != kind:
+        raise InputError(f"{path} holds a {meta.get('kind')!r} result, not a {kind!r}")
+    return meta, arrays
