@@ -99,6 +99,7 @@ py.install_sources(
     'gearsun/plots.py',
     'gearsun/cli_lyapunov.py',
     'gearsun/results.py',
+    'gearsun/reference.py',
     'gearsun/_validate.py',
     'gearsun/py.typed',
   ],

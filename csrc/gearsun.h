@@ -105,12 +105,12 @@ typedef struct {
     /* stroboscopic points: periods pairs (x, v), caller-allocated */
     double *poincare;
     /* extrema in the window: up to extrema_capacity */
-    double *extrema_t, *extrema_x;
+    double *extrema_t, *extrema_x, *extrema_v;
     int *extrema_is_max;
     long extrema_capacity;
     long n_extrema;            /* out: number found (may exceed the capacity: GS_TRUNCATED) */
     /* kinks in the window: up to kinks_capacity */
-    double *kink_t;
+    double *kink_t, *kink_x;
     long kinks_capacity;
     long n_kinks;              /* out: number found (may exceed the capacity: GS_TRUNCATED) */
     double x_end, v_end;       /* out: state at the end of the window */

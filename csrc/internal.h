@@ -36,6 +36,7 @@ typedef struct {
     int extremum_root;   /* index of the x' root, or -1 */
     double t;            /* time of the state held in y */
     int ready;           /* CVodeInit done */
+    int escaped;         /* the right-hand side saw a state beyond GS_STATE_LIMIT */
     gs_stats_t stats;    /* accumulated over restarts */
 } gs_track_t;
 
@@ -53,10 +54,10 @@ struct gs_solver {
 /* Event callback: invoked at every located extremum of x in [record_from, ...). */
 typedef struct {
     double record_from;
-    double *ext_t, *ext_x;
+    double *ext_t, *ext_x, *ext_v;
     int *ext_is_max;
     long ext_cap, n_ext;
-    double *kink_t;
+    double *kink_t, *kink_x;
     long kink_cap, n_kinks;
 } gs_recorder_t;
 

@@ -149,14 +149,15 @@ int gs_region_of(double x, double v)
 
 static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
 {
-    const gs_track_t *tr = user_data;
+    gs_track_t *tr = user_data;
     const gs_solver_t *s = tr->owner;
     const gs_params_t *p = &s->params;
     const sunrealtype *y = N_VGetArrayPointer(yv);
     sunrealtype *yd = N_VGetArrayPointer(ydotv);
     double x = y[0], v = y[1];
     if (!(fabs(x) < GS_STATE_LIMIT && fabs(v) < GS_STATE_LIMIT)) {
-        return -1; /* unrecoverable: CVODE stops with CV_RHSFUNC_FAIL */
+        tr->escaped = 1;
+        return -1; /* CVODE gives up on the step; the failure is reported as divergence */
     }
     double c = cos(p->omega * t);
     double k = 1.0 + p->alpha * c;
@@ -332,6 +333,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want
     }
     tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_of(y[0], y[1]) : 0;
     tr->t = t0;
+    tr->escaped = 0;
     memset(&tr->stats, 0, sizeof tr->stats);
     if (CVodeReInit(tr->mem, t0, tr->y) != CV_SUCCESS) {
         return GS_ERR_SOLVER;
@@ -392,8 +394,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (flag != CV_ROOT_RETURN || stalled > GS_MAX_STALLED_ROOTS) {
             s->last_flag = flag == CV_ROOT_RETURN ? CV_TOO_CLOSE : flag;
             s->fail_time = tret;
-            if (flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
-                flag == CV_UNREC_RHSFUNC_ERR) {
+            if (tr->escaped) {
                 return GS_ERR_DIVERGED;
             }
             return GS_ERR_SOLVER;
@@ -408,6 +409,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             if (rec->n_ext < rec->ext_cap) {
                 rec->ext_t[rec->n_ext] = tret;
                 rec->ext_x[rec->n_ext] = y[0];
+                rec->ext_v[rec->n_ext] = y[1];
                 rec->ext_is_max[rec->n_ext] = found[tr->extremum_root] < 0;
             }
             rec->n_ext++;
@@ -429,6 +431,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (rec != NULL && tret >= rec->record_from) {
             if (rec->n_kinks < rec->kink_cap) {
                 rec->kink_t[rec->n_kinks] = tret;
+                rec->kink_x[rec->n_kinks] = y[0];
             }
             rec->n_kinks++;
         }
@@ -534,8 +537,9 @@ static gs_status check_sim(const gs_sim_request_t *r, const gs_sim_output_t *o)
     if ((r->samples_per_period > 0 && (o->t == NULL || o->x == NULL || o->v == NULL)) ||
         o->poincare == NULL ||
         (r->record_extrema && o->extrema_capacity > 0 &&
-         (o->extrema_t == NULL || o->extrema_x == NULL || o->extrema_is_max == NULL)) ||
-        (r->record_kinks && o->kinks_capacity > 0 && o->kink_t == NULL)) {
+         (o->extrema_t == NULL || o->extrema_x == NULL || o->extrema_v == NULL ||
+          o->extrema_is_max == NULL)) ||
+        (r->record_kinks && o->kinks_capacity > 0 && (o->kink_t == NULL || o->kink_x == NULL))) {
         return GS_ERR_NULL;
     }
     return GS_OK;
@@ -565,9 +569,10 @@ gs_status gs_simulate(gs_solver_t *s, const gs_sim_request_t *r, gs_sim_output_t
     }
     gs_recorder_t rec = {
         .record_from = (double)r->transient * T,
-        .ext_t = o->extrema_t, .ext_x = o->extrema_x, .ext_is_max = o->extrema_is_max,
+        .ext_t = o->extrema_t, .ext_x = o->extrema_x, .ext_v = o->extrema_v,
+        .ext_is_max = o->extrema_is_max,
         .ext_cap = r->record_extrema ? o->extrema_capacity : 0,
-        .kink_t = o->kink_t,
+        .kink_t = o->kink_t, .kink_x = o->kink_x,
         .kink_cap = r->record_kinks ? o->kinks_capacity : 0,
     };
     st = gs_track_advance(s, tr, rec.record_from, &rec);

@@ -6,6 +6,7 @@ backlash (cubic, modified cubic, logarithmic) are integrated adaptively, so
 the distortion each approximation brings can be measured.
 """
 
+from gearsun import reference
 from gearsun._core import SolverOptions
 from gearsun.errors import GearsunError, InputError, SolverError
 from gearsun.params import Backlash, GearPair, ModelParams
@@ -23,5 +24,6 @@ __all__ = [
     "SolverOptions",
     "Trajectory",
     "__version__",
+    "reference",
     "simulate",
 ]

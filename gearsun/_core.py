@@ -139,8 +139,9 @@ class Solver:
             flag, t = ffi.new("int *"), ffi.new("double *")
             lib.gs_solver_error(self._handle, flag, t)
             name = flag_name(flag[0])
-            raise SolverError(f"{status_message(status)}: {name} at t = {t[0]:.6g}",
-                              flag=name, time=float(t[0]))
+            raise SolverError(
+                f"{status_message(status)}: {name} at t = {t[0]:.6g}", flag=name, time=float(t[0])
+            )
         raise InputError(status_message(status))
 
     def set_params(self, params: ModelParams) -> None:
@@ -149,9 +150,18 @@ class Solver:
         if status != lib.GS_OK:
             self._raise(status)
 
-    def simulate(self, *, x0: float, v0: float, transient: int, periods: int,
-                 samples_per_period: int, poincare_phase: float, extrema: bool,
-                 kinks: bool) -> dict[str, Any]:
+    def simulate(
+        self,
+        *,
+        x0: float,
+        v0: float,
+        transient: int,
+        periods: int,
+        samples_per_period: int,
+        poincare_phase: float,
+        extrema: bool,
+        kinks: bool,
+    ) -> dict[str, Any]:
         """One integration; returns the arrays of :class:`gs_sim_output_t`."""
         req = ffi.new("gs_sim_request_t *")
         req.x0, req.v0, req.transient, req.periods = x0, v0, transient, periods
@@ -164,16 +174,16 @@ class Solver:
         while True:
             t, x, v = (np.empty(n_samples) for _ in range(3))
             poincare = np.empty((periods, 2))
-            ext_t, ext_x = np.empty(capacity), np.empty(capacity)
+            ext_t, ext_x, ext_v = np.empty(capacity), np.empty(capacity), np.empty(capacity)
             ext_max = np.empty(capacity, dtype=np.intc)
-            kink_t = np.empty(capacity)
+            kink_t, kink_x = np.empty(capacity), np.empty(capacity)
             out = ffi.new("gs_sim_output_t *")
             out.t, out.x, out.v = _buffer(t), _buffer(x), _buffer(v)
             out.poincare = _buffer(poincare)
-            out.extrema_t, out.extrema_x = _buffer(ext_t), _buffer(ext_x)
+            out.extrema_t, out.extrema_x, out.extrema_v = _buffer(ext_t), _buffer(ext_x), _buffer(ext_v)
             out.extrema_is_max = _buffer(ext_max, "int[]")
             out.extrema_capacity = capacity
-            out.kink_t, out.kinks_capacity = _buffer(kink_t), capacity
+            out.kink_t, out.kink_x, out.kinks_capacity = _buffer(kink_t), _buffer(kink_x), capacity
             status = lib.gs_simulate(self._handle, req, out)
             if status != lib.GS_TRUNCATED:
                 break
@@ -182,11 +192,18 @@ class Solver:
             self._raise(status)
         ne, nk = out.n_extrema, out.n_kinks
         return {
-            "t": t, "x": x, "v": v, "poincare": poincare,
-            "extrema_t": ext_t[:ne].copy(), "extrema_x": ext_x[:ne].copy(),
+            "t": t,
+            "x": x,
+            "v": v,
+            "poincare": poincare,
+            "extrema_t": ext_t[:ne].copy(),
+            "extrema_x": ext_x[:ne].copy(),
+            "extrema_v": ext_v[:ne].copy(),
             "extrema_is_max": ext_max[:ne].astype(bool),
             "kink_times": kink_t[:nk].copy(),
-            "x_end": out.x_end, "v_end": out.v_end,
+            "kink_x": kink_x[:nk].copy(),
+            "x_end": out.x_end,
+            "v_end": out.v_end,
             "stats": _stats(out.stats),
         }
 
@@ -200,9 +217,11 @@ class Solver:
         if status != lib.GS_OK:
             self._raise(status)
         return {
-            "lambda1": res.lambda1, "lambda2": res.lambda2,
+            "lambda1": res.lambda1,
+            "lambda2": res.lambda2,
             "running": running[: res.n_running].copy(),
-            "periods_done": res.periods_done, "orbit_period": res.orbit_period,
+            "periods_done": res.periods_done,
+            "orbit_period": res.orbit_period,
             "stats": _stats(res.stats),
         }
 
@@ -222,8 +241,9 @@ def lyap_request(r: dict[str, Any]) -> Any:
     return req
 
 
-def lyapunov_batch(points: np.ndarray, backlash: Backlash, options: SolverOptions,
-                   request: dict[str, Any]) -> dict[str, np.ndarray]:
+def lyapunov_batch(
+    points: np.ndarray, backlash: Backlash, options: SolverOptions, request: dict[str, Any]
+) -> dict[str, np.ndarray]:
     """Exponents at many points; ``points`` is (n, 5): h, alpha, f_av, f_e, omega.
 
     Per-point failures are in ``status`` (0 ok) with NaN exponents.
@@ -235,15 +255,24 @@ def lyapunov_batch(points: np.ndarray, backlash: Backlash, options: SolverOption
         cparams[i].h, cparams[i].alpha, cparams[i].f_av = h, alpha, f_av
         cparams[i].f_e, cparams[i].omega = f_e, omega
     out = {
-        "lambda1": np.empty(n), "lambda2": np.empty(n),
-        "status": np.empty(n, dtype=np.intc), "periods_done": np.empty(n, dtype=np.int64),
+        "lambda1": np.empty(n),
+        "lambda2": np.empty(n),
+        "status": np.empty(n, dtype=np.intc),
+        "periods_done": np.empty(n, dtype=np.int64),
         "seconds": np.empty(n),
     }
     periods_done = np.empty(n, dtype=np.dtype("l"))
     status = lib.gs_lyapunov_batch(
-        cparams, n, _backlash(backlash), _options(options), lyap_request(request),
-        _buffer(out["lambda1"]), _buffer(out["lambda2"]), _buffer(out["status"], "int[]"),
-        _buffer(periods_done, "long[]"), _buffer(out["seconds"]),
+        cparams,
+        n,
+        _backlash(backlash),
+        _options(options),
+        lyap_request(request),
+        _buffer(out["lambda1"]),
+        _buffer(out["lambda2"]),
+        _buffer(out["status"], "int[]"),
+        _buffer(periods_done, "long[]"),
+        _buffer(out["seconds"]),
     )
     if status != lib.GS_OK:
         raise InputError(status_message(status))
@@ -256,8 +285,9 @@ def backlash_eval(backlash: Backlash, x: np.ndarray | float) -> tuple[np.ndarray
     arr = np.ascontiguousarray(x, dtype=float)
     flat = arr.reshape(-1)
     f, df = np.empty_like(flat), np.empty_like(flat)
-    status = lib.gs_backlash_eval(_backlash(backlash), ffi.from_buffer("double[]", flat),
-                                  flat.size, _buffer(f), _buffer(df))
+    status = lib.gs_backlash_eval(
+        _backlash(backlash), ffi.from_buffer("double[]", flat), flat.size, _buffer(f), _buffer(df)
+    )
     if status != lib.GS_OK:
         raise InputError(status_message(status))
     return f.reshape(arr.shape), df.reshape(arr.shape)

@@ -92,16 +92,25 @@ def model_from_args(args: argparse.Namespace, omega: float) -> tuple[ModelParams
 
 def tolerances(args: argparse.Namespace, rtol: float, atol: float) -> dict[str, float]:
     """rtol/atol from the command line or the given defaults."""
-    return {"rtol": args.rtol if args.rtol is not None else rtol,
-            "atol": args.atol if args.atol is not None else atol}
+    return {
+        "rtol": args.rtol if args.rtol is not None else rtol,
+        "atol": args.atol if args.atol is not None else atol,
+    }
 
 
 def cmd_params(args: argparse.Namespace) -> int:
     gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
     dimless = gear.dimensionless()
-    derived = {"R1": gear.R1, "R2": gear.R2, "m_red": gear.m_red, "omega0": gear.omega0,
-               "L_Z": gear.L_Z, "M_N": gear.M_N, "delta": gear.delta,
-               "omega_operating": gear.omega_operating}
+    derived = {
+        "R1": gear.R1,
+        "R2": gear.R2,
+        "m_red": gear.m_red,
+        "omega0": gear.omega0,
+        "L_Z": gear.L_Z,
+        "M_N": gear.M_N,
+        "delta": gear.delta,
+        "omega_operating": gear.omega_operating,
+    }
     data = {"physical": gear.to_dict(), "derived": derived, "dimensionless": dimless.to_dict()}
     if args.json:
         print_json(data)
@@ -117,24 +126,40 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from gearsun.simulate import simulate
 
     params, backlash = model_from_args(args, args.omega)
-    traj = simulate(params, backlash, periods=args.periods, transient=args.transient,
-                    samples_per_period=args.samples, x0=args.x0, v0=args.v0,
-                    **tolerances(args, 1e-9, 1e-11))
+    traj = simulate(
+        params,
+        backlash,
+        periods=args.periods,
+        transient=args.transient,
+        samples_per_period=args.samples,
+        x0=args.x0,
+        v0=args.v0,
+        **tolerances(args, 1e-9, 1e-11),
+    )
     if args.out:
         traj.save(args.out)
     if args.plot:
         traj.plot(args.plot)
     if args.json:
-        print_json({
-            "params": params.to_dict(), "backlash": backlash.to_dict(), "settings": traj.settings,
-            "stats": traj.stats, "n_samples": int(traj.t.size), "n_extrema": int(traj.extrema_t.size),
-            "n_kinks": int(traj.kink_times.size), "poincare": traj.poincare,
-            "x_range": [float(traj.x.min()), float(traj.x.max())] if traj.x.size else None,
-        })
+        print_json(
+            {
+                "params": params.to_dict(),
+                "backlash": backlash.to_dict(),
+                "settings": traj.settings,
+                "stats": traj.stats,
+                "n_samples": int(traj.t.size),
+                "n_extrema": int(traj.extrema_t.size),
+                "n_kinks": int(traj.kink_times.size),
+                "poincare": traj.poincare,
+                "x_range": [float(traj.x.min()), float(traj.x.max())] if traj.x.size else None,
+            }
+        )
     else:
-        print(f"{backlash.name} omega={params.omega:g} F_e={params.f_e:g}: {traj.t.size} samples, "
-              f"{traj.extrema_t.size} extrema, {traj.kink_times.size} kinks, "
-              f"{traj.stats['steps']} steps")
+        print(
+            f"{backlash.name} omega={params.omega:g} F_e={params.f_e:g}: {traj.t.size} samples, "
+            f"{traj.extrema_t.size} extrema, {traj.kink_times.size} kinks, "
+            f"{traj.stats['steps']} steps"
+        )
         for what, where in (("data", args.out), ("plot", args.plot)):
             if where:
                 print(f"{what} written to {where}")

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomllib
 
 from gearsun import _validate
 from gearsun.errors import InputError
@@ -259,11 +259,17 @@ class Backlash:
         return cls("linear")
 
     @classmethod
-    def from_name(cls, model: str, a1: float | None = None, a2: float | None = None,
-                  a3: float | None = None) -> Backlash:
+    def from_name(
+        cls, model: str, a1: float | None = None, a2: float | None = None, a3: float | None = None
+    ) -> Backlash:
         """Build a model by name; coefficients left as None take Table 1's values."""
-        factories = {"deadzone": cls.deadzone, "cubic": cls.cubic, "modcubic": cls.modcubic,
-                     "log": cls.log, "linear": cls.linear}
+        factories = {
+            "deadzone": cls.deadzone,
+            "cubic": cls.cubic,
+            "modcubic": cls.modcubic,
+            "log": cls.log,
+            "linear": cls.linear,
+        }
         if model not in factories:
             raise InputError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
         given = {k: v for k, v in (("a1", a1), ("a2", a2), ("a3", a3)) if v is not None}

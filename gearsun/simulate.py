@@ -15,7 +15,18 @@ from gearsun.errors import InputError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
 
-_ARRAYS = ("t", "x", "v", "poincare", "extrema_t", "extrema_x", "extrema_is_max", "kink_times")
+_ARRAYS = (
+    "t",
+    "x",
+    "v",
+    "poincare",
+    "extrema_t",
+    "extrema_x",
+    "extrema_v",
+    "extrema_is_max",
+    "kink_times",
+    "kink_x",
+)
 
 
 @dataclass(frozen=True)
@@ -26,7 +37,8 @@ class Trajectory:
     ``transient * T``, the last at ``(transient + periods) * T``); ``poincare``
     is (periods, 2) with the state at ``t = (transient + n + phase) T``;
     ``extrema_*`` are the local extrema of x in the window, located as roots
-    of x' = 0; ``kink_times`` the times at which |x| crossed 1 (dead zone).
+    of x' = 0 (``extrema_v`` is x' there, zero to the root tolerance);
+    ``kink_times`` the times at which |x| crossed 1 (dead zone), ``kink_x`` x there.
     """
 
     params: ModelParams
@@ -37,8 +49,10 @@ class Trajectory:
     poincare: np.ndarray
     extrema_t: np.ndarray
     extrema_x: np.ndarray
+    extrema_v: np.ndarray
     extrema_is_max: np.ndarray
     kink_times: np.ndarray
+    kink_x: np.ndarray
     stats: dict[str, int]
     settings: dict[str, Any] = field(default_factory=dict)
 
@@ -54,16 +68,25 @@ class Trajectory:
 
     def save(self, path: str | Path) -> Path:
         """Write to an ``.npz`` file with the parameters that made it."""
-        meta = {"params": self.params.to_dict(), "backlash": self.backlash.to_dict(),
-                "stats": self.stats, "settings": self.settings}
+        meta = {
+            "params": self.params.to_dict(),
+            "backlash": self.backlash.to_dict(),
+            "stats": self.stats,
+            "settings": self.settings,
+        }
         return save_npz(path, "trajectory", meta, {k: getattr(self, k) for k in _ARRAYS})
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
         """Read a file written by :meth:`save`."""
         meta, arrays = load_npz(path, "trajectory")
-        return cls(params=ModelParams(**meta["params"]), backlash=Backlash.from_dict(meta["backlash"]),
-                   stats=meta["stats"], settings=meta["settings"], **arrays)
+        return cls(
+            params=ModelParams(**meta["params"]),
+            backlash=Backlash.from_dict(meta["backlash"]),
+            stats=meta["stats"],
+            settings=meta["settings"],
+            **arrays,
+        )
 
     def plot(self, path: str | Path | None = None) -> Any:
         """Time history and phase portrait with the Poincaré points."""
@@ -122,8 +145,7 @@ def simulate(
     ((321,), (5, 2))
     """
     periods = _validate.count("periods", periods, minimum=1)
-    samples_per_period = _validate.count("samples_per_period", samples_per_period, minimum=0,
-                                         maximum=10**6)
+    samples_per_period = _validate.count("samples_per_period", samples_per_period, minimum=0, maximum=10**6)
     transient = _validate.count("transient", transient, minimum=0)
     x0 = _validate.real("x0", x0)
     v0 = _validate.real("v0", v0)
@@ -132,17 +154,37 @@ def simulate(
         raise InputError(f"poincare_phase must be < 1, got {poincare_phase}")
     if periods * max(samples_per_period, 1) > 10**9:
         raise InputError("periods * samples_per_period is too large (> 1e9 samples)")
-    options = SolverOptions(rtol=rtol, atol=atol, method=method, max_step=max_step,
-                            max_steps=max_steps)
+    options = SolverOptions(rtol=rtol, atol=atol, method=method, max_step=max_step, max_steps=max_steps)
     with _core.Solver(params, backlash, options) as solver:
-        out = solver.simulate(x0=x0, v0=v0, transient=transient, periods=periods,
-                              samples_per_period=samples_per_period, poincare_phase=poincare_phase,
-                              extrema=extrema, kinks=kinks)
+        out = solver.simulate(
+            x0=x0,
+            v0=v0,
+            transient=transient,
+            periods=periods,
+            samples_per_period=samples_per_period,
+            poincare_phase=poincare_phase,
+            extrema=extrema,
+            kinks=kinks,
+        )
     settings = {
-        "periods": periods, "samples_per_period": samples_per_period, "transient": transient,
-        "x0": x0, "v0": v0, "poincare_phase": poincare_phase,
-        "rtol": rtol, "atol": atol, "method": method, "max_step": max_step, "max_steps": max_steps,
-        "x_end": out["x_end"], "v_end": out["v_end"],
+        "periods": periods,
+        "samples_per_period": samples_per_period,
+        "transient": transient,
+        "x0": x0,
+        "v0": v0,
+        "poincare_phase": poincare_phase,
+        "rtol": rtol,
+        "atol": atol,
+        "method": method,
+        "max_step": max_step,
+        "max_steps": max_steps,
+        "x_end": out["x_end"],
+        "v_end": out["v_end"],
     }
-    return Trajectory(params=params, backlash=backlash, stats=out["stats"], settings=settings,
-                      **{k: out[k] for k in _ARRAYS})
+    return Trajectory(
+        params=params,
+        backlash=backlash,
+        stats=out["stats"],
+        settings=settings,
+        **{k: out[k] for k in _ARRAYS},
+    )

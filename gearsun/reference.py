@@ -1,0 +1,142 @@
+"""Independent pure-scipy implementations, for validation and benchmarks.
+
+They integrate the same equation with ``scipy.integrate.solve_ivp`` (DOP853)
+and locate the dead zone's kinks with terminal events, so they share no code
+with the C core.  They are slow; use them on short runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from gearsun.params import Backlash, ModelParams
+
+
+def _region(x: float, v: float) -> int:
+    if x > 1.0 or (x == 1.0 and v > 0):
+        return 1
+    if x < -1.0 or (x == -1.0 and v < 0):
+        return -1
+    return 0
+
+
+def backlash_value(backlash: Backlash, x: float) -> float:
+    """f(x) written out again from eqs. (6)-(10), independently of the C core."""
+    a1, a2, a3 = backlash.a1, backlash.a2, backlash.a3
+    if backlash.model == "deadzone":
+        return x - 1.0 if x > 1.0 else (x + 1.0 if x < -1.0 else 0.0)
+    if backlash.model == "cubic":
+        return a1 * x + a2 * x**3
+    if backlash.model == "modcubic":
+        return a1 * (abs(a2 * x - 1.0) - abs(a2 * x + 1.0)) + a3 * x**3
+    if backlash.model == "log":
+        return (np.logaddexp(0.0, a1 * (x - 1.0)) - np.logaddexp(0.0, -a1 * (x + 1.0))) / a1
+    return x
+
+
+def _make_rhs(p: ModelParams, backlash: Backlash, region: int):
+    w2fe = p.f_e * p.omega**2
+
+    def rhs(t: float, y: np.ndarray) -> list[float]:
+        c = math.cos(p.omega * t)
+        if backlash.model == "deadzone":
+            f = 0.0 if region == 0 else y[0] - region
+        else:
+            f = backlash_value(backlash, y[0])
+        return [y[1], p.f_av + w2fe * c - 2 * p.h * y[1] - (1 + p.alpha * c) * f]
+
+    return rhs
+
+
+def _kink_events(region: int) -> list:
+    """The boundaries the motion can leave ``region`` through, with their directions
+    (a crossing back into the region just entered, from roundoff, is not an exit)."""
+
+    def upper(t: float, y: np.ndarray) -> float:
+        return y[0] - 1.0
+
+    def lower(t: float, y: np.ndarray) -> float:
+        return y[0] + 1.0
+
+    upper.terminal = lower.terminal = True
+    if region == 1:
+        upper.direction = -1
+        return [upper]
+    if region == -1:
+        lower.direction = 1
+        return [lower]
+    upper.direction, lower.direction = 1, -1
+    return [upper, lower]
+
+
+def integrate(
+    p: ModelParams,
+    backlash: Backlash,
+    y0: tuple[float, float],
+    t0: float,
+    t1: float,
+    t_eval: np.ndarray | None = None,
+    rtol: float = 1e-12,
+    atol: float = 1e-14,
+) -> tuple[np.ndarray, np.ndarray]:
+    """State at ``t1`` (and at ``t_eval`` if given, as a (2, n) array)."""
+    y = np.array(y0, dtype=float)
+    t = t0
+    samples = [] if t_eval is None else [None] * len(t_eval)
+    deadzone = backlash.model == "deadzone"
+    region = _region(*y)
+    while t < t1:
+        events = _kink_events(region) if deadzone else None
+        sol = solve_ivp(
+            _make_rhs(p, backlash, region),
+            (t, t1),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=events,
+            dense_output=t_eval is not None,
+        )
+        t_end = sol.t[-1]
+        if t_eval is not None:
+            for i, te in enumerate(t_eval):
+                if samples[i] is None and t <= te <= t_end:
+                    samples[i] = sol.sol(te)
+        y = sol.y[:, -1].copy()
+        if sol.status == 1:  # a kink: the crossing direction decides the new region
+            fired = 0 if sol.t_events[0].size else 1
+            y = (sol.y_events[fired][-1]).copy()
+            t_end = sol.t_events[fired][-1]
+            region = {1: 0, -1: 0}.get(region, 1 if y[1] > 0 else -1)
+        t = t_end
+    if t_eval is None:
+        return y, np.empty((2, 0))
+    return y, np.array(samples).T
+
+
+def lyapunov_benettin(
+    p: ModelParams,
+    backlash: Backlash,
+    transient: int,
+    average: int,
+    eps0: float = 1e-5,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> float:
+    """The two-trajectory largest exponent, renormalised every forcing period."""
+    T = p.period
+    ref = np.zeros(2)
+    e = eps0 / math.sqrt(2.0)
+    pert = ref + e
+    total = 0.0
+    for n in range(1, transient + average + 1):
+        ref, _ = integrate(p, backlash, tuple(ref), (n - 1) * T, n * T, rtol=rtol, atol=atol)
+        pert, _ = integrate(p, backlash, tuple(pert), (n - 1) * T, n * T, rtol=rtol, atol=atol)
+        d = float(np.hypot(*(pert - ref)))
+        if n > transient:
+            total += math.log(d / eps0)
+        pert = ref + eps0 * (pert - ref) / d
+    return total / (average * T)

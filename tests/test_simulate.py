@@ -1,0 +1,156 @@
+import math
+
+import numpy as np
+import pytest
+
+from gearsun import Backlash, InputError, ModelParams, SolverError, Trajectory, reference, simulate
+
+PAPER = ModelParams.paper()
+
+
+def test_closed_form_steady_state_in_permanent_contact():
+    # alpha = 0 and a load large enough that contact is never lost: the dead
+    # zone is x'' + 2h x' + x - 1 = f_av + f_e w^2 cos(w t).
+    p = PAPER.replace(alpha=0.0, f_av=2.0, f_e=0.1, omega=0.5)
+    traj = simulate(p, Backlash.deadzone(), periods=20, transient=200, x0=3.0, rtol=1e-11, atol=1e-13)
+    w, h = p.omega, p.h
+    amp = p.f_e * w**2 / math.hypot(1 - w**2, 2 * h * w)
+    phi = math.atan2(2 * h * w, 1 - w**2)
+    exact = 1 + p.f_av + amp * np.cos(w * traj.t - phi)
+    assert np.max(np.abs(traj.x - exact)) <= 1e-7
+    assert traj.kink_times.size == 0
+    assert np.all(traj.x > 1)
+
+
+def test_matches_scipy_over_ten_periods_at_chaotic_point():
+    p = PAPER.replace(omega=1.05, f_e=0.1)
+    traj = simulate(p, Backlash.deadzone(), periods=10, samples_per_period=16, rtol=1e-11, atol=1e-13)
+    assert traj.kink_times.size > 0
+    _, ref = reference.integrate(p, Backlash.deadzone(), (0.0, 0.0), 0.0, traj.t[-1], t_eval=traj.t)
+    assert np.max(np.abs(traj.x - ref[0])) <= 1e-6
+    assert np.max(np.abs(traj.v - ref[1])) <= 1e-6
+
+
+def test_smooth_model_matches_scipy():
+    p = PAPER.replace(omega=0.8)
+    b = Backlash.log(60.0)
+    traj = simulate(p, b, periods=5, samples_per_period=8, rtol=1e-11, atol=1e-13)
+    _, ref = reference.integrate(p, b, (0.0, 0.0), 0.0, traj.t[-1], t_eval=traj.t)
+    assert np.max(np.abs(traj.x - ref[0])) <= 1e-6
+
+
+def _xddot(p, backlash, t, x, v):
+    c = np.cos(p.omega * t)
+    return p.f_av + p.f_e * p.omega**2 * c - 2 * p.h * v - (1 + p.alpha * c) * backlash(x)
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.05, 1.4])
+def test_kinks_and_extrema_are_located(omega):
+    p = PAPER.replace(omega=omega)
+    b = Backlash.deadzone()
+    traj = simulate(p, b, periods=40, transient=50)
+    assert traj.kink_times.size > 0 and traj.extrema_t.size > 0
+    assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
+    assert np.all(np.abs(traj.extrema_v) <= 1e-9)
+    acc = _xddot(p, b, traj.extrema_t, traj.extrema_x, traj.extrema_v)
+    assert np.all(acc[traj.extrema_is_max] < 0)
+    assert np.all(acc[~traj.extrema_is_max] > 0)
+    start = 50 * p.period
+    assert traj.kink_times.min() >= start and traj.extrema_t.min() >= start
+    # maxima and minima alternate
+    assert np.all(np.diff(traj.extrema_is_max.astype(int)) != 0)
+
+
+def test_sample_times_and_poincare():
+    p = PAPER.replace(omega=0.5)
+    traj = simulate(p, Backlash.deadzone(), periods=7, samples_per_period=10, transient=3)
+    dt = p.period / 10
+    k = np.arange(30, 101)
+    np.testing.assert_array_equal(traj.t, k * dt)
+    assert traj.t[-1] == pytest.approx(10 * p.period, rel=1e-15)
+    np.testing.assert_allclose(traj.poincare[:, 0], traj.x[::10][:7], rtol=0, atol=0)
+    assert traj.final_state == (traj.x[-1], traj.v[-1])
+
+
+def test_poincare_phase():
+    p = PAPER.replace(omega=0.5)
+    traj = simulate(p, Backlash.deadzone(), periods=4, samples_per_period=4, poincare_phase=0.5)
+    np.testing.assert_allclose(traj.poincare[:, 0], traj.x[2::4], rtol=1e-12, atol=1e-12)
+
+
+def test_one_periodic_orbit_repeats():
+    traj = simulate(
+        PAPER.replace(omega=0.5), Backlash.deadzone(), periods=20, transient=300, samples_per_period=0
+    )
+    assert np.ptp(traj.poincare[:, 0]) < 1e-8
+    assert traj.t.size == 0
+
+
+def test_every_model_runs():
+    for b in (Backlash.cubic(), Backlash.modcubic(), Backlash.log(6980.0), Backlash.linear()):
+        traj = simulate(PAPER, b, periods=3)
+        assert np.all(np.isfinite(traj.x)) and traj.kink_times.size == 0
+
+
+def test_bdf_agrees_with_adams():
+    a = simulate(PAPER.replace(omega=0.5), Backlash.deadzone(), periods=5, rtol=1e-10, atol=1e-12)
+    b = simulate(
+        PAPER.replace(omega=0.5), Backlash.deadzone(), periods=5, rtol=1e-10, atol=1e-12, method="bdf"
+    )
+    assert np.max(np.abs(a.x - b.x)) < 1e-6
+
+
+def test_many_events_grow_the_buffers():
+    # high-frequency forcing with many extrema per period exceeds the first buffer guess
+    traj = simulate(PAPER.replace(omega=0.05, f_e=0.0), Backlash.linear(), periods=2, x0=5.0)
+    assert traj.extrema_t.size > 16
+
+
+def test_save_load_roundtrip(tmp_path):
+    traj = simulate(PAPER, Backlash.log(685.0), periods=3)
+    path = traj.save(tmp_path / "run.npz")
+    back = Trajectory.load(path)
+    assert back.params == traj.params and back.backlash == traj.backlash
+    np.testing.assert_array_equal(back.x, traj.x)
+    np.testing.assert_array_equal(back.extrema_is_max, traj.extrema_is_max)
+    assert back.settings == traj.settings
+
+
+def test_plot_renders(tmp_path):
+    traj = simulate(PAPER, Backlash.deadzone(), periods=5)
+    traj.plot(tmp_path / "run.png")
+    assert (tmp_path / "run.png").stat().st_size > 10000
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"periods": 0}, "periods"),
+        ({"periods": 2.5}, "periods"),
+        ({"transient": -1}, "transient"),
+        ({"samples_per_period": -4}, "samples_per_period"),
+        ({"x0": float("nan")}, "x0"),
+        ({"v0": float("inf")}, "v0"),
+        ({"rtol": 0.0}, "rtol"),
+        ({"atol": -1.0}, "atol"),
+        ({"method": "rk4"}, "method"),
+        ({"poincare_phase": 1.0}, "poincare_phase"),
+    ],
+)
+def test_bad_input(kwargs, name):
+    args = {"periods": 2, **kwargs}
+    with pytest.raises(InputError, match=name):
+        simulate(PAPER, Backlash.deadzone(), **args)
+
+
+def test_solver_failure_is_reported():
+    with pytest.raises(SolverError) as info:
+        simulate(PAPER, Backlash.deadzone(), periods=50, max_steps=10)
+    assert info.value.flag == "CV_TOO_MUCH_WORK"
+    assert info.value.time > 0
+
+
+def test_divergence_is_reported():
+    # a negative-stiffness linear spring escapes to infinity
+    with pytest.raises(SolverError, match="diverged"):
+        simulate(PAPER.replace(f_av=1.0), Backlash.cubic(a1=-1.0, a2=0.0), periods=500, rtol=1e-6)
