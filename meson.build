@@ -87,21 +87,10 @@ py.extension_module(
   install_rpath: '$ORIGIN',
 )
 
-py.install_sources(
-  [
-    'gearsun/__init__.py',
-    'gearsun/__main__.py',
-    'gearsun/_core.py',
-    'gearsun/errors.py',
-    'gearsun/params.py',
-    'gearsun/simulate.py',
-    'gearsun/cli.py',
-    'gearsun/plots.py',
-    'gearsun/cli_lyapunov.py',
-    'gearsun/results.py',
-    'gearsun/reference.py',
-    'gearsun/_validate.py',
-    'gearsun/py.typed',
-  ],
-  subdir: 'gearsun',
+# Every Python file of the package; the binding generator is build-only.
+install_subdir(
+  'gearsun',
+  install_dir: py.get_install_dir(),
+  exclude_files: ['_ffi_build.py'],
+  exclude_directories: ['__pycache__'],
 )

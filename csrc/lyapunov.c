@@ -73,7 +73,10 @@ static int strobe_close(const strobe_history_t *h, long back_a, long back_b, dou
 
 /* Smallest k <= max_k such that the two newest points both repeat k periods
  * back, or 0.  Two matches in a row keep a chance near-return in chaos from
- * passing for an orbit. */
+ * passing for an orbit.  Near a period doubling a kT orbit converges slowly
+ * and a multiple of k can match first, so a divisor of the match is taken
+ * when it repeats within a looser tolerance: the distinct points of a true
+ * orbit are far apart, not 1e3 tolerances. */
 static long orbit_period(const strobe_history_t *h, long max_k, double tol)
 {
     if (h->count < max_k + 2) {
@@ -81,6 +84,11 @@ static long orbit_period(const strobe_history_t *h, long max_k, double tol)
     }
     for (long k = 1; k <= max_k; k++) {
         if (strobe_close(h, 0, k, tol) && strobe_close(h, 1, k + 1, tol)) {
+            for (long d = 1; d < k; d++) {
+                if (k % d == 0 && strobe_close(h, 0, d, 1e3 * tol)) {
+                    return d;
+                }
+            }
             return k;
         }
     }

@@ -9,6 +9,8 @@ the distortion each approximation brings can be measured.
 from gearsun import reference
 from gearsun._core import SolverOptions
 from gearsun.errors import GearsunError, InputError, SolverError
+from gearsun.lyapunov import LyapunovResult, lyapunov
+from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.simulate import Trajectory, simulate
 
@@ -19,11 +21,15 @@ __all__ = [
     "GearPair",
     "GearsunError",
     "InputError",
+    "LyapunovMap",
+    "LyapunovResult",
     "ModelParams",
     "SolverError",
     "SolverOptions",
     "Trajectory",
     "__version__",
+    "lyapunov",
+    "lyapunov_map",
     "reference",
     "simulate",
 ]

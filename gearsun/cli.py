@@ -69,24 +69,29 @@ def print_json(data: dict[str, Any]) -> None:
     print(json.dumps(clean(json.loads(text)), indent=2))
 
 
-def add_model_args(p: argparse.ArgumentParser) -> None:
-    """--model, --a1/--a2/--a3, --omega, --fe, --toml, tolerances."""
+def add_model_args(p: argparse.ArgumentParser, point: bool = True) -> None:
+    """--model, --a1/--a2/--a3, --toml, tolerances and, for one point, --fe."""
     p.add_argument("--model", choices=MODELS, default="deadzone", help="backlash model (default deadzone)")
     p.add_argument("--a1", type=float, help="coefficient a1 (default: Table 1)")
     p.add_argument("--a2", type=float, help="coefficient a2 (cubic, modcubic)")
     p.add_argument("--a3", type=float, help="coefficient a3 (modcubic)")
-    p.add_argument("--fe", type=float, help="F_e (default: from the gear, 0.1)")
+    if point:
+        p.add_argument("--fe", type=float, help="F_e (default: from the gear, 0.1)")
     p.add_argument("--toml", type=Path, help="gear description (default: the paper's gear)")
     p.add_argument("--rtol", type=float, default=None, help="relative tolerance")
     p.add_argument("--atol", type=float, default=None, help="absolute tolerance")
 
 
-def model_from_args(args: argparse.Namespace, omega: float) -> tuple[ModelParams, Backlash]:
-    """The dimensionless parameters and the backlash model named on the command line."""
+def model_from_args(
+    args: argparse.Namespace, omega: float, f_e: float | None = None
+) -> tuple[ModelParams, Backlash]:
+    """The dimensionless parameters and the backlash model named on the command line;
+    F_e is ``f_e``, else ``--fe``, else the gear's."""
     gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
     params = gear.dimensionless(omega=omega)
-    if args.fe is not None:
-        params = params.replace(f_e=args.fe)
+    f_e = f_e if f_e is not None else getattr(args, "fe", None)
+    if f_e is not None:
+        params = params.replace(f_e=f_e)
     return params, Backlash.from_name(args.model, args.a1, args.a2, args.a3)
 
 

@@ -79,3 +79,21 @@ def backlash_figure(models: list[Any], path: str | Path | None = None, x_max: fl
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return finish(fig, path)
+
+
+def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = None) -> Any:
+    """Rainbow map of the largest exponent over (omega, F_e) with the zero contour (Fig. 3)."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    else:
+        fig = ax.figure
+    values = np.ma.masked_invalid(lmap.values)
+    mesh = ax.pcolormesh(lmap.omega, lmap.f_e, values, cmap="rainbow", shading="nearest", rasterized=True)
+    if values.count() and lmap.omega.size > 1 and lmap.f_e.size > 1 and values.min() < 0 < values.max():
+        ax.contour(lmap.omega, lmap.f_e, values.filled(-1.0), levels=[0.0], colors="k", linewidths=0.6)
+    fig.colorbar(mesh, ax=ax, label=r"largest Lyapunov exponent $\lambda$")
+    ax.set_xlabel(r"$\omega$")
+    ax.set_ylabel(r"$F_e$")
+    ax.set_title(f"{lmap.backlash.name}, zero initial conditions")
+    return finish(fig, path)

@@ -1,0 +1,167 @@
+import math
+
+import numpy as np
+import pytest
+
+from gearsun import Backlash, InputError, ModelParams, lyapunov, simulate
+
+PAPER = ModelParams.paper()
+H = PAPER.h
+DZ = Backlash.deadzone()
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.8])
+@pytest.mark.parametrize("method", ["benettin", "tangent"])
+def test_periodic_points_give_minus_h(omega, method):
+    # complex Floquet multipliers of modulus exp(-h T): both exponents are -h
+    r = lyapunov(PAPER.replace(omega=omega), DZ, method=method)
+    assert r.value == pytest.approx(-H, abs=1e-3)
+    assert r.periods_done == 500 and r.running.size == 300
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.0, 1.4])
+def test_spectrum_sums_to_minus_2h(omega):
+    r = lyapunov(PAPER.replace(omega=omega), DZ, spectrum=True)
+    assert r.settings["method"] == "tangent"
+    assert sum(r.spectrum) == pytest.approx(-2 * H, abs=1e-6)
+    assert r.spectrum[0] >= r.spectrum[1]
+
+
+@pytest.mark.parametrize(("omega", "chaotic"), [(1.0, True), (1.4, True), (0.5, False), (1.8, False)])
+def test_paper_zones_at_fe_0_1(omega, chaotic):
+    r = lyapunov(PAPER.replace(omega=omega, f_e=0.1), DZ)
+    if chaotic:
+        assert r.value > 0.02
+    else:
+        assert r.value < 0
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.0, 1.4, 1.8])
+def test_benettin_and_tangent_agree(omega):
+    p = PAPER.replace(omega=omega)
+    a = lyapunov(p, DZ, method="benettin").value
+    b = lyapunov(p, DZ, method="tangent").value
+    if a < 0:
+        assert a == pytest.approx(b, abs=2e-3)
+    else:
+        assert b > 0.02 and a > 0.02
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.8])
+def test_early_stop_matches_full_length(omega):
+    p = PAPER.replace(omega=omega)
+    full = lyapunov(p, DZ, method="tangent")
+    early = lyapunov(p, DZ, method="tangent", early_stop=True)
+    assert early.orbit_period == 1
+    assert early.periods_done < 150
+    assert early.value == pytest.approx(full.value, abs=1e-3)
+    assert sum(early.spectrum) == pytest.approx(-2 * H, abs=1e-6)
+
+
+def test_early_stop_leaves_chaos_alone():
+    p = PAPER.replace(omega=1.4)
+    early = lyapunov(p, DZ, method="tangent", early_stop=True)
+    full = lyapunov(p, DZ, method="tangent")
+    assert early.orbit_period == 0 and early.periods_done == 500
+    assert early.value == full.value
+
+
+@pytest.mark.parametrize(("omega", "k"), [(0.7, 2), (0.8, 4)])
+def test_early_stop_finds_subharmonic_orbits(omega, k):
+    # the dead zone is 2T-periodic at omega = 0.7 and 4T-periodic at 0.8 (F_e = 0.1)
+    p = PAPER.replace(omega=omega)
+    r = lyapunov(p, DZ, early_stop=True, method="tangent")
+    assert r.orbit_period == k
+    full = lyapunov(p, DZ, method="tangent", transient=300, average=600)
+    assert r.value == pytest.approx(full.value, abs=2e-3)
+    assert r.value < 0
+
+
+def _fd_poincare_jacobian(p, b, state, delta=1e-6):
+    cols = []
+    for e in np.eye(2):
+        plus = simulate(
+            p,
+            b,
+            periods=1,
+            samples_per_period=0,
+            x0=state[0] + delta * e[0],
+            v0=state[1] + delta * e[1],
+            rtol=1e-11,
+            atol=1e-13,
+        ).final_state
+        minus = simulate(
+            p,
+            b,
+            periods=1,
+            samples_per_period=0,
+            x0=state[0] - delta * e[0],
+            v0=state[1] - delta * e[1],
+            rtol=1e-11,
+            atol=1e-13,
+        ).final_state
+        cols.append((np.array(plus) - np.array(minus)) / (2 * delta))
+    return np.array(cols).T
+
+
+# On periodic attractors the two agree tightly; on the chaotic one the finite
+# difference Jacobians follow the sampled trajectory while the flow exponent
+# follows its own integration, and the two drift apart after ~30 periods, so
+# only finite-time statistics are compared there.
+@pytest.mark.parametrize(("omega", "tol"), [(0.5, 1e-3), (0.7, 1e-3), (1.4, 1e-2)])
+def test_stroboscopic_map_exponent_over_T_equals_flow_exponent(omega, tol):
+    p = PAPER.replace(omega=omega)
+    n_iter, transient = 150, 200
+    traj = simulate(p, DZ, periods=n_iter, transient=transient, samples_per_period=0, rtol=1e-11, atol=1e-13)
+    q = np.eye(2)
+    logs = np.zeros(2)
+    for state in traj.poincare:
+        q, r = np.linalg.qr(_fd_poincare_jacobian(p, DZ, state) @ q)
+        logs += np.log(np.abs(np.diag(r)))
+    map_exponents = np.sort(logs / n_iter)[::-1]
+    flow = lyapunov(p, DZ, transient=transient, average=n_iter, spectrum=True, rtol=1e-11, atol=1e-13)
+    np.testing.assert_allclose(map_exponents / p.period, flow.spectrum, atol=tol)
+    assert map_exponents.sum() / p.period == pytest.approx(-2 * H, abs=1e-4)
+
+
+@pytest.mark.parametrize(
+    "backlash", [Backlash.cubic(), Backlash.modcubic(), Backlash.log(685.0), Backlash.linear()]
+)
+def test_every_model(backlash):
+    r = lyapunov(PAPER, backlash, transient=50, average=50, spectrum=True)
+    assert math.isfinite(r.value)
+    assert sum(r.spectrum) == pytest.approx(-2 * H, abs=1e-6)
+
+
+def test_linear_model_exponents_are_minus_h():
+    # x'' + 2h x' + (1 + alpha cos) x = ...: a damped Mathieu oscillator away from resonance
+    r = lyapunov(PAPER.replace(alpha=0.0), Backlash.linear(), transient=20, average=200, spectrum=True)
+    np.testing.assert_allclose(r.spectrum, [-H, -H], atol=2e-3)
+
+
+def test_benettin_against_scipy_reference():
+    from gearsun import reference
+
+    p = PAPER.replace(omega=0.5)
+    ref = reference.lyapunov_benettin(p, DZ, transient=30, average=30)
+    ours = lyapunov(p, DZ, transient=30, average=30, rtol=1e-10, atol=1e-12).value
+    assert ours == pytest.approx(ref, abs=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"transient": -1}, "transient"),
+        ({"average": 0}, "average"),
+        ({"eps0": 0.0}, "eps0"),
+        ({"eps0": -1e-5}, "eps0"),
+        ({"eps0": 5.0}, "eps0"),
+        ({"method": "wolf"}, "method"),
+        ({"renorm_periods": 0}, "renorm_periods"),
+        ({"x0": float("nan")}, "x0"),
+        ({"rtol": -1.0}, "rtol"),
+    ],
+)
+def test_bad_input(kwargs, name):
+    with pytest.raises(InputError, match=name):
+        lyapunov(PAPER, DZ, **kwargs)
