@@ -93,3 +93,73 @@ def test_solver_failure_exit_1(capsys):
     )
     assert code == 1
     assert "diverged" in capsys.readouterr().err
+
+
+def test_lle_json(capsys):
+    assert (
+        main(["lle", "--omega", "0.5", "--transient", "100", "--average", "100", "--spectrum", "--json"]) == 0
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert data["value"] == pytest.approx(-0.0898, abs=2e-3)
+    assert sum(data["spectrum"]) == pytest.approx(-2 * data["params"]["h"], abs=1e-6)
+
+
+def test_map_command(tmp_path, capsys):
+    out, plot = tmp_path / "m.npz", tmp_path / "m.png"
+    assert (
+        main(
+            [
+                "map",
+                "--omega",
+                "0.5:1.5:3",
+                "--fe",
+                "0.1:0.2:2",
+                "--transient",
+                "20",
+                "--average",
+                "20",
+                "--workers",
+                "1",
+                "--out",
+                str(out),
+                "--plot",
+                str(plot),
+                "--json",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert data["points"] == 6 and data["failed"] == 0
+    assert out.exists() and plot.exists()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["lle", "--transient", "-1"],
+        ["lle", "--eps0", "0"],
+        ["lle", "--method", "wolf"],
+        ["map", "--omega", "0:1:3"],
+        ["map", "--fe", "0:0.2"],
+        ["map", "--omega", "0.5:1:0"],
+        ["map", "--omega", "0.5:1:2", "--fe", "0.1", "--workers", "0"],
+        [
+            "map",
+            "--omega",
+            "0.5:1:2",
+            "--fe",
+            "0.1",
+            "--scheduler",
+            "tcp://127.0.0.1:9",
+            "--connect-timeout",
+            "1",
+        ],
+    ],
+)
+def test_lyapunov_bad_input_exits_2(args):
+    res = run(*args)
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
