@@ -16,16 +16,17 @@ m_dep = cc.find_library('m', required: false)
 sundials_missing = 'SUNDIALS (CVODE) was not found. Install it first: ' + \
   'Debian/Ubuntu: apt-get install libsundials-dev; Fedora: dnf install sundials-devel; ' + \
   'conda: conda install -c conda-forge sundials; Homebrew: brew install sundials.'
-sundials_dep = dependency('SUNDIALS', method: 'cmake', modules: ['SUNDIALS::cvode', 'SUNDIALS::nvecserial'],
+sundials_dep = dependency('SUNDIALS', method: 'cmake', modules: ['SUNDIALS::cvode', 'SUNDIALS::arkode', 'SUNDIALS::nvecserial'],
                           required: false)
 if not sundials_dep.found()
   sundials_dep = dependency('SUNDIALS', method: 'cmake',
-                            modules: ['SUNDIALS::cvode_shared', 'SUNDIALS::nvecserial_shared'],
+                            modules: ['SUNDIALS::cvode_shared', 'SUNDIALS::arkode_shared',
+                                       'SUNDIALS::nvecserial_shared'],
                             required: false)
 endif
 if not sundials_dep.found()
   sun_libs = []
-  foreach name : ['sundials_cvode', 'sundials_nvecserial']
+  foreach name : ['sundials_cvode', 'sundials_arkode', 'sundials_nvecserial']
     lib = cc.find_library(name, required: false)
     if not lib.found()
       error(sundials_missing)
@@ -60,7 +61,7 @@ add_project_arguments(cc.get_supported_arguments(['-Wshadow', '-Wstrict-prototyp
 inc = include_directories('csrc')
 libgearsun = shared_library(
   'gearsun',
-  ['csrc/backlash.c', 'csrc/solver.c', 'csrc/lyapunov.c', 'csrc/batch.c'],
+  ['csrc/backlash.c', 'csrc/integrator.c', 'csrc/solver.c', 'csrc/lyapunov.c', 'csrc/batch.c'],
   include_directories: inc,
   dependencies: [sundials_dep, m_dep],
   gnu_symbol_visibility: 'default',

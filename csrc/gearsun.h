@@ -53,7 +53,8 @@ enum gs_model {
 
 enum gs_method {
     GS_METHOD_ADAMS = 0,       /* Adams-Moulton with fixed-point iteration (default) */
-    GS_METHOD_BDF = 1          /* BDF with Newton iteration and a dense linear solver */
+    GS_METHOD_BDF = 1,         /* BDF with Newton iteration and a dense linear solver */
+    GS_METHOD_ERK = 2          /* ARKODE explicit Runge-Kutta, Dormand-Prince 5(4): restarts at full order */
 };
 
 enum gs_lyap_method {

@@ -37,6 +37,8 @@ typedef struct {
     double t;            /* time of the state held in y */
     int ready;           /* CVodeInit done */
     int escaped;         /* the right-hand side saw a state beyond GS_STATE_LIMIT */
+    int erk;             /* ARKODE ERKStep instead of CVODE */
+    int exact_outputs;   /* ERK: step exactly to each output time */
     gs_stats_t stats;    /* accumulated over restarts */
 } gs_track_t;
 
@@ -60,6 +62,15 @@ typedef struct {
     double *kink_t, *kink_x;
     long kink_cap, n_kinks;
 } gs_recorder_t;
+
+/* integrator.c: CVODE or ARKODE, SUNDIALS 6 or 7 */
+int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0);
+void gs_integ_free(gs_track_t *tr);
+int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t);
+int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g);
+int gs_integ_evolve(gs_track_t *tr, double tout, double *tret);
+int gs_integ_root_info(gs_track_t *tr, int *found);
+void gs_integ_counters(const gs_track_t *tr, long *steps, long *rhs_evals);
 
 double gs_backlash_f(const gs_backlash_t *b, double x);
 double gs_backlash_df(const gs_backlash_t *b, double x);

@@ -102,6 +102,7 @@ static gs_status floquet(gs_solver_t *s, long n, double x, double v, long k, gs_
     const double T = s->period;
     double y0[6] = {x, v, 1.0, 0.0, 0.0, 1.0};
     gs_status st = gs_track_start(s, tr, 2, 0, (double)n * T, y0);
+    tr->exact_outputs = 1;
     if (st == GS_OK) {
         st = gs_track_advance(s, tr, (double)(n + k) * T, NULL);
     }
@@ -171,6 +172,7 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     if (st == GS_OK && !tangent) {
         st = gs_track_start(s, pert, 0, 0, 0.0, y_pert);
     }
+    ref->exact_outputs = pert->exact_outputs = 1;
     double acc1 = 0.0, acc2 = 0.0;
     strobe_history_t hist;
     hist.count = 0;

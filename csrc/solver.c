@@ -129,7 +129,7 @@ gs_status gs_options_check(const gs_options_t *o)
     }
     if (!isfinite(o->rtol) || o->rtol <= 0.0 || !isfinite(o->atol) || o->atol <= 0.0 ||
         !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
-        (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF)) {
+        (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF && o->method != GS_METHOD_ERK)) {
         return GS_ERR_OPTIONS;
     }
     return GS_OK;
@@ -197,24 +197,10 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
     return 0;
 }
 
-#if SUNDIALS_VERSION_MAJOR < 7
-/* Failures are reported through gs_status; CVODE must not print to stderr. */
-static void silent_error_handler(int code, const char *module, const char *function, char *msg,
-                                 void *data)
-{
-    (void)code;
-    (void)module;
-    (void)function;
-    (void)msg;
-    (void)data;
-}
-#endif
 
 static void track_destroy(gs_track_t *tr)
 {
-    if (tr->mem != NULL) {
-        CVodeFree(&tr->mem);
-    }
+    gs_integ_free(tr);
     if (tr->LS != NULL) {
         SUNLinSolFree(tr->LS);
     }
@@ -243,39 +229,8 @@ static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, dou
         goto fail;
     }
     N_VConst(0.0, tr->y);
-    tr->mem = CVodeCreate(o->method == GS_METHOD_BDF ? CV_BDF : CV_ADAMS, s->ctx);
-    if (tr->mem == NULL) {
+    if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
         goto fail;
-    }
-#if SUNDIALS_VERSION_MAJOR < 7
-    if (CVodeSetErrHandlerFn(tr->mem, silent_error_handler, NULL) != CV_SUCCESS) {
-        goto fail;
-    }
-#endif
-    if (CVodeInit(tr->mem, rhs, t0, tr->y) != CV_SUCCESS ||
-        CVodeSStolerances(tr->mem, o->rtol, o->atol) != CV_SUCCESS ||
-        CVodeSetUserData(tr->mem, tr) != CV_SUCCESS ||
-        CVodeSetMaxNumSteps(tr->mem, o->max_steps) != CV_SUCCESS ||
-        CVodeSetNoInactiveRootWarn(tr->mem) != CV_SUCCESS) {
-        goto fail;
-    }
-    if (o->max_step > 0.0 && CVodeSetMaxStep(tr->mem, o->max_step) != CV_SUCCESS) {
-        goto fail;
-    }
-    if (o->method == GS_METHOD_BDF) {
-        tr->A = SUNDenseMatrix(dim, dim, s->ctx);
-        if (tr->A == NULL) {
-            goto fail;
-        }
-        tr->LS = SUNLinSol_Dense(tr->y, tr->A, s->ctx);
-        if (tr->LS == NULL || CVodeSetLinearSolver(tr->mem, tr->LS, tr->A) != CV_SUCCESS) {
-            goto fail;
-        }
-    } else {
-        tr->NLS = SUNNonlinSol_FixedPoint(tr->y, 0, s->ctx);
-        if (tr->NLS == NULL || CVodeSetNonlinearSolver(tr->mem, tr->NLS) != CV_SUCCESS) {
-            goto fail;
-        }
     }
     tr->ready = 1;
     return GS_OK;
@@ -286,9 +241,8 @@ fail:
 
 static void track_fold_counters(gs_track_t *tr)
 {
-    long nst = 0, nfe = 0;
-    CVodeGetNumSteps(tr->mem, &nst);
-    CVodeGetNumRhsEvals(tr->mem, &nfe);
+    long nst, nfe;
+    gs_integ_counters(tr, &nst, &nfe);
     tr->stats.steps += nst;
     tr->stats.rhs_evals += nfe;
 }
@@ -304,11 +258,8 @@ void gs_stats_add(gs_stats_t *acc, const gs_stats_t *add)
 void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out)
 {
     /* Counters reset at every CVodeReInit; fold the running ones in first. */
-    long nst = 0, nfe = 0;
-    if (tr->ready) {
-        CVodeGetNumSteps(tr->mem, &nst);
-        CVodeGetNumRhsEvals(tr->mem, &nfe);
-    }
+    long nst, nfe;
+    gs_integ_counters(tr, &nst, &nfe);
     gs_stats_t cur = tr->stats;
     cur.steps += nst;
     cur.rhs_evals += nfe;
@@ -334,8 +285,9 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want
     tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_of(y[0], y[1]) : 0;
     tr->t = t0;
     tr->escaped = 0;
+    tr->exact_outputs = 0;
     memset(&tr->stats, 0, sizeof tr->stats);
-    if (CVodeReInit(tr->mem, t0, tr->y) != CV_SUCCESS) {
+    if (gs_integ_reinit(tr, rhs, t0) != CV_SUCCESS) {
         return GS_ERR_SOLVER;
     }
     tr->want_extrema = want_extrema;
@@ -343,7 +295,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want
     int n_roots = n_kink_roots + (want_extrema ? 1 : 0);
     tr->extremum_root = want_extrema ? n_kink_roots : -1;
     if (n_roots != tr->n_roots) {
-        if (CVodeRootInit(tr->mem, n_roots, n_roots > 0 ? roots : NULL) != CV_SUCCESS) {
+        if (gs_integ_root_init(tr, n_roots, n_roots > 0 ? roots : NULL) != CV_SUCCESS) {
             return GS_ERR_SOLVER;
         }
         tr->n_roots = n_roots;
@@ -355,7 +307,7 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
 {
     track_fold_counters(tr);
     tr->stats.reinits++;
-    int flag = CVodeReInit(tr->mem, tr->t, tr->y);
+    int flag = gs_integ_reinit(tr, rhs, tr->t);
     if (flag != CV_SUCCESS) {
         s->last_flag = flag;
         s->fail_time = tr->t;
@@ -378,8 +330,8 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
 {
     int stalled = 0;
     while (tr->t != tout) {
-        sunrealtype tret = tr->t;
-        int flag = CVode(tr->mem, tout, tr->y, &tret, CV_NORMAL);
+        double tret;
+        int flag = gs_integ_evolve(tr, tout, &tret);
         stalled = (tret == tr->t) ? stalled + 1 : 0;
         tr->t = tret;
         if (flag == CV_SUCCESS) {
@@ -400,7 +352,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             return GS_ERR_SOLVER;
         }
         int found[3] = {0, 0, 0};
-        if (CVodeGetRootInfo(tr->mem, found) != CV_SUCCESS) {
+        if (gs_integ_root_info(tr, found) != CV_SUCCESS) {
             return GS_ERR_SOLVER;
         }
         const sunrealtype *y = N_VGetArrayPointer(tr->y);

@@ -24,7 +24,7 @@ MODEL_CODES = {
     "log": lib.GS_MODEL_LOG,
     "linear": lib.GS_MODEL_LINEAR,
 }
-METHOD_CODES = {"adams": lib.GS_METHOD_ADAMS, "bdf": lib.GS_METHOD_BDF}
+METHOD_CODES = {"adams": lib.GS_METHOD_ADAMS, "bdf": lib.GS_METHOD_BDF, "erk": lib.GS_METHOD_ERK}
 LYAP_CODES = {"benettin": lib.GS_LYAP_BENETTIN, "tangent": lib.GS_LYAP_TANGENT}
 
 #: Status codes (for the per-point status arrays of sweeps).
@@ -58,7 +58,8 @@ class SolverOptions:
     """Integrator settings shared by every computation.
 
     ``method`` is ``"adams"`` (Adams-Moulton, fixed-point iteration) or
-    ``"bdf"`` (BDF, Newton with a dense linear solver).
+    ``"bdf"`` (BDF, Newton with a dense linear solver) or ``"erk"`` (ARKODE's
+    explicit Dormand-Prince 5(4) Runge-Kutta, which restarts at full order after a kink).
     """
 
     rtol: float = 1e-9
@@ -118,6 +119,7 @@ class Solver:
         if status != lib.GS_OK:
             raise InputError(status_message(status))
         self._handle = out[0]
+        self._erk = options.method == "erk"
 
     def close(self) -> None:
         """Free the C handle (idempotent)."""
@@ -139,6 +141,8 @@ class Solver:
             flag, t = ffi.new("int *"), ffi.new("double *")
             lib.gs_solver_error(self._handle, flag, t)
             name = flag_name(flag[0])
+            if self._erk:  # ARKODE's flags have CVODE's numbers
+                name = "ARK_" + name.removeprefix("CV_")
             raise SolverError(
                 f"{status_message(status)}: {name} at t = {t[0]:.6g}", flag=name, time=float(t[0])
             )

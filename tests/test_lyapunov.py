@@ -12,16 +12,18 @@ DZ = Backlash.deadzone()
 
 @pytest.mark.parametrize("omega", [0.5, 1.8])
 @pytest.mark.parametrize("method", ["benettin", "tangent"])
-def test_periodic_points_give_minus_h(omega, method):
+@pytest.mark.parametrize("solver", ["adams", "erk"])
+def test_periodic_points_give_minus_h(omega, method, solver):
     # complex Floquet multipliers of modulus exp(-h T): both exponents are -h
-    r = lyapunov(PAPER.replace(omega=omega), DZ, method=method)
+    r = lyapunov(PAPER.replace(omega=omega), DZ, method=method, solver=solver)
     assert r.value == pytest.approx(-H, abs=1e-3)
     assert r.periods_done == 500 and r.running.size == 300
 
 
 @pytest.mark.parametrize("omega", [0.5, 1.0, 1.4])
-def test_spectrum_sums_to_minus_2h(omega):
-    r = lyapunov(PAPER.replace(omega=omega), DZ, spectrum=True)
+@pytest.mark.parametrize("solver", ["adams", "bdf", "erk"])
+def test_spectrum_sums_to_minus_2h(omega, solver):
+    r = lyapunov(PAPER.replace(omega=omega), DZ, spectrum=True, solver=solver)
     assert r.settings["method"] == "tangent"
     assert sum(r.spectrum) == pytest.approx(-2 * H, abs=1e-6)
     assert r.spectrum[0] >= r.spectrum[1]

@@ -92,6 +92,23 @@ def test_every_model_runs():
         assert np.all(np.isfinite(traj.x)) and traj.kink_times.size == 0
 
 
+@pytest.mark.parametrize("method", ["bdf", "erk"])
+def test_other_integrators_match_scipy(method):
+    p = PAPER.replace(omega=1.05)
+    traj = simulate(
+        p, Backlash.deadzone(), periods=10, samples_per_period=16, rtol=1e-11, atol=1e-13, method=method
+    )
+    _, ref = reference.integrate(p, Backlash.deadzone(), (0.0, 0.0), 0.0, traj.t[-1], t_eval=traj.t)
+    assert np.max(np.abs(traj.x - ref[0])) <= 1e-6
+    assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
+
+
+def test_erk_failure_names_the_arkode_flag():
+    with pytest.raises(SolverError) as info:
+        simulate(PAPER, Backlash.deadzone(), periods=50, max_steps=10, method="erk")
+    assert info.value.flag == "ARK_TOO_MUCH_WORK"
+
+
 def test_bdf_agrees_with_adams():
     a = simulate(PAPER.replace(omega=0.5), Backlash.deadzone(), periods=5, rtol=1e-10, atol=1e-12)
     b = simulate(

@@ -1,0 +1,169 @@
+"""Lyapunov benchmark: tolerance choice, per-point cost of every backlash model,
+the scipy implementation of the same algorithm, and the canonical 500 x 500
+dead-zone map (extrapolated from a sub-grid spanning the same ranges).
+
+Run: ``python benchmarks/bench_lyapunov.py [--grid 50] [--out benchmarks/results.json]``.
+Prints a markdown report; the JSON keeps every number.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import time
+from datetime import datetime, timezone
+
+import numpy as np
+
+from gearsun import Backlash, ModelParams, lyapunov, lyapunov_map, reference
+
+PAPER = ModelParams.paper()
+TEST_OMEGAS = (0.5, 0.7, 1.0, 1.4, 1.8)  # at F_e = 0.1: periodic, 2T, chaotic, chaotic, periodic
+LONG = {"transient": 200, "average": 300, "eps0": 1e-5, "renorm_periods": 1}
+MODELS = (
+    Backlash.deadzone(),
+    Backlash.cubic(),
+    Backlash.modcubic(),
+    Backlash.log(60.0),
+    Backlash.log(685.0),
+    Backlash.log(6980.0),
+)
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    from gearsun import _core
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "sundials_major": _core.sundials_version_major(),
+        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "commit": subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+        ).stdout.strip(),
+    }
+
+
+def tolerance_study(method: str) -> dict:
+    """Exponents at the test points for several tolerances against rtol = 1e-11."""
+    out = {}
+    ref = {
+        w: lyapunov(
+            PAPER.replace(omega=w), Backlash.deadzone(), method=method, rtol=1e-11, atol=1e-13, **LONG
+        ).value
+        for w in TEST_OMEGAS
+    }
+    out["1e-11"] = ref
+    for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
+        out[f"{rtol:g}"] = {
+            w: lyapunov(
+                PAPER.replace(omega=w), Backlash.deadzone(), method=method, rtol=rtol, atol=rtol / 100, **LONG
+            ).value
+            for w in TEST_OMEGAS
+        }
+    return out
+
+
+def per_point_times(rtol: float, method: str, early_stop: bool) -> dict:
+    rows = {}
+    for b in MODELS:
+        times, values = [], []
+        for w in TEST_OMEGAS:
+            r = lyapunov(
+                PAPER.replace(omega=w),
+                b,
+                method=method,
+                rtol=rtol,
+                atol=rtol / 100,
+                early_stop=early_stop,
+                **LONG,
+            )
+            times.append(r.seconds)
+            values.append(r.value)
+        rows[b.name] = {"seconds": times, "mean_seconds": float(np.mean(times)), "values": values}
+    return rows
+
+
+def scipy_ratio(rtol: float, periods: tuple[int, int]) -> dict:
+    """The same Benettin algorithm in scipy (DOP853 + kink events) on short runs."""
+    out = {}
+    tr, av = periods
+    for w in (0.5, 1.4):
+        p = PAPER.replace(omega=w)
+        t0 = time.perf_counter()
+        lam_scipy = reference.lyapunov_benettin(p, Backlash.deadzone(), tr, av, rtol=rtol, atol=rtol / 100)
+        t_scipy = time.perf_counter() - t0
+        ours = lyapunov(p, Backlash.deadzone(), transient=tr, average=av, rtol=rtol, atol=rtol / 100)
+        out[w] = {
+            "scipy_seconds": t_scipy,
+            "gearsun_seconds": ours.seconds,
+            "ratio": t_scipy / ours.seconds,
+            "scipy_value": lam_scipy,
+            "gearsun_value": ours.value,
+            "periods": tr + av,
+        }
+    return out
+
+
+def canonical_map(n: int, rtol: float, method: str, early_stop: bool) -> dict:
+    omega = np.linspace(0.2, 2.0, n)
+    f_e = np.linspace(0.0, 0.4, n)
+    m = lyapunov_map(
+        Backlash.deadzone(),
+        omega,
+        f_e,
+        rtol=rtol,
+        atol=rtol / 100,
+        method=method,
+        early_stop=early_stop,
+        progress=False,
+        **LONG,
+    )
+    s = m.summary()
+    scale = (500 * 500) / (n * n)
+    return {
+        "grid": n,
+        "method": method,
+        "early_stop": early_stop,
+        "wall_seconds": m.wall_seconds,
+        "cpu_seconds": s["cpu_seconds"],
+        "extrapolated_500x500_wall_seconds": m.wall_seconds * scale,
+        "chaotic_fraction": s["chaotic_fraction"],
+        "early_stopped": s["early_stopped"],
+        "failed": s["failed"],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", type=int, default=50, help="sub-grid size for the map (50)")
+    ap.add_argument("--rtol", type=float, default=1e-9, help="tolerance for the timings (1e-9)")
+    ap.add_argument("--out", default="benchmarks/results.json")
+    args = ap.parse_args()
+    report = {"machine": machine(), "rtol": args.rtol}
+    report["tolerance_benettin"] = tolerance_study("benettin")
+    report["tolerance_tangent"] = tolerance_study("tangent")
+    report["per_point_benettin"] = per_point_times(args.rtol, "benettin", False)
+    report["per_point_tangent_early"] = per_point_times(args.rtol, "tangent", True)
+    report["scipy"] = scipy_ratio(args.rtol, (10, 20))
+    report["map_benettin"] = canonical_map(args.grid, args.rtol, "benettin", False)
+    report["map_tangent_early"] = canonical_map(args.grid, args.rtol, "tangent", True)
+    with open(args.out, "w") as fh:
+        json.dump(report, fh, indent=1, default=float)
+    print(json.dumps(report, indent=1, default=float))
+
+
+if __name__ == "__main__":
+    main()

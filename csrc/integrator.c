@@ -1,0 +1,190 @@
+/*
+ * integrator.c - the one place that calls the SUNDIALS integrators, so that
+ * the package (CVODE or ARKODE's explicit Runge-Kutta stepper) and the
+ * SUNDIALS version (6.x or 7.x) are decided here and nowhere else.
+ *
+ * CVODE (Adams or BDF) is the default.  ERKStep is offered because a
+ * multistep method restarts at order 1 after every kink of the dead zone,
+ * while a one-step method restarts at full order.
+ */
+#include <string.h>
+
+#include <arkode/arkode_erkstep.h>
+#include <sundials/sundials_version.h>
+
+#include "internal.h"
+
+/* ARKODE 7.1 replaced the stepper-specific setters and getters with
+ * ARKode* ones shared by all steppers (the old names are deprecated). */
+#if SUNDIALS_VERSION_MAJOR > 7 || (SUNDIALS_VERSION_MAJOR == 7 && SUNDIALS_VERSION_MINOR >= 1)
+#define GS_ARK(name) ARKode##name
+#else
+#define GS_ARK(name) ERKStep##name
+#endif
+
+#if SUNDIALS_VERSION_MAJOR < 7
+/* Failures are reported through gs_status; SUNDIALS must not print to stderr. */
+static void silent_cvode(int code, const char *module, const char *function, char *msg, void *data)
+{
+    (void)code;
+    (void)module;
+    (void)function;
+    (void)msg;
+    (void)data;
+}
+
+static void silent_arkode(int code, const char *module, const char *function, char *msg, void *data)
+{
+    silent_cvode(code, module, function, msg, data);
+}
+#endif
+
+int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0)
+{
+    int dim = (int)N_VGetLength(tr->y);
+    tr->erk = o->method == GS_METHOD_ERK;
+    if (tr->erk) {
+        tr->mem = ERKStepCreate(rhs, t0, tr->y, ctx);
+        if (tr->mem == NULL) {
+            return -1;
+        }
+#if SUNDIALS_VERSION_MAJOR < 7
+        if (ERKStepSetErrHandlerFn(tr->mem, silent_arkode, NULL) != ARK_SUCCESS) {
+            return -1;
+        }
+#endif
+        if (ERKStepSetTableNum(tr->mem, ARKODE_DORMAND_PRINCE_7_4_5) != ARK_SUCCESS ||
+            GS_ARK(SStolerances)(tr->mem, o->rtol, o->atol) != ARK_SUCCESS ||
+            GS_ARK(SetUserData)(tr->mem, tr) != ARK_SUCCESS ||
+            GS_ARK(SetMaxNumSteps)(tr->mem, o->max_steps) != ARK_SUCCESS) {
+            return -1;
+        }
+        if (o->max_step > 0.0 && GS_ARK(SetMaxStep)(tr->mem, o->max_step) != ARK_SUCCESS) {
+            return -1;
+        }
+        return 0;
+    }
+    tr->mem = CVodeCreate(o->method == GS_METHOD_BDF ? CV_BDF : CV_ADAMS, ctx);
+    if (tr->mem == NULL) {
+        return -1;
+    }
+#if SUNDIALS_VERSION_MAJOR < 7
+    if (CVodeSetErrHandlerFn(tr->mem, silent_cvode, NULL) != CV_SUCCESS) {
+        return -1;
+    }
+#endif
+    if (CVodeInit(tr->mem, rhs, t0, tr->y) != CV_SUCCESS ||
+        CVodeSStolerances(tr->mem, o->rtol, o->atol) != CV_SUCCESS ||
+        CVodeSetUserData(tr->mem, tr) != CV_SUCCESS ||
+        CVodeSetMaxNumSteps(tr->mem, o->max_steps) != CV_SUCCESS ||
+        CVodeSetNoInactiveRootWarn(tr->mem) != CV_SUCCESS) {
+        return -1;
+    }
+    if (o->max_step > 0.0 && CVodeSetMaxStep(tr->mem, o->max_step) != CV_SUCCESS) {
+        return -1;
+    }
+    if (o->method == GS_METHOD_BDF) {
+        tr->A = SUNDenseMatrix(dim, dim, ctx);
+        if (tr->A == NULL) {
+            return -1;
+        }
+        tr->LS = SUNLinSol_Dense(tr->y, tr->A, ctx);
+        if (tr->LS == NULL || CVodeSetLinearSolver(tr->mem, tr->LS, tr->A) != CV_SUCCESS) {
+            return -1;
+        }
+    } else {
+        tr->NLS = SUNNonlinSol_FixedPoint(tr->y, 0, ctx);
+        if (tr->NLS == NULL || CVodeSetNonlinearSolver(tr->mem, tr->NLS) != CV_SUCCESS) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+void gs_integ_free(gs_track_t *tr)
+{
+    if (tr->mem == NULL) {
+        return;
+    }
+    if (tr->erk) {
+#if SUNDIALS_VERSION_MAJOR > 7 || (SUNDIALS_VERSION_MAJOR == 7 && SUNDIALS_VERSION_MINOR >= 1)
+        ARKodeFree(&tr->mem);
+#else
+        ERKStepFree(&tr->mem);
+#endif
+    } else {
+        CVodeFree(&tr->mem);
+    }
+    tr->mem = NULL;
+}
+
+int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t)
+{
+    if (tr->erk) {
+        return ERKStepReInit(tr->mem, rhs, t, tr->y);
+    }
+    return CVodeReInit(tr->mem, t, tr->y);
+}
+
+int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g)
+{
+    if (tr->erk) {
+        /* ARKODE keeps the inactive-root warning switch in its root memory,
+         * which only exists once root functions are registered. */
+        int flag = GS_ARK(RootInit)(tr->mem, n_roots, g);
+        if (flag == ARK_SUCCESS && n_roots > 0) {
+            flag = GS_ARK(SetNoInactiveRootWarn)(tr->mem);
+        }
+        return flag;
+    }
+    return CVodeRootInit(tr->mem, n_roots, g);
+}
+
+int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
+{
+    sunrealtype t = tr->t;
+    int flag;
+    if (tr->erk) {
+        /* Land on tout instead of interpolating: the Lyapunov renormalisations
+         * and restarts then start from a step end, not a Hermite interpolant. */
+        if (tr->exact_outputs) {
+            GS_ARK(SetStopTime)(tr->mem, tout);
+        }
+        flag = GS_ARK(Evolve)(tr->mem, tout, tr->y, &t, ARK_NORMAL);
+        if (flag == ARK_TSTOP_RETURN) {
+            flag = ARK_SUCCESS;
+        }
+    } else {
+        flag = CVode(tr->mem, tout, tr->y, &t, CV_NORMAL);
+    }
+    *tret = t;
+    return flag; /* CV_ and ARK_ codes agree for every flag handled by the caller */
+}
+
+int gs_integ_root_info(gs_track_t *tr, int *found)
+{
+    if (tr->erk) {
+        return GS_ARK(GetRootInfo)(tr->mem, found);
+    }
+    return CVodeGetRootInfo(tr->mem, found);
+}
+
+void gs_integ_counters(const gs_track_t *tr, long *steps, long *rhs_evals)
+{
+    *steps = 0;
+    *rhs_evals = 0;
+    if (tr->mem == NULL) {
+        return;
+    }
+    if (tr->erk) {
+        GS_ARK(GetNumSteps)(tr->mem, steps);
+#if SUNDIALS_VERSION_MAJOR > 7 || (SUNDIALS_VERSION_MAJOR == 7 && SUNDIALS_VERSION_MINOR >= 2)
+        ARKodeGetNumRhsEvals(tr->mem, 0, rhs_evals);
+#else
+        ERKStepGetNumRhsEvals(tr->mem, rhs_evals);
+#endif
+    } else {
+        CVodeGetNumSteps(tr->mem, steps);
+        CVodeGetNumRhsEvals(tr->mem, rhs_evals);
+    }
+}
