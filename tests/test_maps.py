@@ -117,12 +117,13 @@ def test_kill_and_resume(tmp_path):
     deadline = time.time() + 120
     while len(list(store.glob("chunk_*.npz"))) < 2 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.02)
+    assert proc.poll() is None, "the run ended before it could be killed"
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     done_before = len(list(store.glob("chunk_*.npz")))
     assert 2 <= done_before < 8, "the run was not interrupted mid-way"
     assert not out.exists()
-    assert subprocess.run(args, timeout=300).returncode == 0
+    assert subprocess.run(args, timeout=300, cwd=tmp_path).returncode == 0
     resumed = LyapunovMap.load(out)
     fresh = lyapunov_map(
         Backlash.deadzone(),
