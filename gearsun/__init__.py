@@ -8,6 +8,10 @@ the distortion each approximation brings can be measured.
 
 from gearsun import reference
 from gearsun._core import SolverOptions
+from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation, npsi
+from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension
+from gearsun.analysis.poincare import PoincareSection, compare_sections, poincare_section, time_histories
+from gearsun.analysis.spectra import Spectrogram, Spectrum, spectrogram, spectrum
 from gearsun.errors import GearsunError, InputError, SolverError
 from gearsun.lyapunov import LyapunovResult, lyapunov
 from gearsun.maps import LyapunovMap, lyapunov_map
@@ -18,18 +22,31 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Backlash",
+    "BifurcationDiagram",
+    "CorrelationDimension",
     "GearPair",
     "GearsunError",
     "InputError",
     "LyapunovMap",
     "LyapunovResult",
     "ModelParams",
+    "PoincareSection",
     "SolverError",
     "SolverOptions",
+    "Spectrogram",
+    "Spectrum",
     "Trajectory",
     "__version__",
+    "bifurcation",
+    "compare_sections",
+    "correlation_dimension",
     "lyapunov",
     "lyapunov_map",
+    "npsi",
+    "poincare_section",
     "reference",
     "simulate",
+    "spectrogram",
+    "spectrum",
+    "time_histories",
 ]

@@ -97,3 +97,153 @@ def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = Non
     ax.set_ylabel(r"$F_e$")
     ax.set_title(f"{lmap.backlash.name}, zero initial conditions")
     return finish(fig, path)
+
+
+def _model_color(backlash: Any, i: int) -> str:
+    if backlash.model == "deadzone":
+        return DEADZONE_COLOR
+    return (APPROX_COLOR, "darkorange", "seagreen", "purple")[i % 4]
+
+
+def bifurcation_figure(diagram: Any, path: str | Path | None = None) -> Any:
+    """Maxima (navy) and minima (red) of x over the parameter, NPSI below (Fig. 4)."""
+    plt = _pyplot()
+    fig, (ax, ax_n) = plt.subplots(
+        2, 1, figsize=(7.5, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1.2]}
+    )
+    for v, mx, mn in zip(diagram.values, diagram.maxima, diagram.minima, strict=True):
+        ax.plot(np.full(mx.size, v), mx, ".", ms=1.0, color="navy", alpha=0.6)
+        ax.plot(np.full(mn.size, v), mn, ".", ms=1.0, color=DEADZONE_COLOR, alpha=0.6)
+    ax.plot([], [], "s", color="navy", ms=4, label="maxima")
+    ax.plot([], [], "s", color=DEADZONE_COLOR, ms=4, label="minima")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_ylabel("$x$")
+    ax.set_title(f"{diagram.backlash.name}: steady-state extrema, zero initial conditions")
+    ax_n.semilogy(diagram.values, np.maximum(diagram.npsi, 1), drawstyle="steps-mid", color="k", lw=0.8)
+    ax_n.set_ylabel("NPSI")
+    label = {"omega": r"$\omega$", "f_e": "$F_e$", "a1": "$a_1$"}[diagram.parameter]
+    ax_n.set_xlabel(label)
+    return finish(fig, path)
+
+
+def time_history_figure(trajectories: list[Any], path: str | Path | None = None) -> Any:
+    """x(t/T) of several models over the same window (red: dead zone)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.2))
+    for i, tr in enumerate(trajectories):
+        ax.plot(tr.t / tr.period, tr.x, color=_model_color(tr.backlash, i), lw=0.9, label=tr.backlash.name)
+    ax.set_xlabel(r"$\tau / T$")
+    ax.set_ylabel("$x$")
+    p = trajectories[0].params
+    ax.set_title(rf"$\omega$={p.omega:g}, $F_e$={p.f_e:g}")
+    ax.legend(fontsize=8, loc="upper right")
+    return finish(fig, path)
+
+
+def spectrum_figure(spectra: list[Any], path: str | Path | None = None, f_max: float = 3.0) -> Any:
+    """Amplitude spectra of several models (Fig. 5b), frequency in units of omega."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for i, s in enumerate(spectra):
+        keep = s.frequency <= f_max
+        ax.semilogy(
+            s.frequency[keep],
+            np.maximum(s.amplitude[keep], 1e-12),
+            color=_model_color(s.backlash, i),
+            lw=0.8,
+            label=s.backlash.name,
+        )
+    ax.set_xlabel(r"frequency / $\omega$")
+    ax.set_ylabel("amplitude of $x$")
+    ax.set_title(f"{spectra[0].settings['window']}-period window, {spectra[0].settings['window_fn']}")
+    ax.legend(fontsize=8)
+    return finish(fig, path)
+
+
+def poincare_figure(
+    sections: list[Any], path: str | Path | None = None, dimensions: list[Any] | None = None
+) -> Any:
+    """Poincaré sections of several models overlaid (Figs. 5c, 8)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    for i, s in enumerate(sections):
+        label = s.backlash.name
+        if dimensions is not None:
+            d = dimensions[i]
+            label += f"  $D_2$ = {d.value:.3f} ± {d.uncertainty:.3f}"
+        ax.plot(s.points[:, 0], s.points[:, 1], ".", ms=1.2, color=_model_color(s.backlash, i), label=label)
+    ax.set_xlabel("$x$")
+    ax.set_ylabel(r"$\dot x$")
+    p = sections[0].params
+    ax.set_title(rf"Poincaré section, $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
+    ax.legend(fontsize=7, markerscale=6)
+    return finish(fig, path)
+
+
+def corrdim_figure(dim: Any, ax: Any = None, path: str | Path | None = None) -> Any:
+    """log C(r) against log r with the fitted scaling region."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5, 4))
+    else:
+        fig = ax.figure
+    ok = dim.counts > 0
+    ax.loglog(dim.radii[ok], dim.counts[ok], "o", ms=3, color="k", label="C(r)")
+    lo, hi = dim.fit_range
+    sel = (dim.radii >= lo) & (dim.radii <= hi)
+    r = dim.radii[sel]
+    c0 = dim.counts[sel][0]
+    ax.loglog(
+        r,
+        c0 * (r / r[0]) ** dim.value,
+        "-",
+        color=DEADZONE_COLOR,
+        lw=2,
+        label=f"slope {dim.value:.3f} ± {dim.uncertainty:.3f}",
+    )
+    ax.axvspan(lo, hi, color=DEADZONE_COLOR, alpha=0.1)
+    ax.set_xlabel("$r$")
+    ax.set_ylabel("$C(r)$")
+    ax.legend(fontsize=8)
+    return finish(fig, path)
+
+
+def spectrogram_figure(sg: Any, path: str | Path | None = None) -> Any:
+    """Wavelet power map (left) and STFT magnitude (right), frequency in units of omega (Fig. 6)."""
+    plt = _pyplot()
+    from matplotlib.colors import LogNorm
+
+    fig, (ax_w, ax_s) = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    T = sg.params.period
+    power = np.maximum(sg.power, sg.power.max() * 1e-6)
+    mesh = ax_w.pcolormesh(
+        sg.t / T,
+        sg.frequency,
+        power,
+        shading="nearest",
+        cmap="jet",
+        norm=LogNorm(vmin=power.max() * 1e-4, vmax=power.max()),
+        rasterized=True,
+    )
+    fig.colorbar(mesh, ax=ax_w, label="wavelet power")
+    ax_w.set_yscale("log")
+    ax_w.set_xlabel(r"$\tau / T$")
+    ax_w.set_ylabel(r"frequency / $\omega$")
+    ax_w.set_title(f"{sg.backlash.name}: CWT ({sg.settings['wavelet']}), n = {sg.settings['n']}")
+    keep = sg.stft_frequency > 0
+    mag = np.maximum(sg.stft_magnitude[keep], sg.stft_magnitude.max() * 1e-6)
+    mesh2 = ax_s.pcolormesh(
+        sg.stft_t / T,
+        sg.stft_frequency[keep],
+        mag,
+        shading="nearest",
+        cmap="jet",
+        norm=LogNorm(vmin=mag.max() * 1e-4, vmax=mag.max()),
+        rasterized=True,
+    )
+    fig.colorbar(mesh2, ax=ax_s, label="STFT magnitude")
+    ax_s.set_xlabel(r"$\tau / T$")
+    ax_s.set_title("STFT (Hann)")
+    ax_s.set_ylim(sg.frequency.min(), sg.frequency.max())
+    ax_s.set_xlim(sg.t[0] / T, sg.t[-1] / T)
+    return finish(fig, path)

@@ -1,7 +1,6 @@
 import json
 import subprocess
 import sys
-import tempfile
 
 import pytest
 
@@ -160,6 +159,94 @@ def test_map_command(tmp_path, capsys):
     ],
 )
 def test_lyapunov_bad_input_exits_2(args):
+    res = run(*args)
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        [
+            "bifurcation",
+            "--omega",
+            "0.5:0.7:2",
+            "--transient",
+            "50",
+            "--record",
+            "20",
+            "--workers",
+            "1",
+            "--quiet",
+        ],
+        [
+            "bifurcation",
+            "--model",
+            "log",
+            "--parameter",
+            "a1",
+            "--values",
+            "60:685:2",
+            "--at-omega",
+            "0.5",
+            "--transient",
+            "50",
+            "--record",
+            "20",
+            "--workers",
+            "1",
+            "--quiet",
+        ],
+        [
+            "spectrum",
+            "--omega",
+            "0.5",
+            "--window",
+            "30",
+            "--transient",
+            "10",
+            "--with-deadzone",
+            "--model",
+            "log",
+            "--history",
+            "5",
+        ],
+        ["wavelet", "--omega", "0.5", "--window", "20", "--n", "256", "--transient", "10"],
+        [
+            "poincare",
+            "--points",
+            "300",
+            "--transient",
+            "20",
+            "--corrdim",
+            "--with-deadzone",
+            "--model",
+            "log",
+            "--a1",
+            "685",
+        ],
+    ],
+)
+def test_analysis_commands(tmp_path, capsys, args):
+    out, plot = tmp_path / "r.npz", tmp_path / "r.png"
+    assert main([*args, "--out", str(out), "--plot", str(plot), "--json"]) == 0
+    json.loads(capsys.readouterr().out)
+    assert out.exists() and plot.exists()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["bifurcation", "--omega", "0:1:3"],
+        ["bifurcation", "--parameter", "a1"],
+        ["spectrum", "--window", "1"],
+        ["wavelet", "--wavelet", "db4", "--window", "10", "--n", "256"],
+        ["poincare", "--points", "0"],
+        ["poincare", "--points", "20", "--corrdim"],
+    ],
+)
+def test_analysis_bad_input_exits_2(args):
     res = run(*args)
     assert res.returncode == 2, res.stderr
     assert "Traceback" not in res.stderr

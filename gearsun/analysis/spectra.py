@@ -1,0 +1,291 @@
+"""Amplitude spectra, wavelet and STFT spectrograms (paper Figs. 5b and 6).
+
+Frequencies are in units of the forcing frequency omega throughout (1.0 is
+the mesh frequency, 0.5 its first subharmonic).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import signal
+from scipy.interpolate import CubicSpline
+
+from gearsun import _validate
+from gearsun.errors import InputError
+from gearsun.params import Backlash, ModelParams
+from gearsun.results import load_npz, save_npz
+from gearsun.simulate import simulate
+
+#: Fine samples per forcing period used before resampling to the paper's n samples.
+_FINE_SAMPLES = 64
+
+
+def amplitude_spectrum(
+    x: np.ndarray, dt: float, omega: float, window: str = "hann"
+) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided amplitude spectrum of uniformly sampled ``x``.
+
+    The window's coherent gain is divided out, so a cosine of amplitude A
+    reads A at its frequency (within the window's scalloping loss when it
+    falls between bins). Returns (frequency in units of omega, amplitude).
+
+    Examples
+    --------
+    >>> t = np.arange(4096) * 0.05
+    >>> f, a = amplitude_spectrum(0.3 * np.cos(2.0 * t), 0.05, omega=1.0)
+    >>> round(float(f[np.argmax(a)]), 2), round(float(a.max()), 2)
+    (2.0, 0.3)
+    """
+    x = np.asarray(x, dtype=float)
+    w = signal.get_window(window, x.size, fftbins=True)
+    spec = np.fft.rfft((x - x.mean()) * w)
+    amp = 2.0 * np.abs(spec) / w.sum()
+    freq = np.fft.rfftfreq(x.size, dt) * 2.0 * math.pi / omega
+    return freq, amp
+
+
+def cwt_spectrogram(
+    x: np.ndarray, dt: float, omega: float, freqs: np.ndarray, wavelet: str = "cmor1.5-1.0"
+) -> np.ndarray:
+    """|CWT|^2 of ``x`` at ``freqs`` (units of omega), shape (len(freqs), len(x)).
+
+    Uses PyWavelets' continuous transform with a Gaussian-family wavelet
+    (complex Morlet by default; ``gausN`` / ``cgauN`` work too).
+    """
+    import pywt
+
+    f_abs = np.asarray(freqs, dtype=float) * omega / (2.0 * math.pi)  # cycles per unit time
+    scales = pywt.central_frequency(wavelet) / (f_abs * dt)
+    coefs, _ = pywt.cwt(np.asarray(x, dtype=float) - np.mean(x), scales, wavelet, sampling_period=dt)
+    return np.abs(coefs) ** 2
+
+
+def stft_spectrogram(
+    x: np.ndarray, dt: float, omega: float, segment: int = 256, hop: int = 16
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """STFT magnitude with a Hann window (scipy.signal.ShortTimeFFT).
+
+    Returns (times, frequencies in units of omega, |S|), |S| of shape (freqs, times).
+    """
+    win = signal.windows.hann(segment, sym=False)
+    sft = signal.ShortTimeFFT(win, hop=hop, fs=1.0 / dt, scale_to="magnitude")
+    s = np.abs(sft.stft(np.asarray(x, dtype=float) - np.mean(x)))
+    times = sft.t(len(x))
+    return times, sft.f * 2.0 * math.pi / omega, s
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Amplitude spectrum of x over a window of ``window`` forcing periods."""
+
+    params: ModelParams
+    backlash: Backlash
+    frequency: np.ndarray
+    amplitude: np.ndarray
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def peaks(self, n: int = 5) -> list[tuple[float, float]]:
+        """The ``n`` largest local maxima as (frequency / omega, amplitude)."""
+        idx, _ = signal.find_peaks(self.amplitude)
+        top = idx[np.argsort(self.amplitude[idx])[::-1][:n]]
+        return [(float(self.frequency[i]), float(self.amplitude[i])) for i in sorted(top)]
+
+    def save(self, path: str | Path) -> Path:
+        """Write to an ``.npz`` file with the parameters that made it."""
+        return save_npz(
+            path,
+            "spectrum",
+            {"params": self.params.to_dict(), "backlash": self.backlash.to_dict(), "settings": self.settings},
+            {"frequency": self.frequency, "amplitude": self.amplitude},
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> Spectrum:
+        """Read a file written by :meth:`save`."""
+        meta, a = load_npz(path, "spectrum")
+        return cls(
+            ModelParams(**meta["params"]),
+            Backlash.from_dict(meta["backlash"]),
+            a["frequency"],
+            a["amplitude"],
+            meta["settings"],
+        )
+
+
+@dataclass(frozen=True)
+class Spectrogram:
+    """Wavelet (and STFT) time-frequency maps of x over a window."""
+
+    params: ModelParams
+    backlash: Backlash
+    t: np.ndarray
+    x: np.ndarray
+    frequency: np.ndarray
+    power: np.ndarray
+    stft_t: np.ndarray
+    stft_frequency: np.ndarray
+    stft_magnitude: np.ndarray
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    _ARRAYS = ("t", "x", "frequency", "power", "stft_t", "stft_frequency", "stft_magnitude")
+
+    def active_band(self, fraction: float = 0.1) -> tuple[float, float]:
+        """The frequency range (units of omega) whose time-averaged power exceeds
+        ``fraction`` of the largest (how the paper describes Fig. 6's activity)."""
+        mean = self.power.mean(axis=1)
+        on = self.frequency[mean >= fraction * mean.max()]
+        return float(on.min()), float(on.max())
+
+    def save(self, path: str | Path) -> Path:
+        """Write to an ``.npz`` file with the parameters that made it."""
+        return save_npz(
+            path,
+            "spectrogram",
+            {"params": self.params.to_dict(), "backlash": self.backlash.to_dict(), "settings": self.settings},
+            {k: getattr(self, k) for k in self._ARRAYS},
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> Spectrogram:
+        """Read a file written by :meth:`save`."""
+        meta, a = load_npz(path, "spectrogram")
+        return cls(
+            ModelParams(**meta["params"]),
+            Backlash.from_dict(meta["backlash"]),
+            settings=meta["settings"],
+            **a,
+        )
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Wavelet map beside the STFT spectrogram (Fig. 6)."""
+        from gearsun import plots
+
+        return plots.spectrogram_figure(self, path)
+
+
+def _window_samples(
+    params: ModelParams, backlash: Backlash, transient: int, window: int, rtol: float, atol: float
+) -> tuple[np.ndarray, np.ndarray]:
+    traj = simulate(
+        params,
+        backlash,
+        periods=window,
+        samples_per_period=_FINE_SAMPLES,
+        transient=transient,
+        rtol=rtol,
+        atol=atol,
+        extrema=False,
+        kinks=False,
+    )
+    return traj.t, traj.x
+
+
+def spectrum(
+    params: ModelParams,
+    backlash: Backlash,
+    window: int = 350,
+    transient: int = 200,
+    samples_per_period: int = 64,
+    window_fn: str = "hann",
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> Spectrum:
+    """Amplitude-frequency spectrum of x over ``window`` forcing periods (paper: 350).
+
+    Examples
+    --------
+    >>> s = spectrum(ModelParams.paper().replace(omega=0.5), Backlash.deadzone(), window=50)
+    >>> round(s.peaks(1)[0][0], 2)  # the forced response at the mesh frequency
+    1.0
+    """
+    window = _validate.count("window", window, minimum=2)
+    transient = _validate.count("transient", transient, minimum=0)
+    spp = _validate.count("samples_per_period", samples_per_period, minimum=4, maximum=10**4)
+    try:
+        signal.get_window(window_fn, 8)
+    except ValueError as exc:
+        raise InputError(f"window_fn: {exc}") from None
+    traj = simulate(
+        params,
+        backlash,
+        periods=window,
+        samples_per_period=spp,
+        transient=transient,
+        rtol=rtol,
+        atol=atol,
+        extrema=False,
+        kinks=False,
+    )
+    x = traj.x[:-1]  # whole periods: the last sample starts the next one
+    freq, amp = amplitude_spectrum(x, params.period / spp, params.omega, window_fn)
+    settings = {
+        "window": window,
+        "transient": transient,
+        "samples_per_period": spp,
+        "window_fn": window_fn,
+        "rtol": rtol,
+        "atol": atol,
+    }
+    return Spectrum(params, backlash, freq, amp, settings)
+
+
+def spectrogram(
+    params: ModelParams,
+    backlash: Backlash,
+    window: int = 400,
+    n: int = 2**11,
+    transient: int = 200,
+    wavelet: str = "cmor1.5-1.0",
+    f_min: float = 0.01,
+    f_max: float | None = None,
+    n_freqs: int = 160,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> Spectrogram:
+    """Wavelet and STFT spectrograms of x: ``n`` samples (paper: 2^11) over
+    ``window`` forcing periods (paper: 400), frequencies in units of omega.
+
+    The solution is integrated at 64 samples per period and resampled to the
+    n uniform samples by a cubic spline.
+    """
+    window = _validate.count("window", window, minimum=2)
+    n = _validate.count("n", n, minimum=64, maximum=2**22)
+    n_freqs = _validate.count("n_freqs", n_freqs, minimum=2, maximum=4096)
+    transient = _validate.count("transient", transient, minimum=0)
+    import pywt
+
+    try:
+        pywt.ContinuousWavelet(wavelet)
+    except ValueError:
+        raise InputError(
+            f"wavelet must be a continuous PyWavelets wavelet (e.g. cmor1.5-1.0, gaus1, "
+            f"cgau2), got {wavelet!r}"
+        ) from None
+    t_fine, x_fine = _window_samples(params, backlash, transient, window, rtol, atol)
+    t = np.linspace(t_fine[0], t_fine[-1], n, endpoint=False)
+    x = CubicSpline(t_fine, x_fine)(t)
+    dt = t[1] - t[0]
+    nyquist = math.pi / dt / params.omega  # in units of omega
+    f_max = nyquist if f_max is None else _validate.real("f_max", f_max, minimum=0.0, strict=True)
+    f_min = _validate.real("f_min", f_min, minimum=0.0, strict=True)
+    if not f_min < f_max <= nyquist * (1 + 1e-12):
+        raise InputError(f"need 0 < f_min < f_max <= {nyquist:.3g} (the Nyquist frequency / omega)")
+    freqs = np.geomspace(f_min, f_max, n_freqs)
+    power = cwt_spectrogram(x, dt, params.omega, freqs, wavelet)
+    segment = min(256, n // 4)
+    st_t, st_f, st_s = stft_spectrogram(x, dt, params.omega, segment=segment, hop=max(1, segment // 16))
+    settings = {
+        "window": window,
+        "n": n,
+        "transient": transient,
+        "wavelet": wavelet,
+        "rtol": rtol,
+        "atol": atol,
+        "stft_segment": segment,
+    }
+    return Spectrogram(params, backlash, t, x, freqs, power, st_t + t[0], st_f, st_s, settings)

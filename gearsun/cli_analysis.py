@@ -1,0 +1,196 @@
+"""Subcommands ``gearsun bifurcation``, ``spectrum``, ``wavelet`` and ``poincare``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from gearsun.errors import InputError
+from gearsun.params import Backlash
+
+
+def _outputs(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", type=Path, help="write the result (.npz)")
+    p.add_argument("--plot", type=Path, help="write the figure (.png, .pdf, .svg)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary")
+
+
+def _report(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
+    from gearsun.cli import print_json
+
+    if args.out:
+        result.save(args.out)
+    if args.plot:
+        figure(args.plot)
+    if args.json:
+        print_json(summary)
+    else:
+        for k, v in summary.items():
+            if not isinstance(v, (list, dict)):
+                print(f"{k}: {v}")
+        for what, where in (("data", args.out), ("figure", args.plot)):
+            if where:
+                print(f"{what} written to {where}")
+
+
+def cmd_bifurcation(args: argparse.Namespace) -> int:
+    from gearsun.analysis.bifurcation import bifurcation
+    from gearsun.cli import model_from_args, parse_range, tolerances
+
+    values = parse_range(args.values if args.values else args.omega, "values" if args.values else "omega")
+    if args.parameter != "omega" and not args.values:
+        raise InputError(f"--parameter {args.parameter} needs --values START:STOP:N")
+    base, backlash = model_from_args(args, args.at_omega)
+    d = bifurcation(
+        backlash,
+        omega=values,
+        values=values,
+        parameter=args.parameter,
+        base=base,
+        transient=args.transient,
+        record=args.record,
+        workers=args.workers,
+        store=args.store,
+        progress=not args.quiet,
+        **tolerances(args, 1e-9, 1e-11),
+    )
+    _report(args, d, d.to_dict(), d.plot)
+    return 0
+
+
+def _models(args: argparse.Namespace) -> tuple[Any, list[Backlash]]:
+    from gearsun.cli import model_from_args
+
+    params, backlash = model_from_args(args, args.omega)
+    models = [backlash]
+    if args.with_deadzone and backlash.model != "deadzone":
+        models.insert(0, Backlash.deadzone())
+    return params, models
+
+
+def cmd_spectrum(args: argparse.Namespace) -> int:
+    from gearsun import plots
+    from gearsun.analysis.poincare import time_histories
+    from gearsun.analysis.spectra import spectrum
+    from gearsun.cli import tolerances
+
+    params, models = _models(args)
+    tol = tolerances(args, 1e-9, 1e-11)
+    spectra = [spectrum(params, m, window=args.window, transient=args.transient, **tol) for m in models]
+    summary = {
+        "params": params.to_dict(),
+        "window": args.window,
+        "peaks": {s.backlash.name: s.peaks(args.peaks) for s in spectra},
+    }
+
+    def figure(path: Path) -> None:
+        plots.spectrum_figure(spectra, path)
+        if args.history:
+            trajs = time_histories(params, models, periods=args.history, transient=args.transient, **tol)
+            plots.time_history_figure(trajs, path.with_name(path.stem + "-history" + path.suffix))
+
+    _report(args, spectra[-1], summary, figure)
+    return 0
+
+
+def cmd_wavelet(args: argparse.Namespace) -> int:
+    from gearsun.analysis.spectra import spectrogram
+    from gearsun.cli import model_from_args, tolerances
+
+    params, backlash = model_from_args(args, args.omega)
+    sg = spectrogram(
+        params,
+        backlash,
+        window=args.window,
+        n=args.n,
+        transient=args.transient,
+        wavelet=args.wavelet,
+        **tolerances(args, 1e-9, 1e-11),
+    )
+    lo, hi = sg.active_band()
+    summary = {
+        "params": params.to_dict(),
+        "backlash": backlash.to_dict(),
+        "settings": sg.settings,
+        "active_band": [lo, hi],
+    }
+    _report(args, sg, summary, sg.plot)
+    return 0
+
+
+def cmd_poincare(args: argparse.Namespace) -> int:
+    from gearsun import plots
+    from gearsun.analysis.corrdim import relative_error
+    from gearsun.analysis.poincare import poincare_section
+    from gearsun.cli import tolerances
+
+    params, models = _models(args)
+    tol = tolerances(args, 1e-9, 1e-11)
+    sections = [
+        poincare_section(params, m, n_points=args.points, transient=args.transient, **tol) for m in models
+    ]
+    dims = [s.correlation_dimension() for s in sections] if args.corrdim else None
+    summary: dict[str, Any] = {
+        "params": params.to_dict(),
+        "points": args.points,
+        "models": [m.name for m in models],
+    }
+    if dims:
+        summary["correlation_dimension"] = {m.name: d.to_dict() for m, d in zip(models, dims, strict=True)}
+        if len(dims) == 2:
+            summary["relative_error"] = relative_error(dims[1], dims[0])
+    _report(args, sections[-1], summary, lambda path: plots.poincare_figure(sections, path, dims))
+    return 0
+
+
+def register(sub: Any) -> dict[str, Any]:
+    """Add the analysis subcommands to ``sub``; returns their functions."""
+    from gearsun.cli import add_model_args
+
+    b = sub.add_parser("bifurcation", help="bifurcation and NPSI diagram (paper Fig. 4)")
+    add_model_args(b)
+    b.add_argument("--omega", default="0.2:2.0:300", help="START:STOP:N of omega (0.2:2.0:300)")
+    b.add_argument("--parameter", choices=("omega", "f_e", "a1"), default="omega", help="swept parameter")
+    b.add_argument("--values", help="START:STOP:N of the swept parameter when it is not omega")
+    b.add_argument("--at-omega", type=float, default=1.05, help="omega when sweeping another parameter")
+    b.add_argument("--transient", type=int, default=300, help="periods discarded at each value (300)")
+    b.add_argument("--record", type=int, default=100, help="periods recorded at each value (100)")
+    b.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    b.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
+    b.add_argument("--quiet", action="store_true", help="no progress bar")
+    _outputs(b)
+
+    s = sub.add_parser("spectrum", help="amplitude spectrum and time history (paper Fig. 5)")
+    add_model_args(s)
+    s.add_argument("--omega", type=float, default=1.05, help="omega (1.05)")
+    s.add_argument("--window", type=int, default=350, help="periods in the FFT window (350)")
+    s.add_argument("--transient", type=int, default=200, help="periods discarded (200)")
+    s.add_argument("--peaks", type=int, default=5, help="peaks listed (5)")
+    s.add_argument("--history", type=int, default=20, help="periods of the time-history figure (20)")
+    s.add_argument("--with-deadzone", action="store_true", help="overlay the exact dead zone")
+    _outputs(s)
+
+    w = sub.add_parser("wavelet", help="wavelet and STFT spectrograms (paper Fig. 6)")
+    add_model_args(w)
+    w.add_argument("--omega", type=float, default=1.05, help="omega (1.05)")
+    w.add_argument("--window", type=int, default=400, help="periods in the window (400)")
+    w.add_argument("--n", type=int, default=2048, help="samples in the window (2048)")
+    w.add_argument("--transient", type=int, default=200, help="periods discarded (200)")
+    w.add_argument("--wavelet", default="cmor1.5-1.0", help="PyWavelets continuous wavelet (cmor1.5-1.0)")
+    _outputs(w)
+
+    pc = sub.add_parser("poincare", help="Poincaré section and correlation dimension (paper Figs. 5c, 8)")
+    add_model_args(pc)
+    pc.add_argument("--omega", type=float, default=1.05, help="omega (1.05)")
+    pc.add_argument("--points", type=int, default=5000, help="stroboscopic points (5000)")
+    pc.add_argument("--transient", type=int, default=200, help="periods discarded (200)")
+    pc.add_argument("--corrdim", action="store_true", help="Grassberger-Procaccia correlation dimension")
+    pc.add_argument("--with-deadzone", action="store_true", help="overlay the exact dead zone")
+    _outputs(pc)
+    return {
+        "bifurcation": cmd_bifurcation,
+        "spectrum": cmd_spectrum,
+        "wavelet": cmd_wavelet,
+        "poincare": cmd_poincare,
+    }
