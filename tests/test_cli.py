@@ -1,6 +1,7 @@
 import json
 import subprocess
 import sys
+import tempfile
 
 import pytest
 
@@ -8,8 +9,13 @@ from gearsun.cli import main
 
 
 def run(*args):
+    # outside the source tree, so that the installed package (with its compiled core) is imported
     return subprocess.run(
-        [sys.executable, "-m", "gearsun", *args], capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "gearsun", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tempfile.gettempdir(),
     )
 
 

@@ -111,8 +111,9 @@ def test_kill_and_resume(tmp_path):
         str(out),
         "--quiet",
     ]
+    # outside the source tree, so that the installed package (with its compiled core) is imported
     proc = subprocess.Popen(
-        args, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        args, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path
     )
     deadline = time.time() + 120
     while len(list(store.glob("chunk_*.npz"))) < 2 and time.time() < deadline and proc.poll() is None:
