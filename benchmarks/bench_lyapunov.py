@@ -13,6 +13,7 @@ import json
 import os
 import platform
 import subprocess
+import sys
 import time
 from datetime import datetime, timezone
 
@@ -74,7 +75,11 @@ def tolerance_study(method: str) -> dict:
     return out
 
 
-def per_point_times(rtol: float, method: str, early_stop: bool) -> dict:
+#: (method, solver, early_stop): the paper's algorithm, then the fast paths.
+CONFIGS = (("benettin", "adams", False), ("tangent", "adams", True), ("tangent", "erk", True))
+
+
+def per_point_times(rtol: float, method: str, solver: str, early_stop: bool) -> dict:
     rows = {}
     for b in MODELS:
         times, values = [], []
@@ -86,6 +91,7 @@ def per_point_times(rtol: float, method: str, early_stop: bool) -> dict:
                 rtol=rtol,
                 atol=rtol / 100,
                 early_stop=early_stop,
+                solver=solver,
                 **LONG,
             )
             times.append(r.seconds)
@@ -115,7 +121,7 @@ def scipy_ratio(rtol: float, periods: tuple[int, int]) -> dict:
     return out
 
 
-def canonical_map(n: int, rtol: float, method: str, early_stop: bool) -> dict:
+def canonical_map(n: int, rtol: float, method: str, solver: str, early_stop: bool) -> dict:
     omega = np.linspace(0.2, 2.0, n)
     f_e = np.linspace(0.0, 0.4, n)
     m = lyapunov_map(
@@ -125,6 +131,7 @@ def canonical_map(n: int, rtol: float, method: str, early_stop: bool) -> dict:
         rtol=rtol,
         atol=rtol / 100,
         method=method,
+        solver=solver,
         early_stop=early_stop,
         progress=False,
         **LONG,
@@ -134,6 +141,7 @@ def canonical_map(n: int, rtol: float, method: str, early_stop: bool) -> dict:
     return {
         "grid": n,
         "method": method,
+        "solver": solver,
         "early_stop": early_stop,
         "wall_seconds": m.wall_seconds,
         "cpu_seconds": s["cpu_seconds"],
@@ -147,20 +155,26 @@ def canonical_map(n: int, rtol: float, method: str, early_stop: bool) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", type=int, default=50, help="sub-grid size for the map (50)")
-    ap.add_argument("--rtol", type=float, default=1e-9, help="tolerance for the timings (1e-9)")
+    ap.add_argument("--rtol", type=float, default=1e-8, help="tolerance for the timings (1e-8)")
     ap.add_argument("--out", default="benchmarks/results.json")
     args = ap.parse_args()
-    report = {"machine": machine(), "rtol": args.rtol}
+    report = {"machine": machine(), "rtol": args.rtol, "command": " ".join(sys.argv)}
     report["tolerance_benettin"] = tolerance_study("benettin")
     report["tolerance_tangent"] = tolerance_study("tangent")
-    report["per_point_benettin"] = per_point_times(args.rtol, "benettin", False)
-    report["per_point_tangent_early"] = per_point_times(args.rtol, "tangent", True)
+    for method, solver, early in CONFIGS:
+        report[f"per_point {_tag(method, solver, early)}"] = per_point_times(args.rtol, method, solver, early)
     report["scipy"] = scipy_ratio(args.rtol, (10, 20))
-    report["map_benettin"] = canonical_map(args.grid, args.rtol, "benettin", False)
-    report["map_tangent_early"] = canonical_map(args.grid, args.rtol, "tangent", True)
+    for method, solver, early in CONFIGS:
+        report[f"map {_tag(method, solver, early)}"] = canonical_map(
+            args.grid, args.rtol, method, solver, early
+        )
     with open(args.out, "w") as fh:
         json.dump(report, fh, indent=1, default=float)
     print(json.dumps(report, indent=1, default=float))
+
+
+def _tag(method: str, solver: str, early: bool) -> str:
+    return f"{method}-{solver}" + ("-early" if early else "")
 
 
 if __name__ == "__main__":
