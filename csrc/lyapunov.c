@@ -95,10 +95,13 @@ static long orbit_period(const strobe_history_t *h, long max_k, double tol)
     return 0;
 }
 
-/* Exponents of the k-period orbit through (x, v) at period index n. */
-static gs_status floquet(gs_solver_t *s, long n, double x, double v, long k, gs_lyap_result_t *res)
+/* Exponents of the k-period orbit through (x, v) at period index n, on a
+ * track the main computation does not use.  *attracting is set when the
+ * orbit is stable (largest exponent < 0): only then is it the attractor the
+ * trajectory has settled on, rather than a chance near-return in chaos. */
+static gs_status floquet(gs_solver_t *s, gs_track_t *tr, long n, double x, double v, long k,
+                         gs_lyap_result_t *res, int *attracting)
 {
-    gs_track_t *tr = &s->track[2];
     const double T = s->period;
     double y0[6] = {x, v, 1.0, 0.0, 0.0, 1.0};
     gs_status st = gs_track_start(s, tr, 2, 0, (double)n * T, y0);
@@ -122,9 +125,12 @@ static gs_status floquet(gs_solver_t *s, long n, double x, double v, long k, gs_
         big = 0.5 * fabs(trace) + 0.5 * root;
     }
     double small = fabs(det) / big; /* the product of the multipliers is det */
-    res->lambda1 = log(big) / ((double)k * T);
-    res->lambda2 = log(small) / ((double)k * T);
-    res->orbit_period = k;
+    *attracting = big < 1.0;
+    if (*attracting) {
+        res->lambda1 = log(big) / ((double)k * T);
+        res->lambda2 = log(small) / ((double)k * T);
+        res->orbit_period = k;
+    }
     return GS_OK;
 }
 
@@ -192,9 +198,13 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
             strobe_push(&hist, y[0], y[1]);
             long k = orbit_period(&hist, r->max_orbit_period, r->periodic_tol);
             if (k > 0) {
-                st = floquet(s, n, y[0], y[1], k, res);
-                res->periods_done = n + k;
-                break;
+                int attracting = 0;
+                st = floquet(s, tangent ? &s->track[1] : &s->track[2], n, y[0], y[1], k, res,
+                             &attracting);
+                if (st != GS_OK || attracting) {
+                    res->periods_done = n + k;
+                    break;
+                }
             }
         }
         const int in_window = n > r->transient;
