@@ -81,6 +81,7 @@ typedef struct {
     double max_step;           /* largest step, 0 for no limit */
     long max_steps;            /* most internal steps between two outputs (> 0) */
     int method;                /* enum gs_method */
+    int free_flight;           /* dead zone: the motion inside |x| <= 1 in closed form (default 1) */
 } gs_options_t;
 
 typedef struct {

@@ -72,6 +72,13 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret);
 int gs_integ_root_info(gs_track_t *tr, int *found);
 void gs_integ_counters(const gs_track_t *tr, long *steps, long *rhs_evals);
 
+/* flight.c: the dead zone's free flight in closed form */
+int gs_flight_applies(const struct gs_solver *s, const gs_track_t *tr);
+gs_status gs_flight_advance(struct gs_solver *s, gs_track_t *tr, double tout, gs_recorder_t *rec,
+                            int *exited);
+void gs_record_extremum(gs_recorder_t *rec, double t, double x, double v, int is_max);
+void gs_record_kink(gs_recorder_t *rec, double t, double x);
+
 double gs_backlash_f(const gs_backlash_t *b, double x);
 double gs_backlash_df(const gs_backlash_t *b, double x);
 

@@ -98,6 +98,7 @@ void gs_options_default(gs_options_t *o)
     o->max_step = 0.0;
     o->max_steps = 100000;
     o->method = GS_METHOD_ADAMS;
+    o->free_flight = 1;
 }
 
 void gs_sim_request_default(gs_sim_request_t *r)
@@ -129,6 +130,7 @@ gs_status gs_options_check(const gs_options_t *o)
     }
     if (!isfinite(o->rtol) || o->rtol <= 0.0 || !isfinite(o->atol) || o->atol <= 0.0 ||
         !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
+        (o->free_flight != 0 && o->free_flight != 1) ||
         (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF && o->method != GS_METHOD_ERK)) {
         return GS_ERR_OPTIONS;
     }
@@ -326,10 +328,52 @@ static int region_after(int root, int direction)
     return direction > 0 ? 0 : -1;
 }
 
+void gs_record_extremum(gs_recorder_t *rec, double t, double x, double v, int is_max)
+{
+    if (t < rec->record_from) {
+        return;
+    }
+    if (rec->n_ext < rec->ext_cap) {
+        rec->ext_t[rec->n_ext] = t;
+        rec->ext_x[rec->n_ext] = x;
+        rec->ext_v[rec->n_ext] = v;
+        rec->ext_is_max[rec->n_ext] = is_max;
+    }
+    rec->n_ext++;
+}
+
+void gs_record_kink(gs_recorder_t *rec, double t, double x)
+{
+    if (t < rec->record_from) {
+        return;
+    }
+    if (rec->n_kinks < rec->kink_cap) {
+        rec->kink_t[rec->n_kinks] = t;
+        rec->kink_x[rec->n_kinks] = x;
+    }
+    rec->n_kinks++;
+}
+
 gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec)
 {
     int stalled = 0;
     while (tr->t != tout) {
+        if (gs_flight_applies(s, tr)) {
+            int exited = 0;
+            gs_status st = gs_flight_advance(s, tr, tout, rec, &exited);
+            if (st != GS_OK) {
+                return st;
+            }
+            if (!exited) {
+                break;
+            }
+            /* Contact begins: CVODE resumes from the exit, with no history. */
+            st = gs_track_restart(s, tr);
+            if (st != GS_OK) {
+                return st;
+            }
+            continue;
+        }
         double tret;
         int flag = gs_integ_evolve(tr, tout, &tret);
         stalled = (tret == tr->t) ? stalled + 1 : 0;
@@ -356,15 +400,8 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             return GS_ERR_SOLVER;
         }
         const sunrealtype *y = N_VGetArrayPointer(tr->y);
-        if (tr->extremum_root >= 0 && found[tr->extremum_root] != 0 && rec != NULL &&
-            tret >= rec->record_from) {
-            if (rec->n_ext < rec->ext_cap) {
-                rec->ext_t[rec->n_ext] = tret;
-                rec->ext_x[rec->n_ext] = y[0];
-                rec->ext_v[rec->n_ext] = y[1];
-                rec->ext_is_max[rec->n_ext] = found[tr->extremum_root] < 0;
-            }
-            rec->n_ext++;
+        if (tr->extremum_root >= 0 && found[tr->extremum_root] != 0 && rec != NULL) {
+            gs_record_extremum(rec, tret, y[0], y[1], found[tr->extremum_root] < 0);
         }
         if (s->backlash.model != GS_MODEL_DEADZONE) {
             continue;
@@ -380,12 +417,11 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         }
         tr->region = region;
         tr->stats.kinks++;
-        if (rec != NULL && tret >= rec->record_from) {
-            if (rec->n_kinks < rec->kink_cap) {
-                rec->kink_t[rec->n_kinks] = tret;
-                rec->kink_x[rec->n_kinks] = y[0];
-            }
-            rec->n_kinks++;
+        if (rec != NULL) {
+            gs_record_kink(rec, tret, y[0]);
+        }
+        if (gs_flight_applies(s, tr)) {
+            continue; /* the flight is closed-form; CVODE restarts when it ends */
         }
         /* The right-hand side's derivative jumps at the kink; a multistep
          * method must not carry its history across it. */

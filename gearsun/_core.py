@@ -60,6 +60,9 @@ class SolverOptions:
     ``method`` is ``"adams"`` (Adams-Moulton, fixed-point iteration) or
     ``"bdf"`` (BDF, Newton with a dense linear solver) or ``"erk"`` (ARKODE's
     explicit Dormand-Prince 5(4) Runge-Kutta, which restarts at full order after a kink).
+    ``free_flight``: the dead zone's motion inside the backlash, where f = 0 and
+    the equation is linear, is evaluated in closed form; the integrator runs
+    only during contact.
     """
 
     rtol: float = 1e-9
@@ -67,6 +70,7 @@ class SolverOptions:
     method: str = "adams"
     max_step: float = 0.0
     max_steps: int = 100000
+    free_flight: bool = True
 
     def __post_init__(self) -> None:
         from gearsun import _validate
@@ -96,6 +100,7 @@ def _options(o: SolverOptions) -> Any:
     c = ffi.new("gs_options_t *")
     c.rtol, c.atol, c.max_step, c.max_steps = o.rtol, o.atol, o.max_step, o.max_steps
     c.method = METHOD_CODES[o.method]
+    c.free_flight = int(o.free_flight)
     return c
 
 

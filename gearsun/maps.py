@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -119,6 +120,7 @@ def lyapunov_map(
     rtol: float = 1e-9,
     atol: float = 1e-11,
     solver: str = "adams",
+    free_flight: bool = True,
     **lyapunov_options: Any,
 ) -> LyapunovMap:
     """Largest Lyapunov exponent over the grid ``f_e`` x ``omega``.
@@ -142,7 +144,7 @@ def lyapunov_map(
         A progress bar with ETA on a terminal.
     chunk_rows:
         Grid rows (f_e values) per chunk, each one C batch call.
-    rtol, atol, solver, **lyapunov_options:
+    rtol, atol, solver, free_flight, **lyapunov_options:
         As :func:`gearsun.lyapunov` (transient, average, eps0, renorm_periods,
         method, x0, v0, spectrum, early_stop, max_orbit_period, periodic_tol).
 
@@ -163,17 +165,11 @@ def lyapunov_map(
     fe_arr = _validate.grid("f_e", f_e)
     settings = lyapunov_settings(**lyapunov_options)
     _check_eps0(settings["eps0"])
-    options = SolverOptions(rtol=rtol, atol=atol, method=solver)
+    options = SolverOptions(rtol=rtol, atol=atol, method=solver, free_flight=free_flight)
     chunk_rows = _validate.count("chunk_rows", chunk_rows, minimum=1)
     if workers is not None:
         workers = _validate.count("workers", workers, minimum=1, maximum=4096)
-    opts = {
-        "rtol": options.rtol,
-        "atol": options.atol,
-        "method": options.method,
-        "max_step": options.max_step,
-        "max_steps": options.max_steps,
-    }
+    opts = dataclasses.asdict(options)
     n_rows, n_cols = fe_arr.size, omega_arr.size
     rows = [list(range(r, min(r + chunk_rows, n_rows))) for r in range(0, n_rows, chunk_rows)]
     tasks = []

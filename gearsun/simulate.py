@@ -112,6 +112,7 @@ def simulate(
     method: str = "adams",
     max_step: float = 0.0,
     max_steps: int = 100000,
+    free_flight: bool = True,
 ) -> Trajectory:
     """Integrate eq. (5) and record the window after ``transient`` periods.
 
@@ -136,6 +137,9 @@ def simulate(
         Phase in [0, 1) of the stroboscopic points within the period.
     extrema, kinks:
         Whether to record extrema of x and kink times.
+    free_flight:
+        Dead zone: evaluate the motion inside the backlash (f = 0, a linear
+        equation) in closed form and integrate only the contact phases.
 
     Examples
     --------
@@ -154,7 +158,9 @@ def simulate(
         raise InputError(f"poincare_phase must be < 1, got {poincare_phase}")
     if periods * max(samples_per_period, 1) > 10**9:
         raise InputError("periods * samples_per_period is too large (> 1e9 samples)")
-    options = SolverOptions(rtol=rtol, atol=atol, method=method, max_step=max_step, max_steps=max_steps)
+    options = SolverOptions(
+        rtol=rtol, atol=atol, method=method, max_step=max_step, max_steps=max_steps, free_flight=free_flight
+    )
     with _core.Solver(params, backlash, options) as solver:
         out = solver.simulate(
             x0=x0,
@@ -178,6 +184,7 @@ def simulate(
         "method": method,
         "max_step": max_step,
         "max_steps": max_steps,
+        "free_flight": free_flight,
         "x_end": out["x_end"],
         "v_end": out["v_end"],
     }

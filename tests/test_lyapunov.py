@@ -167,3 +167,12 @@ def test_benettin_against_scipy_reference():
 def test_bad_input(kwargs, name):
     with pytest.raises(InputError, match=name):
         lyapunov(PAPER, DZ, **kwargs)
+
+
+@pytest.mark.parametrize("omega", [0.5, 0.7, 1.8])
+def test_free_flight_does_not_change_periodic_exponents(omega):
+    p = PAPER.replace(omega=omega)
+    a = lyapunov(p, DZ, method="tangent", transient=100, average=100)
+    b = lyapunov(p, DZ, method="tangent", transient=100, average=100, free_flight=False)
+    assert a.value == pytest.approx(b.value, abs=1e-5)
+    assert a.stats["steps"] < b.stats["steps"]

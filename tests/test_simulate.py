@@ -105,7 +105,7 @@ def test_other_integrators_match_scipy(method):
 
 def test_erk_failure_names_the_arkode_flag():
     with pytest.raises(SolverError) as info:
-        simulate(PAPER, Backlash.deadzone(), periods=50, max_steps=10, method="erk")
+        simulate(PAPER, Backlash.log(60.0), periods=50, max_steps=10, method="erk")
     assert info.value.flag == "ARK_TOO_MUCH_WORK"
 
 
@@ -171,3 +171,34 @@ def test_divergence_is_reported():
     # a negative-stiffness linear spring escapes to infinity
     with pytest.raises(SolverError, match="diverged"):
         simulate(PAPER.replace(f_av=1.0), Backlash.cubic(a1=-1.0, a2=0.0), periods=500, rtol=1e-6)
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.05, 1.4])
+def test_closed_form_free_flight_matches_integrated_flight(omega):
+    p = PAPER.replace(omega=omega)
+    a = simulate(p, Backlash.deadzone(), periods=10, samples_per_period=16, rtol=1e-11, atol=1e-13)
+    b = simulate(
+        p, Backlash.deadzone(), periods=10, samples_per_period=16, rtol=1e-11, atol=1e-13, free_flight=False
+    )
+    assert np.max(np.abs(a.x - b.x)) <= 1e-7
+    np.testing.assert_allclose(a.kink_times, b.kink_times, atol=1e-7)
+    np.testing.assert_allclose(a.extrema_t, b.extrema_t, atol=1e-6)
+    assert a.stats["steps"] < b.stats["steps"]
+
+
+@pytest.mark.parametrize("depth", [1e-4, 1e-8])
+def test_free_flight_catches_grazing_contact(depth):
+    # No load, no stiffness variation, started on the free-flight steady state
+    # x = A sin(w t - phi) with A = 1 + depth: x only grazes the flank, by
+    # `depth`, once per period. Every extremum of the flight is located and
+    # tested, so even a penetration of 1e-8 is found.
+    p = PAPER.replace(f_av=0.0, alpha=0.0, omega=1.0)
+    w, k = p.omega, 2 * p.h
+    f_e = (1 + depth) * math.hypot(w, k) / w
+    b = f_e * w**2
+    P, Q = k * b / (w**2 + k**2), w * b / (w**2 + k**2)
+    traj = simulate(p.replace(f_e=f_e), Backlash.deadzone(), periods=1, samples_per_period=0, x0=-Q / w, v0=P)
+    assert traj.kink_times.size >= 2
+    assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
+    t_max = (math.atan2(Q, P) + math.pi / 2) / w  # v = P cos + Q sin turns negative: the peak
+    assert traj.kink_times[0] == pytest.approx(t_max, abs=2 * math.sqrt(2 * depth) / w + 1e-6)
