@@ -174,7 +174,12 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     const double e = r->eps0 / sqrt(2.0);
     double y_ref[6] = {r->x0, r->v0, 1.0, 0.0, 0.0, 1.0};
     double y_pert[2] = {r->x0 + e, r->v0 + e};
-    st = gs_track_start(s, ref, tangent ? 2 : 0, 0, 0.0, y_ref);
+    /* The largest exponent needs one tangent vector, the spectrum two. */
+    const int n_tangent = tangent ? (r->spectrum ? 2 : 1) : 0;
+    if (n_tangent == 1) {
+        y_ref[3] = 0.0; /* (x, v, dx, dv) = (x0, v0, 1, 0) */
+    }
+    st = gs_track_start(s, ref, n_tangent, 0, 0.0, y_ref);
     if (st == GS_OK && !tangent) {
         st = gs_track_start(s, pert, 0, 0, 0.0, y_pert);
     }
@@ -215,12 +220,16 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
         }
         const double elapsed = (double)(n - r->transient) * T;
         if (tangent) {
-            /* Gram-Schmidt of the tangent matrix W = Q R. */
+            /* Gram-Schmidt of the tangent matrix W = Q R (one column without spectrum). */
             double r11 = hypot(y[2], y[3]);
             double q1x = y[2] / r11, q1v = y[3] / r11;
-            double proj = q1x * y[4] + q1v * y[5];
-            double w2x = y[4] - proj * q1x, w2v = y[5] - proj * q1v;
-            double r22 = hypot(w2x, w2v);
+            double proj = 0.0, w2x = 0.0, w2v = 1.0, r22 = 1.0;
+            if (n_tangent == 2) {
+                proj = q1x * y[4] + q1v * y[5];
+                w2x = y[4] - proj * q1x;
+                w2v = y[5] - proj * q1v;
+                r22 = hypot(w2x, w2v);
+            }
             if (!(r11 > 0.0 && r22 > 0.0 && isfinite(r11) && isfinite(r22))) {
                 st = GS_ERR_DIVERGED;
                 s->fail_time = t;
@@ -243,8 +252,10 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
                 }
                 y[2] = q1x;
                 y[3] = q1v;
-                y[4] = w2x / r22;
-                y[5] = w2v / r22;
+                if (n_tangent == 2) {
+                    y[4] = w2x / r22;
+                    y[5] = w2v / r22;
+                }
                 st = gs_track_restart(s, ref);
             }
         } else {
