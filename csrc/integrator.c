@@ -22,6 +22,8 @@
 #define GS_ARK(name) ERKStep##name
 #endif
 
+#define GS_MAX_ERR_TEST_FAILS 30
+
 #if SUNDIALS_VERSION_MAJOR < 7
 /* Failures are reported through gs_status; SUNDIALS must not print to stderr. */
 static void silent_cvode(int code, const char *module, const char *function, char *msg, void *data)
@@ -56,7 +58,11 @@ int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhs
         if (ERKStepSetTableNum(tr->mem, ARKODE_DORMAND_PRINCE_7_4_5) != ARK_SUCCESS ||
             GS_ARK(SStolerances)(tr->mem, o->rtol, o->atol) != ARK_SUCCESS ||
             GS_ARK(SetUserData)(tr->mem, tr) != ARK_SUCCESS ||
-            GS_ARK(SetMaxNumSteps)(tr->mem, o->max_steps) != ARK_SUCCESS) {
+            GS_ARK(SetMaxNumSteps)(tr->mem, o->max_steps) != ARK_SUCCESS ||
+            /* The modified cubic's |a2 x -/+ 1| kinks are not root-located; an
+             * explicit method steps across them by shrinking the step, which
+             * can take more error-test failures than the default 7. */
+            GS_ARK(SetMaxErrTestFails)(tr->mem, GS_MAX_ERR_TEST_FAILS) != ARK_SUCCESS) {
             return -1;
         }
         if (o->max_step > 0.0 && GS_ARK(SetMaxStep)(tr->mem, o->max_step) != ARK_SUCCESS) {

@@ -176,3 +176,24 @@ def test_free_flight_does_not_change_periodic_exponents(omega):
     b = lyapunov(p, DZ, method="tangent", transient=100, average=100, free_flight=False)
     assert a.value == pytest.approx(b.value, abs=1e-5)
     assert a.stats["steps"] < b.stats["steps"]
+
+
+@pytest.mark.parametrize("solver", ["adams", "bdf", "erk"])
+@pytest.mark.parametrize(
+    "backlash", [DZ, Backlash.cubic(), Backlash.modcubic(), Backlash.log(60.0), Backlash.log(6980.0)]
+)
+def test_every_model_with_every_integrator(backlash, solver):
+    # the modified cubic's unlocated kinks at |x| = 1/a2 are the hard case for an explicit method
+    for omega in (0.7, 1.0):
+        r = lyapunov(
+            PAPER.replace(omega=omega),
+            backlash,
+            method="tangent",
+            solver=solver,
+            transient=100,
+            average=100,
+            rtol=1e-8,
+            atol=1e-10,
+            early_stop=True,
+        )
+        assert math.isfinite(r.value) and r.value < 0.3
