@@ -127,7 +127,15 @@ void gs_integ_free(gs_track_t *tr)
 int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t)
 {
     if (tr->erk) {
-        return ERKStepReInit(tr->mem, rhs, t, tr->y);
+        /* A one-step method needs no start-up: the last step size is a better
+         * first step than ARKODE's conservative estimate. */
+        sunrealtype h_last = 0.0;
+        GS_ARK(GetLastStep)(tr->mem, &h_last);
+        int flag = ERKStepReInit(tr->mem, rhs, t, tr->y);
+        if (flag == ARK_SUCCESS && h_last > 0.0) {
+            flag = GS_ARK(SetInitStep)(tr->mem, h_last);
+        }
+        return flag;
     }
     return CVodeReInit(tr->mem, t, tr->y);
 }
