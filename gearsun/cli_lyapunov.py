@@ -25,8 +25,12 @@ def _lyapunov_args(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="stop on a periodic attractor; exponent from its Floquet multipliers",
     )
-    p.add_argument("--solver", choices=("adams", "bdf", "erk"), default="adams",
-                   help="integrator: CVODE Adams (default), CVODE BDF, or ARKODE explicit RK")
+    p.add_argument(
+        "--solver",
+        choices=("adams", "bdf", "erk"),
+        default="adams",
+        help="integrator: CVODE Adams (default), CVODE BDF, or ARKODE explicit RK",
+    )
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
     p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
 

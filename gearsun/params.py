@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -285,6 +286,11 @@ class Backlash:
             return self.model
         args = ", ".join(f"{c}={getattr(self, c):g}" for c in self.coefficients)
         return f"{self.model}({args})"
+
+    @property
+    def slug(self) -> str:
+        """The name made safe for file names, e.g. ``log-a1-685``."""
+        return re.sub(r"[^A-Za-z0-9.]+", "-", self.name).strip("-")
 
     def __call__(self, x: np.ndarray | float) -> np.ndarray:
         """f(x), evaluated by the C core."""

@@ -37,6 +37,8 @@ def finish(fig: Any, path: str | Path | None) -> Any:
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=150)
+        # written out: release pyplot's reference so long runs do not pile up figures
+        _pyplot().close(fig)
     return fig
 
 
@@ -246,4 +248,63 @@ def spectrogram_figure(sg: Any, path: str | Path | None = None) -> Any:
     ax_s.set_title("STFT (Hann)")
     ax_s.set_ylim(sg.frequency.min(), sg.frequency.max())
     ax_s.set_xlim(sg.t[0] / T, sg.t[-1] / T)
+    return finish(fig, path)
+
+
+def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
+    """Lyapunov maps of the reference and every model on one colour scale (Fig. 3 layout)."""
+    plt = _pyplot()
+    maps = list(comparison.maps.values())
+    n = len(maps)
+    cols = min(n, 2)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(6.2 * cols, 4.6 * rows), squeeze=False)
+    finite = np.concatenate([m.values[np.isfinite(m.values)] for m in maps])
+    vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (-1.0, 1.0)
+    for ax, m in zip(axes.flat, maps, strict=False):
+        mesh = ax.pcolormesh(
+            m.omega,
+            m.f_e,
+            np.ma.masked_invalid(m.values),
+            cmap="rainbow",
+            shading="nearest",
+            vmin=vmin,
+            vmax=vmax,
+            rasterized=True,
+        )
+        if m.omega.size > 1 and m.f_e.size > 1 and np.nanmin(m.values) < 0 < np.nanmax(m.values):
+            ax.contour(
+                m.omega, m.f_e, np.nan_to_num(m.values, nan=-1.0), levels=[0.0], colors="k", linewidths=0.6
+            )
+        ax.set_title(m.backlash.name)
+        ax.set_xlabel(r"$\omega$")
+        ax.set_ylabel("$F_e$")
+        fig.colorbar(mesh, ax=ax, label=r"$\lambda$")
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    return finish(fig, path)
+
+
+def a1_fit_figure(fit: Any, path: str | Path | None = None) -> Any:
+    """omega1(a1) points, the fitted eq. (12), its asymptote and the paper's curve."""
+    from gearsun.analysis.optimise_a1 import PAPER_EQ12
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    a = np.geomspace(max(fit.a1.min() / 2, 1.0), fit.a1.max() * 2, 300)
+    ax.semilogx(fit.a1, fit.omega1, "o", color="k", label=r"measured $\omega_1$")
+    ax.semilogx(
+        a,
+        fit.predict(a),
+        "-",
+        color=APPROX_COLOR,
+        label=f"fit: {fit.p:.4f} a1 / ({fit.q:.3f} a1 + {fit.r:.4f})",
+    )
+    p, q, r = PAPER_EQ12["p"], PAPER_EQ12["q"], PAPER_EQ12["r"]
+    ax.semilogx(a, p * a / (q * a + r), "--", color="0.5", label="paper eq. (12)")
+    ax.axhline(fit.asymptote, color=APPROX_COLOR, lw=0.6, ls=":")
+    ax.axhline(p / q, color="0.5", lw=0.6, ls=":")
+    ax.set_xlabel("$a_1$")
+    ax.set_ylabel(r"$\omega_1$")
+    ax.legend(fontsize=7)
     return finish(fig, path)

@@ -1,0 +1,292 @@
+"""Quantitative comparison of backlash models against the exact dead zone."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearsun import _validate
+from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation
+from gearsun.analysis.corrdim import relative_error
+from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
+from gearsun.errors import InputError
+from gearsun.maps import LyapunovMap, lyapunov_map
+from gearsun.params import Backlash, ModelParams
+
+#: The paper's map compute times (section 3.1), seconds.
+PAPER_SECONDS = {"deadzone": 41000.0, "cubic": 5000.0, "modcubic": 5000.0, "log": 10000.0}
+#: The paper's chaotic zones of the dead zone at F_e = 0.1.
+PAPER_ZONES = {"map": [(0.9, 1.1), (1.2, 1.6)], "bifurcation": [(0.9, 1.15), (1.25, 1.645)]}
+
+
+def map_metrics(reference: np.ndarray, values: np.ndarray, threshold: float = 0.0) -> dict[str, float]:
+    """Agreement of two exponent maps on the same grid.
+
+    ``accuracy``: fraction of points classified alike (chaotic: lambda >
+    threshold); ``iou``: intersection over union of the chaotic sets;
+    ``correlation`` (Pearson) and ``rms`` of lambda; points where either map
+    is NaN are left out and counted in ``excluded``.
+
+    Examples
+    --------
+    >>> ref = np.array([[-0.1, 0.1], [0.1, 0.1]])
+    >>> map_metrics(ref, np.array([[-0.1, 0.1], [-0.1, 0.1]]))["iou"]
+    0.6666666666666666
+    """
+    ref = np.asarray(reference, dtype=float)
+    val = np.asarray(values, dtype=float)
+    if ref.shape != val.shape:
+        raise ValueError(f"maps of different shapes: {ref.shape} and {val.shape}")
+    ok = np.isfinite(ref) & np.isfinite(val)
+    r, v = ref[ok], val[ok]
+    cr, cv = r > threshold, v > threshold
+    union = np.count_nonzero(cr | cv)
+    corr = float(np.corrcoef(r, v)[0, 1]) if r.size > 1 and r.std() > 0 and v.std() > 0 else math.nan
+    return {
+        "accuracy": float(np.mean(cr == cv)) if r.size else math.nan,
+        "iou": float(np.count_nonzero(cr & cv) / union) if union else 1.0,
+        "correlation": corr,
+        "rms": float(np.sqrt(np.mean((r - v) ** 2))) if r.size else math.nan,
+        "excluded": int(np.count_nonzero(~ok)),
+    }
+
+
+def zones(omega: np.ndarray, chaotic: np.ndarray) -> list[tuple[float, float]]:
+    """The omega intervals of the runs of ``chaotic`` (True) values, with their
+    ends half-way to the neighbouring samples.
+
+    Examples
+    --------
+    >>> zones(np.array([0.8, 0.9, 1.0, 1.1, 1.2]), np.array([False, True, True, False, True]))
+    [(0.85, 1.05), (1.15, 1.2)]
+    """
+    w = np.asarray(omega, dtype=float)
+    c = np.asarray(chaotic, dtype=bool)
+    out = []
+    i = 0
+    while i < c.size:
+        if not c[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < c.size and c[j + 1]:
+            j += 1
+        lo = w[i] if i == 0 else 0.5 * (w[i - 1] + w[i])
+        hi = w[j] if j == c.size - 1 else 0.5 * (w[j] + w[j + 1])
+        out.append((round(float(lo), 12), round(float(hi), 12)))
+        i = j + 1
+    return out
+
+
+def extrema_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric Hausdorff distance between two sets of extrema values."""
+    a, b = np.sort(np.asarray(a, dtype=float)), np.sort(np.asarray(b, dtype=float))
+    if a.size == 0 or b.size == 0:
+        return math.nan if a.size != b.size else 0.0
+
+    def one_way(x: np.ndarray, y: np.ndarray) -> float:
+        idx = np.clip(np.searchsorted(y, x), 1, y.size - 1) if y.size > 1 else np.zeros(x.size, int)
+        near = np.minimum(np.abs(x - y[idx]), np.abs(x - y[np.maximum(idx - 1, 0)]))
+        return float(near.max())
+
+    return max(one_way(a, b), one_way(b, a))
+
+
+def _npsi_class(n: int, chaos: int) -> int:
+    return -1 if n > chaos else n
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Every model against the reference on the same grids; see :func:`compare`."""
+
+    reference: str
+    rows: list[dict[str, Any]]
+    maps: dict[str, LyapunovMap] = field(default_factory=dict, repr=False)
+    diagrams: dict[str, BifurcationDiagram] = field(default_factory=dict, repr=False)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def table(self) -> str:
+        """A markdown table of the metrics, with the paper's compute times beside ours."""
+        head = (
+            "| model | map accuracy | chaotic IoU | corr. of lambda | RMS of lambda | zones at F_e=0.1 "
+            "(map) | extrema distance | NPSI agreement | corr. dim. error 1.05 / 1.4 | separation "
+            "time chaotic / periodic | map CPU s, this grid (paper, 500 x 500) |"
+        )
+        lines = [head, "|" + "---|" * (head.count("|") - 1)]
+        for r in self.rows:
+            z = ", ".join(f"({a:.3g}, {b:.3g})" for a, b in r["zones_map"]) or "none"
+            ce = r.get("corrdim_error", {})
+            ce_s = " / ".join(_pct(ce.get(k)) for k in ("1.05", "1.4"))
+            st = r.get("separation_time", {})
+            st_s = " / ".join(_fmt_time(st.get(k)) for k in ("chaotic", "periodic"))
+            paper = PAPER_SECONDS.get(r["family"])
+            lines.append(
+                f"| {r['model']} | {_pct(r['map'].get('accuracy'))} | {_num(r['map'].get('iou'))} | "
+                f"{_num(r['map'].get('correlation'))} | {_num(r['map'].get('rms'))} | {z} | "
+                f"{_num(r.get('extrema_distance'))} | {_pct(r.get('npsi_agreement'))} | {ce_s} | {st_s} | "
+                f"{r['cpu_seconds']:.1f} ({'-' if paper is None else f'{paper:,.0f}'}) |"
+            )
+        return "\n".join(lines)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The maps side by side with their zero contours."""
+        from gearsun import plots
+
+        return plots.comparison_figure(self, path)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (for JSON)."""
+        return {"reference": self.reference, "rows": self.rows, "settings": self.settings}
+
+
+def _num(v: Any) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3f}"
+
+
+def _pct(v: Any) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{100 * v:.1f} %"
+
+
+def _fmt_time(v: Any) -> str:
+    if v is None:
+        return "-"
+    return "never" if math.isinf(v) else f"{v:.0f}"
+
+
+def compare(
+    models: list[Backlash],
+    reference: Backlash | None = None,
+    omega: Any = None,
+    f_e: Any = None,
+    base: ModelParams | None = None,
+    *,
+    threshold: float = 0.0,
+    zone_fe: float = 0.1,
+    bifurcation_omega: Any = None,
+    corrdim_omegas: tuple[float, ...] = (1.05, 1.4),
+    corrdim_points: int = 3000,
+    separation_omegas: tuple[float, float] = (1.05, 0.5),
+    separation_tol: float = 0.05,
+    npsi_chaos: int = 20,
+    executor: Any = None,
+    store: str | Path | None = None,
+    progress: bool = True,
+    workers: int | None = None,
+    lyapunov_options: dict[str, Any] | None = None,
+    bifurcation_options: dict[str, Any] | None = None,
+) -> Comparison:
+    """Each model against ``reference`` (the dead zone) on the same grids.
+
+    Lyapunov maps over ``omega`` x ``f_e`` (classification accuracy and IoU
+    of the chaotic zones, correlation and RMS of lambda, the chaotic omega
+    intervals along the row nearest ``zone_fe``); bifurcation diagrams over
+    ``bifurcation_omega`` (Hausdorff distance of the extrema per omega,
+    averaged, and NPSI agreement, NPSI > ``npsi_chaos`` counting as
+    chaotic); correlation-dimension errors of the Poincaré sections at
+    ``corrdim_omegas``; the time after which the time histories separate by
+    ``separation_tol`` at a chaotic and a periodic omega; compute times.
+    """
+    reference = reference or Backlash.deadzone()
+    base = base if base is not None else ModelParams.paper()
+    omega = _validate.grid("omega", np.linspace(0.2, 2.0, 60) if omega is None else omega, positive=True)
+    f_e = _validate.grid("f_e", np.linspace(0.0, 0.4, 40) if f_e is None else f_e)
+    bif_omega = _validate.grid(
+        "bifurcation_omega",
+        np.linspace(0.3, 2.0, 120) if bifurcation_omega is None else bifurcation_omega,
+        positive=True,
+    )
+    lopts = {"method": "tangent", "early_stop": True, "rtol": 1e-8, "atol": 1e-10, **(lyapunov_options or {})}
+    bopts = {"transient": 300, "record": 100, **(bifurcation_options or {})}
+    everything = [reference, *models]
+    maps, diagrams = {}, {}
+    for m in everything:
+        sub = None if store is None else Path(store) / f"map-{m.slug}"
+        maps[m.name] = lyapunov_map(
+            m,
+            omega,
+            f_e,
+            base=base,
+            executor=executor,
+            store=sub,
+            progress=progress,
+            workers=workers,
+            **lopts,
+        )
+        sub = None if store is None else Path(store) / f"bifurcation-{m.slug}"
+        diagrams[m.name] = bifurcation(
+            m,
+            omega=bif_omega,
+            base=base.replace(f_e=zone_fe),
+            executor=executor,
+            store=sub,
+            progress=progress,
+            workers=workers,
+            **bopts,
+        )
+    row_i = int(np.argmin(np.abs(f_e - zone_fe)))
+
+    def dimension(model: Backlash, w: float) -> Any:
+        # a periodic section is a handful of points: it has no scaling region (None)
+        section = poincare_section(base.replace(omega=w), model, n_points=corrdim_points)
+        try:
+            return section.correlation_dimension()
+        except InputError:
+            return None
+
+    ref_dims = {w: dimension(reference, w) for w in corrdim_omegas}
+    rows = []
+    ref_map, ref_bif = maps[reference.name], diagrams[reference.name]
+    for m in everything:
+        mp, bd = maps[m.name], diagrams[m.name]
+        row: dict[str, Any] = {
+            "model": m.name,
+            "family": m.model,
+            "backlash": m.to_dict(),
+            "map": map_metrics(ref_map.values, mp.values, threshold),
+            "zones_map": zones(omega, mp.values[row_i] > threshold),
+            "zones_bifurcation": zones(bif_omega, bd.npsi > npsi_chaos),
+            "extrema_distance": float(
+                np.nanmean([extrema_distance(a, b) for a, b in zip(ref_bif.maxima, bd.maxima, strict=True)])
+            ),
+            "npsi_agreement": float(
+                np.mean(
+                    [
+                        _npsi_class(a, npsi_chaos) == _npsi_class(b, npsi_chaos)
+                        for a, b in zip(ref_bif.npsi, bd.npsi, strict=True)
+                    ]
+                )
+            ),
+            "cpu_seconds": float(mp.seconds.sum()),
+            "wall_seconds": mp.wall_seconds,
+        }
+        if m != reference:
+            row["corrdim_error"] = {}
+            for w in corrdim_omegas:
+                dim, ref_dim = dimension(m, w), ref_dims[w]
+                row["corrdim_error"][f"{w:g}"] = (
+                    math.nan if dim is None or ref_dim is None else relative_error(dim, ref_dim)
+                )
+            row["separation_time"] = {}
+            for label, w in zip(("chaotic", "periodic"), separation_omegas, strict=True):
+                a, b = time_histories(base.replace(omega=w), [reference, m], periods=200, transient=0)
+                row["separation_time"][label] = separation_time(a, b, separation_tol)
+        rows.append(row)
+    settings = {
+        "omega": omega.tolist(),
+        "f_e": f_e.tolist(),
+        "bifurcation_omega": bif_omega.tolist(),
+        "threshold": threshold,
+        "zone_fe": float(f_e[row_i]),
+        "npsi_chaos": npsi_chaos,
+        "lyapunov": lopts,
+        "bifurcation": bopts,
+        "corrdim_points": corrdim_points,
+        "separation_tol": separation_tol,
+        "base": base.to_dict(),
+    }
+    return Comparison(reference=reference.name, rows=rows, maps=maps, diagrams=diagrams, settings=settings)
