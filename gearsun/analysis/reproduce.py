@@ -55,7 +55,9 @@ LOG6980 = Backlash.log(6980.0)
 
 
 def _fmt(v: Any, digits: int = 4) -> str:
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+    if isinstance(v, float) and math.isinf(v):
+        return "never"
+    if v is None or (isinstance(v, float) and math.isnan(v)):
         return "-"
     if isinstance(v, float):
         return f"{v:.{digits}g}"

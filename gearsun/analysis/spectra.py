@@ -136,9 +136,19 @@ class Spectrogram:
 
     def active_band(self, fraction: float = 0.1) -> tuple[float, float]:
         """The frequency range (units of omega) whose time-averaged power exceeds
-        ``fraction`` of the largest (how the paper describes Fig. 6's activity)."""
-        mean = self.power.mean(axis=1)
-        on = self.frequency[mean >= fraction * mean.max()]
+        ``fraction`` of the largest (how the paper describes Fig. 6's activity).
+
+        At each frequency only the times more than one of its periods away
+        from the window's ends are averaged: nearer the ends the wavelet
+        reaches outside the data (its cone of influence)."""
+        T = self.params.period
+        mean = np.full(self.frequency.size, np.nan)
+        for i, f in enumerate(self.frequency):
+            edge = T / f  # one period of this frequency
+            inside = (self.t - self.t[0] > edge) & (self.t[-1] - self.t > edge)
+            if inside.any():
+                mean[i] = self.power[i, inside].mean()
+        on = self.frequency[mean >= fraction * np.nanmax(mean)]
         return float(on.min()), float(on.max())
 
     def save(self, path: str | Path) -> Path:
