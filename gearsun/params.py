@@ -289,8 +289,8 @@ class Backlash:
 
     @property
     def slug(self) -> str:
-        """The name made safe for file names, e.g. ``log-a1-685``."""
-        return re.sub(r"[^A-Za-z0-9.]+", "-", self.name).strip("-")
+        """The name made safe for file names, e.g. ``log_a1_685`` (signs kept)."""
+        return re.sub(r"[^A-Za-z0-9.\-]+", "_", self.name).strip("_")
 
     def __call__(self, x: np.ndarray | float) -> np.ndarray:
         """f(x), evaluated by the C core."""

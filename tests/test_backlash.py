@@ -77,6 +77,12 @@ def test_bad_models():
         Backlash.from_name("cubic", a3=1.0)
 
 
+def test_slugs_are_file_safe_and_distinct():
+    assert Backlash.log(685).slug == "log_a1_685"
+    assert Backlash.cubic(a1=-0.1667).slug != Backlash.cubic(a1=0.1667).slug
+    assert "(" not in Backlash.modcubic().slug and " " not in Backlash.modcubic().slug
+
+
 def test_names():
     assert Backlash.log(685).name == "log(a1=685)"
     assert Backlash.from_name("log", a1=420).a1 == 420
