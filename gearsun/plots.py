@@ -308,3 +308,94 @@ def a1_fit_figure(fit: Any, path: str | Path | None = None) -> Any:
     ax.set_ylabel(r"$\omega_1$")
     ax.legend(fontsize=7)
     return finish(fig, path)
+
+
+def basin_figure(bmap: Any, path: str | Path | None = None) -> Any:
+    """Basins of attraction: one colour per attractor, named in the legend."""
+    plt = _pyplot()
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    fig, ax = plt.subplots(figsize=(6.2, 5))
+    n = len(bmap.attractors)
+    colors = ["0.85", "0.6", *(plt.get_cmap("tab10")(i % 10) for i in range(n))]
+    ax.pcolormesh(
+        bmap.x0,
+        bmap.v0,
+        bmap.labels + 2,
+        cmap=ListedColormap(colors),
+        vmin=-0.5,
+        vmax=n + 1.5,
+        shading="nearest",
+        rasterized=True,
+    )
+    handles = [
+        Patch(
+            color=colors[i + 2],
+            label=f"{a.label}, {100 * a.basin_fraction:.0f} %"
+            + ("" if np.isnan(a.exponent) else f", λ = {a.exponent:.3f}"),
+        )
+        for i, a in enumerate(bmap.attractors)
+    ]
+    for i, a in enumerate(bmap.attractors):
+        ax.plot(a.points[:, 0], a.points[:, 1], ".", ms=3, color="k" if a.period else colors[i + 2])
+    if (bmap.labels == -1).any():
+        handles.append(Patch(color=colors[1], label="failed / escaped"))
+    if (bmap.labels == -2).any():
+        handles.append(Patch(color=colors[0], label="unstable orbit"))
+    ax.legend(handles=handles, fontsize=7, loc="upper right")
+    ax.set_xlabel("$x_0$")
+    ax.set_ylabel(r"$\dot x_0$")
+    p = bmap.params
+    ax.set_title(rf"basins of attraction, {bmap.backlash.name}, $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
+    return finish(fig, path)
+
+
+def hysteresis_figure(sweep: Any, path: str | Path | None = None) -> Any:
+    """Steady maxima for the upward (navy) and downward (red) sweeps, jumps marked."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for maxima, color, dx in ((sweep.up, "navy", 0.0), (sweep.down, DEADZONE_COLOR, 0.0)):
+        for v, m in zip(sweep.values, maxima, strict=True):
+            ax.plot(np.full(m.size, v + dx), m, ".", ms=1.5, color=color)
+    for j in sweep.jumps_up:
+        ax.axvline(j, color="navy", ls="--", lw=0.8)
+    for j in sweep.jumps_down:
+        ax.axvline(j, color=DEADZONE_COLOR, ls=":", lw=0.8)
+    ax.plot([], [], "s", color="navy", label=f"up (jumps at {', '.join(f'{j:.3g}' for j in sweep.jumps_up)})")
+    ax.plot(
+        [],
+        [],
+        "s",
+        color=DEADZONE_COLOR,
+        label=f"down (jumps at {', '.join(f'{j:.3g}' for j in sweep.jumps_down)})",
+    )
+    ax.legend(fontsize=8)
+    ax.set_xlabel({"omega": r"$\omega$", "f_e": "$F_e$"}[sweep.parameter])
+    ax.set_ylabel("maxima of $x$")
+    ax.set_title(f"{sweep.backlash.name}: continuation up and down")
+    return finish(fig, path)
+
+
+def multistability_figure(mmap: Any, path: str | Path | None = None) -> Any:
+    """Number of coexisting attractors over (omega, F_e)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    top = max(int(mmap.counts.max()), 1)
+    mesh = ax.pcolormesh(
+        mmap.omega,
+        mmap.f_e,
+        mmap.counts,
+        cmap=plt.get_cmap("viridis", top + 1),
+        vmin=-0.5,
+        vmax=top + 0.5,
+        shading="nearest",
+        rasterized=True,
+    )
+    fig.colorbar(mesh, ax=ax, label="attractors found", ticks=range(top + 1))
+    ax.set_xlabel(r"$\omega$")
+    ax.set_ylabel("$F_e$")
+    ax.set_title(
+        f"{mmap.backlash.name}: multistability, {len(mmap.settings['initial_conditions'])} initial states"
+    )
+    return finish(fig, path)

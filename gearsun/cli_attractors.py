@@ -1,0 +1,134 @@
+"""Subcommands ``gearsun basins``, ``hysteresis`` and ``multistability``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+
+def cmd_basins(args: argparse.Namespace) -> int:
+    from gearsun.analysis.attractors import basins
+    from gearsun.cli import model_from_args, parse_range, tolerances
+    from gearsun.cli_analysis import _report
+
+    params, backlash = model_from_args(args, args.omega)
+    b = basins(
+        params,
+        backlash,
+        parse_range(args.x0, "x0"),
+        parse_range(args.v0, "v0"),
+        transient=args.transient,
+        record=args.record,
+        workers=args.workers,
+        store=args.store,
+        progress=not args.quiet,
+        **tolerances(args, 1e-9, 1e-11),
+    )
+    summary = {
+        "params": params.to_dict(),
+        "backlash": backlash.to_dict(),
+        "wall_seconds": b.wall_seconds,
+        "attractors": [
+            {
+                "label": a.label,
+                "period": a.period,
+                "exponent": a.exponent,
+                "basin_fraction": a.basin_fraction,
+                "point": a.points[-1].tolist(),
+            }
+            for a in b.attractors
+        ],
+    }
+    _report(args, b, summary, b.plot)
+    return 0
+
+
+def cmd_hysteresis(args: argparse.Namespace) -> int:
+    from gearsun.analysis.attractors import hysteresis
+    from gearsun.cli import model_from_args, parse_range, tolerances
+    from gearsun.cli_analysis import _report
+
+    base, backlash = model_from_args(args, 1.05)
+    h = hysteresis(
+        backlash,
+        parse_range(args.values, "values"),
+        parameter=args.parameter,
+        base=base,
+        transient=args.transient,
+        record=args.record,
+        **tolerances(args, 1e-9, 1e-11),
+    )
+    _report(args, h, h.to_dict(), h.plot)
+    return 0
+
+
+def cmd_multistability(args: argparse.Namespace) -> int:
+    from gearsun.analysis.attractors import multistability
+    from gearsun.cli import model_from_args, parse_range, tolerances
+    from gearsun.cli_analysis import _report
+
+    base, backlash = model_from_args(args, 1.0, f_e=0.0)
+    m = multistability(
+        backlash,
+        parse_range(args.omega, "omega"),
+        parse_range(args.fe, "fe"),
+        base=base,
+        transient=args.transient,
+        record=args.record,
+        workers=args.workers,
+        store=args.store,
+        progress=not args.quiet,
+        **tolerances(args, 1e-9, 1e-11),
+    )
+    summary = {
+        "omega": m.omega.tolist(),
+        "f_e": m.f_e.tolist(),
+        "counts": m.counts.tolist(),
+        "max_attractors": int(m.counts.max()),
+        "wall_seconds": m.wall_seconds,
+    }
+    _report(args, m, summary, m.plot)
+    return 0
+
+
+def _sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    p.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def register(sub: Any) -> dict[str, Any]:
+    """Add the coexisting-attractor subcommands to ``sub``; returns their functions."""
+    from gearsun.cli import add_model_args
+    from gearsun.cli_analysis import _outputs
+
+    b = sub.add_parser("basins", help="basins of attraction over a grid of initial states")
+    add_model_args(b)
+    b.add_argument("--omega", type=float, default=0.5, help="omega (0.5)")
+    b.add_argument(
+        "--x0", default="-2:2:40", help="START:STOP:N of x0 (write --x0=-2:2:40 for a negative START)"
+    )
+    b.add_argument("--v0", default="-0.6:0.6:40", help="START:STOP:N of x0' (--v0=-0.6:0.6:40)")
+    b.add_argument("--transient", type=int, default=300, help="periods before classifying (300)")
+    b.add_argument("--record", type=int, default=64, help="stroboscopic points per state (64)")
+    _sweep_args(b)
+    _outputs(b)
+
+    h = sub.add_parser("hysteresis", help="continuation sweep up and down (jumps, coexisting branches)")
+    add_model_args(h)
+    h.add_argument("--parameter", choices=("omega", "f_e"), default="omega", help="swept parameter")
+    h.add_argument("--values", default="0.40:0.55:31", help="START:STOP:N (0.40:0.55:31)")
+    h.add_argument("--transient", type=int, default=200, help="periods per value before recording (200)")
+    h.add_argument("--record", type=int, default=40, help="periods recorded per value (40)")
+    _outputs(h)
+
+    m = sub.add_parser("multistability", help="number of coexisting attractors over (omega, F_e)")
+    add_model_args(m, point=False)
+    m.add_argument("--omega", default="0.3:1.0:15", help="START:STOP:N (0.3:1.0:15)")
+    m.add_argument("--fe", default="0.02:0.2:10", help="START:STOP:N (0.02:0.2:10)")
+    m.add_argument("--transient", type=int, default=300, help="periods before classifying (300)")
+    m.add_argument("--record", type=int, default=48, help="stroboscopic points per state (48)")
+    _sweep_args(m)
+    _outputs(m)
+    return {"basins": cmd_basins, "hysteresis": cmd_hysteresis, "multistability": cmd_multistability}
