@@ -82,7 +82,7 @@ void gs_record_kink(gs_recorder_t *rec, double t, double x);
 double gs_backlash_f(const gs_backlash_t *b, double x);
 double gs_backlash_df(const gs_backlash_t *b, double x);
 
-int gs_region_of(double x, double v);
+int gs_region_at(const struct gs_solver *s, double t, double x, double v);
 
 gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int n_tangent, int want_extrema,
                          double t0, const double *y0);

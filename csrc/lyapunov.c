@@ -276,7 +276,7 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
             yp[0] = y[0] + r->eps0 * dx / d;
             yp[1] = y[1] + r->eps0 * dv / d;
             if (deadzone) {
-                pert->region = gs_region_of(yp[0], yp[1]);
+                pert->region = gs_region_at(s, t, yp[0], yp[1]);
             }
             st = gs_track_restart(s, pert);
         }

@@ -137,16 +137,22 @@ gs_status gs_options_check(const gs_options_t *o)
     return GS_OK;
 }
 
-int gs_region_of(double x, double v)
+int gs_region_at(const gs_solver_t *s, double t, double x, double v)
 {
-    /* Exactly on a boundary, the velocity says which side the motion enters. */
-    if (x > 1.0 || (x == 1.0 && v > 0.0)) {
-        return 1;
+    /* Exactly on a boundary the motion enters the side its velocity points
+     * to, or with v = 0 the side its acceleration points to (f vanishes on
+     * both sides there).  A wrong choice would be permanent: the integrator
+     * does not report a root at its starting point. */
+    if (x == 1.0 || x == -1.0) {
+        const gs_params_t *p = &s->params;
+        double a = p->f_av + p->f_e * p->omega * p->omega * cos(p->omega * t) - 2.0 * p->h * v;
+        double dir = v != 0.0 ? v : a;
+        if (x == 1.0) {
+            return dir > 0.0 ? 1 : 0;
+        }
+        return dir < 0.0 ? -1 : 0;
     }
-    if (x < -1.0 || (x == -1.0 && v < 0.0)) {
-        return -1;
-    }
-    return 0;
+    return x > 1.0 ? 1 : (x < -1.0 ? -1 : 0);
 }
 
 static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
@@ -284,7 +290,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want
     for (int i = 0; i < 2 + 2 * n_tangent; i++) {
         y[i] = y0[i];
     }
-    tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_of(y[0], y[1]) : 0;
+    tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_at(s, t0, y[0], y[1]) : 0;
     tr->t = t0;
     tr->escaped = 0;
     tr->exact_outputs = 0;

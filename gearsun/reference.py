@@ -15,10 +15,13 @@ from scipy.integrate import solve_ivp
 from gearsun.params import Backlash, ModelParams
 
 
-def _region(x: float, v: float) -> int:
-    if x > 1.0 or (x == 1.0 and v > 0):
+def _region(x: float, v: float, a: float) -> int:
+    """Region of (x, v); on a boundary the velocity, or with v = 0 the
+    acceleration ``a``, says which side the motion enters."""
+    direction = v if v != 0.0 else a
+    if x > 1.0 or (x == 1.0 and direction > 0):
         return 1
-    if x < -1.0 or (x == -1.0 and v < 0):
+    if x < -1.0 or (x == -1.0 and direction < 0):
         return -1
     return 0
 
@@ -87,7 +90,7 @@ def integrate(
     t = t0
     samples = [] if t_eval is None else [None] * len(t_eval)
     deadzone = backlash.model == "deadzone"
-    region = _region(*y)
+    region = _region(y[0], y[1], p.f_av + p.f_e * p.omega**2 * math.cos(p.omega * t0) - 2 * p.h * y[1])
     while t < t1:
         events = _kink_events(region) if deadzone else None
         sol = solve_ivp(

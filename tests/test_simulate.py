@@ -202,3 +202,16 @@ def test_free_flight_catches_grazing_contact(depth):
     assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
     t_max = (math.atan2(Q, P) + math.pi / 2) / w  # v = P cos + Q sin turns negative: the peak
     assert traj.kink_times[0] == pytest.approx(t_max, abs=2 * math.sqrt(2 * depth) / w + 1e-6)
+
+
+@pytest.mark.parametrize("free_flight", [True, False])
+@pytest.mark.parametrize(("x0", "v0"), [(1.0, 0.0), (-1.0, 0.0), (1.0, -0.1), (-1.0, 0.1)])
+def test_start_exactly_on_a_kink(x0, v0, free_flight):
+    # the region is decided by the velocity, or with v = 0 by the acceleration;
+    # a wrong region would leave the gear flying through the flank for ever
+    traj = simulate(
+        PAPER, Backlash.deadzone(), periods=20, x0=x0, v0=v0, samples_per_period=8, free_flight=free_flight
+    )
+    assert np.max(np.abs(traj.x)) < 3
+    _, ref = reference.integrate(PAPER, Backlash.deadzone(), (x0, v0), 0.0, traj.t[7], t_eval=traj.t[:8])
+    assert np.max(np.abs(traj.x[:8] - ref[0])) < 1e-6
