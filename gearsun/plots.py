@@ -399,3 +399,21 @@ def multistability_figure(mmap: Any, path: str | Path | None = None) -> Any:
         f"{mmap.backlash.name}: multistability, {len(mmap.settings['initial_conditions'])} initial states"
     )
     return finish(fig, path)
+
+
+def mesh_force_figure(resp: Any, path: str | Path | None = None, periods: int = 20) -> Any:
+    """Dynamic mesh force (N) over the last ``periods`` mesh periods with the static force."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.4))
+    T = 2 * np.pi / (resp.params.omega * resp.gear.omega0)
+    keep = resp.t >= resp.t[-1] - periods * T
+    ax.plot(resp.t[keep] * 1e3, resp.mesh_force[keep] / 1e3, color=DEADZONE_COLOR, lw=0.8, label="mesh force")
+    ax.axhline(resp.static_force / 1e3, color="k", ls="--", lw=0.8, label="static force")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("F [kN]")
+    ax.set_title(
+        f"{resp.backlash.name}, omega = {resp.params.omega:g}: dynamic factor "
+        f"{resp.dynamic_factor:.2f}, contact loss {100 * resp.contact_loss:.0f} %"
+    )
+    ax.legend(fontsize=8)
+    return finish(fig, path)
