@@ -200,7 +200,9 @@ def compare(
         np.linspace(0.3, 2.0, 120) if bifurcation_omega is None else bifurcation_omega,
         positive=True,
     )
-    lopts = {"method": "tangent", "early_stop": True, "rtol": 1e-8, "atol": 1e-10, **(lyapunov_options or {})}
+    # the fastest measured configuration at rtol 1e-8 (benchmarks/RESULTS.md)
+    lopts = {"method": "tangent", "early_stop": True, "solver": "erk", "rtol": 1e-8, "atol": 1e-10,
+             **(lyapunov_options or {})}
     bopts = {"transient": 300, "record": 100, **(bifurcation_options or {})}
     everything = [reference, *models]
     maps, diagrams = {}, {}
