@@ -12,8 +12,8 @@ from gearsun.analysis.attractors import (
     classify,
     hysteresis,
     multistability,
-    orbit_period,
 )
+from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.cli import main
 
 PAPER = ModelParams.paper()
@@ -48,7 +48,7 @@ def test_classify_groups_periodic_and_chaotic_records():
     labels, found = classify([a, b, cloud, None, cloud2])
     assert labels.tolist() == [0, 0, 1, -1, 1]
     assert [k for k, _ in found] == [2, 0]
-    assert orbit_period(a, 1e-9) == 2
+    assert stroboscopic_period(a, 1e-9) == 2
 
 
 def test_basins_coexisting_orbits_and_executor_equivalence(tmp_path):

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from gearsun import Backlash, InputError
+from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.analysis.compare import extrema_distance, map_metrics, zones
 from gearsun.analysis.optimise_a1 import (
     PAPER_EQ12,
@@ -12,7 +13,6 @@ from gearsun.analysis.optimise_a1 import (
     fit_omega1,
     omega1,
     paper_eq12_error,
-    stroboscopic_period,
 )
 from gearsun.analysis.reproduce import Resolution, reproduce
 from gearsun.cli import main

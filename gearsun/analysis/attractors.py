@@ -22,6 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from gearsun import _validate
+from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
@@ -52,14 +53,6 @@ class Attractor:
         return f"{self.period}T periodic" if self.period else "chaotic"
 
 
-def orbit_period(points: np.ndarray, tol: float, max_period: int = 16) -> int:
-    """Smallest k <= max_period with P[n+k] = P[n] within ``tol`` over the record, else 0."""
-    for k in range(1, min(max_period, points.shape[0] - 1) + 1):
-        if np.max(np.abs(points[k:] - points[:-k])) <= tol:
-            return k
-    return 0
-
-
 def _same(a: tuple[int, np.ndarray], b: tuple[int, np.ndarray], tol: float, overlap: float) -> bool:
     (ka, pa), (kb, pb) = a, b
     if ka != kb:
@@ -84,7 +77,7 @@ def classify(
     for i, rec in enumerate(records):
         if rec is None:
             continue
-        sig = (orbit_period(rec, tol, max_period), rec)
+        sig = (stroboscopic_period(rec, tol, max_period), rec)
         for j, known in enumerate(found):
             if _same(sig, known, tol, overlap):
                 labels[i] = j

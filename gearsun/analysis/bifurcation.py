@@ -38,6 +38,21 @@ def npsi(minima: np.ndarray, tol: float = 1e-5) -> int:
     return int(1 + np.count_nonzero(np.diff(x) > tol))
 
 
+def stroboscopic_period(points: np.ndarray, tol: float = 1e-6, max_period: int = 16) -> int:
+    """Smallest k <= max_period with P[n+k] = P[n] (within ``tol``) over the
+    stroboscopic points, or 0 when they do not repeat.
+
+    Examples
+    --------
+    >>> stroboscopic_period(np.array([[0.1, 0.0], [0.2, 0.1]] * 4))
+    2
+    """
+    for k in range(1, min(max_period, points.shape[0] - 1) + 1):
+        if np.max(np.abs(points[k:] - points[:-k])) <= tol:
+            return k
+    return 0
+
+
 def _model_at(
     base: ModelParams, backlash: Backlash, parameter: str, value: float
 ) -> tuple[ModelParams, Backlash]:
@@ -161,11 +176,7 @@ class BifurcationDiagram:
 
     def stroboscopic_period(self, i: int, tol: float = 1e-6, max_period: int = 16) -> int:
         """Smallest k <= max_period with P[n+k] = P[n] over the window at value i, or 0."""
-        p = self.poincare[i]
-        for k in range(1, min(max_period, p.shape[0] - 1) + 1):
-            if np.max(np.abs(p[k:] - p[:-k])) <= tol:
-                return k
-        return 0
+        return stroboscopic_period(self.poincare[i], tol, max_period)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-friendly summary (counts per value, not the points)."""

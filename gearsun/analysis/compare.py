@@ -201,8 +201,14 @@ def compare(
         positive=True,
     )
     # the fastest measured configuration at rtol 1e-8 (benchmarks/RESULTS.md)
-    lopts = {"method": "tangent", "early_stop": True, "solver": "erk", "rtol": 1e-8, "atol": 1e-10,
-             **(lyapunov_options or {})}
+    lopts = {
+        "method": "tangent",
+        "early_stop": True,
+        "solver": "erk",
+        "rtol": 1e-8,
+        "atol": 1e-10,
+        **(lyapunov_options or {}),
+    }
     bopts = {"transient": 300, "record": 100, **(bifurcation_options or {})}
     everything = [reference, *models]
     maps, diagrams = {}, {}

@@ -23,20 +23,13 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from gearsun import _validate
+from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.simulate import simulate
 
 #: eq. (12) of the paper
 PAPER_EQ12 = {"p": 0.17, "q": 0.364, "r": 5.451, "asymptote": 0.467, "a1_1pct": 685.0, "a1_01pct": 6980.0}
-
-
-def stroboscopic_period(points: np.ndarray, tol: float = 1e-6, max_period: int = 8) -> int:
-    """Smallest k with P[n+k] = P[n] (within ``tol``) over the points, or 0."""
-    for k in range(1, min(max_period, points.shape[0] - 1) + 1):
-        if np.max(np.abs(points[k:] - points[:-k])) <= tol:
-            return k
-    return 0
 
 
 def _state(params: ModelParams, backlash: Backlash, settings: dict[str, Any]) -> tuple[int, float]:
