@@ -36,9 +36,10 @@ def amplitude_spectrum(
 
     Examples
     --------
-    >>> t = np.arange(4096) * 0.05
-    >>> f, a = amplitude_spectrum(0.3 * np.cos(2.0 * t), 0.05, omega=1.0)
-    >>> round(float(f[np.argmax(a)]), 2), round(float(a.max()), 2)
+    >>> dt = 2 * np.pi / 100
+    >>> t = np.arange(4000) * dt  # 80 whole cycles of cos(2 t)
+    >>> f, a = amplitude_spectrum(0.3 * np.cos(2.0 * t), dt, omega=1.0)
+    >>> round(float(f[np.argmax(a)]), 6), round(float(a.max()), 6)
     (2.0, 0.3)
     """
     x = np.asarray(x, dtype=float)
