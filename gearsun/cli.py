@@ -201,12 +201,13 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     commands["simulate"] = cmd_simulate
 
-    from gearsun import cli_analysis, cli_attractors, cli_lyapunov, cli_study
+    from gearsun import cli_analysis, cli_attractors, cli_lyapunov, cli_physical, cli_study
 
     commands.update(cli_lyapunov.register(sub))
     commands.update(cli_analysis.register(sub))
     commands.update(cli_study.register(sub))
     commands.update(cli_attractors.register(sub))
+    commands.update(cli_physical.register(sub))
     return parser, commands
 
 

@@ -10,13 +10,13 @@ from gearsun.errors import InputError
 from gearsun.params import Backlash
 
 
-def _outputs(p: argparse.ArgumentParser) -> None:
+def add_output_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, help="write the result (.npz)")
     p.add_argument("--plot", type=Path, help="write the figure (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
 
 
-def _report(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
+def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
     from gearsun.cli import print_json
 
     if args.out:
@@ -55,7 +55,7 @@ def cmd_bifurcation(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         **tolerances(args, 1e-9, 1e-11),
     )
-    _report(args, d, d.to_dict(), d.plot)
+    write_outputs(args, d, d.to_dict(), d.plot)
     return 0
 
 
@@ -90,7 +90,7 @@ def cmd_spectrum(args: argparse.Namespace) -> int:
             trajs = time_histories(params, models, periods=args.history, transient=args.transient, **tol)
             plots.time_history_figure(trajs, path.with_name(path.stem + "-history" + path.suffix))
 
-    _report(args, spectra[-1], summary, figure)
+    write_outputs(args, spectra[-1], summary, figure)
     return 0
 
 
@@ -115,7 +115,7 @@ def cmd_wavelet(args: argparse.Namespace) -> int:
         "settings": sg.settings,
         "active_band": [lo, hi],
     }
-    _report(args, sg, summary, sg.plot)
+    write_outputs(args, sg, summary, sg.plot)
     return 0
 
 
@@ -140,7 +140,7 @@ def cmd_poincare(args: argparse.Namespace) -> int:
         summary["correlation_dimension"] = {m.name: d.to_dict() for m, d in zip(models, dims, strict=True)}
         if len(dims) == 2:
             summary["relative_error"] = relative_error(dims[1], dims[0])
-    _report(args, sections[-1], summary, lambda path: plots.poincare_figure(sections, path, dims))
+    write_outputs(args, sections[-1], summary, lambda path: plots.poincare_figure(sections, path, dims))
     return 0
 
 
@@ -159,7 +159,7 @@ def register(sub: Any) -> dict[str, Any]:
     b.add_argument("--workers", type=int, help="worker processes (default: all cores)")
     b.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
-    _outputs(b)
+    add_output_args(b)
 
     s = sub.add_parser("spectrum", help="amplitude spectrum and time history (paper Fig. 5)")
     add_model_args(s)
@@ -169,7 +169,7 @@ def register(sub: Any) -> dict[str, Any]:
     s.add_argument("--peaks", type=int, default=5, help="peaks listed (5)")
     s.add_argument("--history", type=int, default=20, help="periods of the time-history figure (20)")
     s.add_argument("--with-deadzone", action="store_true", help="overlay the exact dead zone")
-    _outputs(s)
+    add_output_args(s)
 
     w = sub.add_parser("wavelet", help="wavelet and STFT spectrograms (paper Fig. 6)")
     add_model_args(w)
@@ -178,7 +178,7 @@ def register(sub: Any) -> dict[str, Any]:
     w.add_argument("--n", type=int, default=2048, help="samples in the window (2048)")
     w.add_argument("--transient", type=int, default=200, help="periods discarded (200)")
     w.add_argument("--wavelet", default="cmor1.5-1.0", help="PyWavelets continuous wavelet (cmor1.5-1.0)")
-    _outputs(w)
+    add_output_args(w)
 
     pc = sub.add_parser("poincare", help="Poincaré section and correlation dimension (paper Figs. 5c, 8)")
     add_model_args(pc)
@@ -187,7 +187,7 @@ def register(sub: Any) -> dict[str, Any]:
     pc.add_argument("--transient", type=int, default=200, help="periods discarded (200)")
     pc.add_argument("--corrdim", action="store_true", help="Grassberger-Procaccia correlation dimension")
     pc.add_argument("--with-deadzone", action="store_true", help="overlay the exact dead zone")
-    _outputs(pc)
+    add_output_args(pc)
     return {
         "bifurcation": cmd_bifurcation,
         "spectrum": cmd_spectrum,

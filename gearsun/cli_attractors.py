@@ -10,7 +10,7 @@ from typing import Any
 def cmd_basins(args: argparse.Namespace) -> int:
     from gearsun.analysis.attractors import basins
     from gearsun.cli import model_from_args, parse_range, tolerances
-    from gearsun.cli_analysis import _report
+    from gearsun.cli_analysis import write_outputs
 
     params, backlash = model_from_args(args, args.omega)
     b = basins(
@@ -40,14 +40,14 @@ def cmd_basins(args: argparse.Namespace) -> int:
             for a in b.attractors
         ],
     }
-    _report(args, b, summary, b.plot)
+    write_outputs(args, b, summary, b.plot)
     return 0
 
 
 def cmd_hysteresis(args: argparse.Namespace) -> int:
     from gearsun.analysis.attractors import hysteresis
     from gearsun.cli import model_from_args, parse_range, tolerances
-    from gearsun.cli_analysis import _report
+    from gearsun.cli_analysis import write_outputs
 
     base, backlash = model_from_args(args, 1.05)
     h = hysteresis(
@@ -59,14 +59,14 @@ def cmd_hysteresis(args: argparse.Namespace) -> int:
         record=args.record,
         **tolerances(args, 1e-9, 1e-11),
     )
-    _report(args, h, h.to_dict(), h.plot)
+    write_outputs(args, h, h.to_dict(), h.plot)
     return 0
 
 
 def cmd_multistability(args: argparse.Namespace) -> int:
     from gearsun.analysis.attractors import multistability
     from gearsun.cli import model_from_args, parse_range, tolerances
-    from gearsun.cli_analysis import _report
+    from gearsun.cli_analysis import write_outputs
 
     base, backlash = model_from_args(args, 1.0, f_e=0.0)
     m = multistability(
@@ -88,40 +88,7 @@ def cmd_multistability(args: argparse.Namespace) -> int:
         "max_attractors": int(m.counts.max()),
         "wall_seconds": m.wall_seconds,
     }
-    _report(args, m, summary, m.plot)
-    return 0
-
-
-def cmd_physical(args: argparse.Namespace) -> int:
-    from gearsun.cli import parse_range, print_json
-    from gearsun.params import Backlash, GearPair
-    from gearsun.physical import physical_response
-
-    gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
-    backlash = Backlash.from_name(args.model, args.a1, args.a2, args.a3)
-    omegas = [gear.omega_operating] if args.rated else parse_range(args.omega, "omega")
-    rows, last = [], None
-    for w in omegas:
-        last = physical_response(
-            gear, backlash, float(w), f_e=args.fe, periods=args.periods, transient=args.transient
-        )
-        rows.append(last.to_dict())
-    if args.out:
-        last.save(args.out)
-    if args.plot:
-        last.plot(args.plot)
-    if args.json:
-        print_json({"gear": gear.to_dict(), "points": rows})
-    else:
-        print(
-            f"{'omega':>8} {'f_mesh Hz':>10} {'F_max kN':>9} {'dyn.factor':>10} {'contact loss':>12} "
-            f"{'impacts/T':>9}"
-        )
-        for r in rows:
-            print(
-                f"{r['omega']:8.4f} {r['mesh_frequency_hz']:10.1f} {r['max_mesh_force_N'] / 1e3:9.3f} "
-                f"{r['dynamic_factor']:10.3f} {100 * r['contact_loss']:11.1f}% {r['impacts_per_period']:9.3f}"
-            )
+    write_outputs(args, m, summary, m.plot)
     return 0
 
 
@@ -134,7 +101,7 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 def register(sub: Any) -> dict[str, Any]:
     """Add the coexisting-attractor subcommands to ``sub``; returns their functions."""
     from gearsun.cli import add_model_args
-    from gearsun.cli_analysis import _outputs
+    from gearsun.cli_analysis import add_output_args
 
     b = sub.add_parser("basins", help="basins of attraction over a grid of initial states")
     add_model_args(b)
@@ -146,7 +113,7 @@ def register(sub: Any) -> dict[str, Any]:
     b.add_argument("--transient", type=int, default=300, help="periods before classifying (300)")
     b.add_argument("--record", type=int, default=64, help="stroboscopic points per state (64)")
     _sweep_args(b)
-    _outputs(b)
+    add_output_args(b)
 
     h = sub.add_parser("hysteresis", help="continuation sweep up and down (jumps, coexisting branches)")
     add_model_args(h)
@@ -154,7 +121,7 @@ def register(sub: Any) -> dict[str, Any]:
     h.add_argument("--values", default="0.40:0.55:31", help="START:STOP:N (0.40:0.55:31)")
     h.add_argument("--transient", type=int, default=200, help="periods per value before recording (200)")
     h.add_argument("--record", type=int, default=40, help="periods recorded per value (40)")
-    _outputs(h)
+    add_output_args(h)
 
     m = sub.add_parser("multistability", help="number of coexisting attractors over (omega, F_e)")
     add_model_args(m, point=False)
@@ -163,17 +130,9 @@ def register(sub: Any) -> dict[str, Any]:
     m.add_argument("--transient", type=int, default=300, help="periods before classifying (300)")
     m.add_argument("--record", type=int, default=48, help="stroboscopic points per state (48)")
     _sweep_args(m)
-    _outputs(m)
-    ph = sub.add_parser("physical", help="mesh force, dynamic factor, contact loss, impacts (SI units)")
-    add_model_args(ph)
-    ph.add_argument("--omega", default="1.05", help="omega, or START:STOP:N for a sweep (1.05)")
-    ph.add_argument("--rated", action="store_true", help="at the motor's rated speed instead of --omega")
-    ph.add_argument("--periods", type=int, default=100, help="mesh periods recorded (100)")
-    ph.add_argument("--transient", type=int, default=200, help="mesh periods discarded (200)")
-    _outputs(ph)
+    add_output_args(m)
     return {
         "basins": cmd_basins,
         "hysteresis": cmd_hysteresis,
         "multistability": cmd_multistability,
-        "physical": cmd_physical,
     }

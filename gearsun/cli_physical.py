@@ -1,0 +1,54 @@
+"""Subcommand ``gearsun physical``: the operating point in SI units."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+
+def cmd_physical(args: argparse.Namespace) -> int:
+    from gearsun.cli import parse_range, print_json
+    from gearsun.params import Backlash, GearPair
+    from gearsun.physical import physical_response
+
+    gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
+    backlash = Backlash.from_name(args.model, args.a1, args.a2, args.a3)
+    omegas = [gear.omega_operating] if args.rated else parse_range(args.omega, "omega")
+    rows, last = [], None
+    for w in omegas:
+        last = physical_response(
+            gear, backlash, float(w), f_e=args.fe, periods=args.periods, transient=args.transient
+        )
+        rows.append(last.to_dict())
+    if args.out:
+        last.save(args.out)
+    if args.plot:
+        last.plot(args.plot)
+    if args.json:
+        print_json({"gear": gear.to_dict(), "points": rows})
+    else:
+        print(
+            f"{'omega':>8} {'f_mesh Hz':>10} {'F_max kN':>9} {'dyn.factor':>10} {'contact loss':>12} "
+            f"{'impacts/T':>9}"
+        )
+        for r in rows:
+            print(
+                f"{r['omega']:8.4f} {r['mesh_frequency_hz']:10.1f} {r['max_mesh_force_N'] / 1e3:9.3f} "
+                f"{r['dynamic_factor']:10.3f} {100 * r['contact_loss']:11.1f}% {r['impacts_per_period']:9.3f}"
+            )
+    return 0
+
+
+def register(sub: Any) -> dict[str, Any]:
+    """Add ``physical`` to ``sub``; returns its function."""
+    from gearsun.cli import add_model_args
+    from gearsun.cli_analysis import add_output_args
+
+    ph = sub.add_parser("physical", help="mesh force, dynamic factor, contact loss, impacts (SI units)")
+    add_model_args(ph)
+    ph.add_argument("--omega", default="1.05", help="omega, or START:STOP:N for a sweep (1.05)")
+    ph.add_argument("--rated", action="store_true", help="at the motor's rated speed instead of --omega")
+    ph.add_argument("--periods", type=int, default=100, help="mesh periods recorded (100)")
+    ph.add_argument("--transient", type=int, default=200, help="mesh periods discarded (200)")
+    add_output_args(ph)
+    return {"physical": cmd_physical}
