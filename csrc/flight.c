@@ -149,7 +149,11 @@ static int find_exit(const flight_t *f, double a, double xa, double va, double b
     }
     for (int i = 0; i < 2; i++) {
         double lev = i == 0 ? 1.0 : -1.0;
-        if ((x_lo - lev) * (xb - lev) < 0.0) {
+        /* x landing exactly on the flank at b is an exit when it moves on
+         * outwards (otherwise it only touches); a start exactly on the flank
+         * is the entry into the flight, not an exit. */
+        int onto = xb == lev && x_lo != lev && (lev > 0.0 ? vb > 0.0 : vb < 0.0);
+        if ((x_lo - lev) * (xb - lev) < 0.0 || onto) {
             *t_exit = bracket_root(f, t_lo, b, x_lo - lev, xb - lev, 0, lev);
             *level = lev;
             return 1;
