@@ -100,24 +100,26 @@ def per_point_times(rtol: float, method: str, solver: str, early_stop: bool) -> 
     return rows
 
 
-def scipy_ratio(rtol: float, periods: tuple[int, int]) -> dict:
-    """The same Benettin algorithm in scipy (DOP853 + kink events) on short runs."""
+def scipy_ratio(rtol: float) -> dict:
+    """The same Benettin algorithm (transient 200, average 300, renormalised every
+    period) in scipy (DOP853 + kink events) and in gearsun with each integrator,
+    at the test points; gearsun's time is the best of three runs."""
     out = {}
-    tr, av = periods
-    for w in (0.5, 1.4):
+    for w in TEST_OMEGAS:
         p = PAPER.replace(omega=w)
         t0 = time.perf_counter()
-        lam_scipy = reference.lyapunov_benettin(p, Backlash.deadzone(), tr, av, rtol=rtol, atol=rtol / 100)
-        t_scipy = time.perf_counter() - t0
-        ours = lyapunov(p, Backlash.deadzone(), transient=tr, average=av, rtol=rtol, atol=rtol / 100)
-        out[w] = {
-            "scipy_seconds": t_scipy,
-            "gearsun_seconds": ours.seconds,
-            "ratio": t_scipy / ours.seconds,
-            "scipy_value": lam_scipy,
-            "gearsun_value": ours.value,
-            "periods": tr + av,
-        }
+        lam_scipy = reference.lyapunov_benettin(
+            p, Backlash.deadzone(), LONG["transient"], LONG["average"], rtol=rtol, atol=rtol / 100
+        )
+        row = {"scipy_seconds": time.perf_counter() - t0, "scipy_value": lam_scipy}
+        for solver in ("adams", "erk"):
+            runs = [
+                lyapunov(p, Backlash.deadzone(), rtol=rtol, atol=rtol / 100, solver=solver, **LONG)
+                for _ in range(3)
+            ]
+            best = min(r.seconds for r in runs)
+            row[solver] = {"seconds": best, "ratio": row["scipy_seconds"] / best, "value": runs[0].value}
+        out[w] = row
     return out
 
 
@@ -163,7 +165,7 @@ def main() -> None:
     report["tolerance_tangent"] = tolerance_study("tangent")
     for method, solver, early in CONFIGS:
         report[f"per_point {_tag(method, solver, early)}"] = per_point_times(args.rtol, method, solver, early)
-    report["scipy"] = scipy_ratio(args.rtol, (10, 20))
+    report["scipy"] = scipy_ratio(args.rtol)
     for method, solver, early in CONFIGS:
         report[f"map {_tag(method, solver, early)}"] = canonical_map(
             args.grid, args.rtol, method, solver, early
