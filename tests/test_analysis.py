@@ -214,3 +214,15 @@ def test_time_histories_separate_in_chaos_not_in_periodic_motion(tmp_path):
     assert separation_time(*periodic, tol=0.05) == math.inf
     plots.time_history_figure(chaotic[:1] + chaotic[1:], tmp_path / "h.png")
     assert (tmp_path / "h.png").exists()
+
+
+def test_compare_sections_relative_error():
+    from gearsun import compare_sections
+
+    out = compare_sections(PAPER, [Backlash.log(6980.0)], n_points=1500)
+    ref, row = out["reference"], out["models"][0]
+    assert ref["model"] == "deadzone" and row["model"] == "log(a1=6980)"
+    assert row["relative_error"] == pytest.approx(
+        abs(row["dimension"].value - ref["dimension"].value) / ref["dimension"].value
+    )
+    assert row["relative_error"] < 0.1
