@@ -5,8 +5,10 @@
  *
  *     x'' + 2 h x' + [1 + alpha cos(omega t)] f(x) = F_av + F_e omega^2 cos(omega t)
  *
- * integrated with SUNDIALS CVODE.  The dead-zone backlash is integrated
- * exactly: the integrator stops at every kink |x| = 1 and restarts in the new
+ * integrated with SUNDIALS CVODE (or ARKODE's explicit Runge-Kutta stepper).
+ * The dead-zone backlash is integrated exactly: inside the backlash the
+ * motion is linear and evaluated in closed form, in contact the integrator
+ * runs, every kink |x| = 1 is located and the integrator restarts in the new
  * region, so the right-hand side it sees is always smooth.
  *
  * Conventions: every symbol is prefixed gs_; every fallible function returns
