@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from gearsun import _validate
 from gearsun.errors import InputError
 from gearsun.params import Backlash, GearPair, ModelParams
-from gearsun.reference import backlash_value
+from gearsun.reference import backlash_value, kink_events, next_region, region_of
 from gearsun.results import save_npz
 from gearsun.simulate import simulate
 
@@ -82,30 +82,19 @@ def two_dof(
 
         return rhs
 
-    def boundary(level: float, direction: int):
-        def g(t: float, y: np.ndarray) -> float:
-            return (R1 * y[0] - R2 * y[2] - e(t)) / L - level
-
-        g.terminal, g.direction = True, direction
-        return g
+    def x_of(t: float, y: np.ndarray) -> float:
+        return (R1 * y[0] - R2 * y[2] - e(t)) / L
 
     u0, u0_dot = L * x0, L * w0 * v0
     y = np.array([(u0 + e(0.0)) / R1, (u0_dot + e_dot(0.0)) / R1, 0.0, 0.0])
     T = 2 * math.pi / wz
     t_eval = np.arange(periods * spp + 1) * (T / spp)
     samples = np.full((4, t_eval.size), np.nan)
-    region = 1 if x0 > 1 or (x0 == 1 and v0 > 0) else (-1 if x0 < -1 or (x0 == -1 and v0 < 0) else 0)
+    p = gear.dimensionless(omega=omega)
+    region = region_of(x0, v0, p.f_av + p.f_e * omega**2 - 2 * p.h * v0)
     t, t_end = 0.0, t_eval[-1]
     while t < t_end:
-        events = None
-        if backlash.model == "deadzone":
-            events = (
-                [boundary(1.0, -1)]
-                if region == 1
-                else [boundary(-1.0, 1)]
-                if region == -1
-                else [boundary(1.0, 1), boundary(-1.0, -1)]
-            )
+        events = kink_events(region, x_of) if backlash.model == "deadzone" else None
         sol = solve_ivp(
             make_rhs(region),
             (t, t_end),
@@ -123,7 +112,7 @@ def two_dof(
         if sol.status == 1:
             fired = next(i for i, te in enumerate(sol.t_events) if te.size)
             stop, y = sol.t_events[fired][-1], sol.y_events[fired][-1].copy()
-            region = 0 if region != 0 else (1 if fired == 0 else -1)
+            region = next_region(region, fired)
         t = stop
     q = R1 * samples[0] - R2 * samples[2]
     u = q - gear.e1 * np.cos(wz * t_eval)

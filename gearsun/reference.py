@@ -8,6 +8,7 @@ with the C core.  They are slow; use them on short runs.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -15,7 +16,7 @@ from scipy.integrate import solve_ivp
 from gearsun.params import Backlash, ModelParams
 
 
-def _region(x: float, v: float, a: float) -> int:
+def region_of(x: float, v: float, a: float) -> int:
     """Region of (x, v); on a boundary the velocity, or with v = 0 the
     acceleration ``a``, says which side the motion enters."""
     direction = v if v != 0.0 else a
@@ -54,15 +55,19 @@ def _make_rhs(p: ModelParams, backlash: Backlash, region: int):
     return rhs
 
 
-def _kink_events(region: int) -> list:
-    """The boundaries the motion can leave ``region`` through, with their directions
-    (a crossing back into the region just entered, from roundoff, is not an exit)."""
+def kink_events(region: int, x_of: Callable[[float, np.ndarray], float] | None = None) -> list:
+    """Terminal ``solve_ivp`` events for the boundaries the motion can leave
+    ``region`` through, with their directions (a crossing back into the region
+    just entered, from roundoff, is not an exit); ``x_of(t, y)`` is the
+    dimensionless x of a state (default ``y[0]``). In region 0 the events are
+    [upper, lower], as :func:`next_region` expects."""
+    x_of = x_of or (lambda t, y: y[0])
 
     def upper(t: float, y: np.ndarray) -> float:
-        return y[0] - 1.0
+        return x_of(t, y) - 1.0
 
     def lower(t: float, y: np.ndarray) -> float:
-        return y[0] + 1.0
+        return x_of(t, y) + 1.0
 
     upper.terminal = lower.terminal = True
     if region == 1:
@@ -73,6 +78,13 @@ def _kink_events(region: int) -> list:
         return [lower]
     upper.direction, lower.direction = 1, -1
     return [upper, lower]
+
+
+def next_region(region: int, fired: int) -> int:
+    """The region after event ``fired`` of :func:`kink_events` (``region``) ended a segment."""
+    if region != 0:
+        return 0
+    return 1 if fired == 0 else -1
 
 
 def integrate(
@@ -90,9 +102,9 @@ def integrate(
     t = t0
     samples = [] if t_eval is None else [None] * len(t_eval)
     deadzone = backlash.model == "deadzone"
-    region = _region(y[0], y[1], p.f_av + p.f_e * p.omega**2 * math.cos(p.omega * t0) - 2 * p.h * y[1])
+    region = region_of(y[0], y[1], p.f_av + p.f_e * p.omega**2 * math.cos(p.omega * t0) - 2 * p.h * y[1])
     while t < t1:
-        events = _kink_events(region) if deadzone else None
+        events = kink_events(region) if deadzone else None
         sol = solve_ivp(
             _make_rhs(p, backlash, region),
             (t, t1),
@@ -113,7 +125,7 @@ def integrate(
             fired = 0 if sol.t_events[0].size else 1
             y = (sol.y_events[fired][-1]).copy()
             t_end = sol.t_events[fired][-1]
-            region = {1: 0, -1: 0}.get(region, 1 if y[1] > 0 else -1)
+            region = next_region(region, fired)
         t = t_end
     if t_eval is None:
         return y, np.empty((2, 0))

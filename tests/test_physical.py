@@ -28,6 +28,23 @@ def test_two_dof_model_reduces_to_the_dimensionless_model(omega, periods):
     assert np.max(np.abs(sol.x)) > 1  # contact was made
 
 
+@pytest.mark.parametrize(("x0", "v0"), [(1.0, 0.0), (-1.0, 0.0)])
+def test_two_dof_start_exactly_on_a_kink(x0, v0):
+    # at rest on the flank, the acceleration decides the side, as in the core
+    sol = two_dof(GEAR, Backlash.deadzone(), 1.05, periods=3, samples_per_period=8, x0=x0, v0=v0)
+    traj = simulate(
+        GEAR.dimensionless(omega=1.05),
+        Backlash.deadzone(),
+        periods=3,
+        samples_per_period=8,
+        x0=x0,
+        v0=v0,
+        rtol=1e-11,
+        atol=1e-13,
+    )
+    assert np.max(np.abs(sol.x - traj.x)) < 1e-6
+
+
 def test_two_dof_smooth_model():
     sol = two_dof(GEAR, Backlash.log(60.0), 0.8, periods=5, samples_per_period=8)
     traj = simulate(
