@@ -246,7 +246,14 @@ def compare(
         except InputError:
             return None
 
+    def history(model: Backlash, w: float) -> Any:
+        return time_histories(base.replace(omega=w), [model], periods=200, transient=0)[0]
+
+    # the reference's sections and time histories serve every model
     ref_dims = {w: dimension(reference, w) for w in corrdim_omegas}
+    ref_histories = dict(
+        zip(("chaotic", "periodic"), (history(reference, w) for w in separation_omegas), strict=True)
+    )
     rows = []
     ref_map, ref_bif = maps[reference.name], diagrams[reference.name]
     for m in everything:
@@ -281,8 +288,9 @@ def compare(
                 )
             row["separation_time"] = {}
             for label, w in zip(("chaotic", "periodic"), separation_omegas, strict=True):
-                a, b = time_histories(base.replace(omega=w), [reference, m], periods=200, transient=0)
-                row["separation_time"][label] = separation_time(a, b, separation_tol)
+                row["separation_time"][label] = separation_time(
+                    ref_histories[label], history(m, w), separation_tol
+                )
         rows.append(row)
     settings = {
         "omega": omega.tolist(),
