@@ -85,7 +85,6 @@ def reproduce(
     gear = GearPair.paper()
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
-    md: list[str] = []
 
     # Fig. 2: the characteristics
     for tag, model in (("a", Backlash.cubic()), ("b", Backlash.modcubic()), ("c", Backlash.log(10.0))):
@@ -115,13 +114,21 @@ def reproduce(
             d.plot(figs / f"fig4-{d.backlash.slug}.png")
     numbers["comparison"] = cmp.to_dict()
 
+    sections: dict[tuple[float, Backlash], tuple[Any, Any]] = {}
+
+    def section(w: float, model: Backlash) -> tuple[Any, Any]:
+        """Poincaré section and its dimension, computed once for Figs. 5 and 8."""
+        if (w, model) not in sections:
+            s = poincare_section(base.replace(omega=w), model, n_points=res.corrdim_points)
+            sections[w, model] = (s, s.correlation_dimension())
+        return sections[w, model]
+
     # Fig. 5: time histories, spectra, Poincaré sections at omega = 1.05
     p105 = base.replace(omega=1.05)
     plots.time_history_figure(time_histories(p105, [DEADZONE, LOG60], periods=20), figs / "fig5a.png")
     plots.spectrum_figure([spectrum(p105, m, window=350) for m in (DEADZONE, LOG60)], figs / "fig5b.png")
-    secs = [poincare_section(p105, m, n_points=res.corrdim_points) for m in (DEADZONE, LOG60)]
-    dims = [s.correlation_dimension() for s in secs]
-    plots.poincare_figure(secs, figs / "fig5c.png", dims)
+    secs, dims = zip(*(section(1.05, m) for m in (DEADZONE, LOG60)), strict=True)
+    plots.poincare_figure(list(secs), figs / "fig5c.png", list(dims))
     err60 = abs(dims[1].value - dims[0].value) / dims[0].value
 
     # Fig. 6: wavelet spectrograms
@@ -133,7 +140,6 @@ def reproduce(
     numbers["wavelet_bands"] = bands
 
     # Fig. 7: bifurcation diagrams over omega for a series of a1
-    fig7 = {}
     for a1 in (60.0, 420.0, 685.0, 6980.0):
         d = bifurcation(
             Backlash.log(a1),
@@ -144,7 +150,6 @@ def reproduce(
             workers=workers,
         )
         d.plot(figs / f"fig7-a1-{a1:g}.png")
-        fig7[a1] = d
 
     # a1 optimisation (eq. 12)
     fit, points = optimise_a1(res.a1_values, base=base, n_scan=res.a1_scan)
@@ -155,10 +160,8 @@ def reproduce(
     # Fig. 8: Poincaré sections and correlation dimensions at 1.05 and 1.4
     fig8 = {}
     for w in (1.05, 1.4):
-        pw = base.replace(omega=w)
-        s = [poincare_section(pw, m, n_points=res.corrdim_points) for m in (DEADZONE, LOG685, LOG6980)]
-        d = [x.correlation_dimension() for x in s]
-        plots.poincare_figure(s, figs / f"fig8-omega{w:g}.png", d)
+        s, d = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
+        plots.poincare_figure(list(s), figs / f"fig8-omega{w:g}.png", list(d))
         fig8[w] = {m.name: dd.to_dict() for m, dd in zip((DEADZONE, LOG685, LOG6980), d, strict=True)}
         fig8[w]["error_685"] = abs(d[1].value - d[0].value) / d[0].value
         fig8[w]["error_6980"] = abs(d[2].value - d[0].value) / d[0].value
@@ -175,9 +178,8 @@ def reproduce(
     numbers["seconds"] = time.perf_counter() - t_start
     (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=_json))
     report = _report(gear, base, cmp, fit, points, err60, dims, bands, fig8, res, numbers["seconds"], quick)
-    md.append(report)
     path = out / "report.md"
-    path.write_text("\n".join(md))
+    path.write_text(report)
     return path
 
 
