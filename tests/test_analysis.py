@@ -60,29 +60,19 @@ def test_executors_give_identical_diagrams(diagram):
 
 
 def test_other_parameters_and_store(tmp_path):
-    d = bifurcation(
-        Backlash.log(60.0),
-        parameter="a1",
-        values=[60.0, 685.0],
-        base=PAPER.replace(omega=0.5),
-        progress=False,
-        workers=1,
-        transient=100,
-        record=20,
-        store=tmp_path / "s",
-    )
+    sweep = {
+        "parameter": "a1",
+        "values": [60.0, 685.0],
+        "base": PAPER.replace(omega=0.5),
+        "progress": False,
+        "workers": 1,
+        "transient": 100,
+        "record": 20,
+        "store": tmp_path / "s",
+    }
+    d = bifurcation(Backlash.log(60.0), **sweep)
     assert d.values.tolist() == [60.0, 685.0] and d.parameter == "a1"
-    again = bifurcation(
-        Backlash.log(60.0),
-        parameter="a1",
-        values=[60.0, 685.0],
-        base=PAPER.replace(omega=0.5),
-        progress=False,
-        workers=1,
-        transient=100,
-        record=20,
-        store=tmp_path / "s",
-    )
+    again = bifurcation(Backlash.log(60.0), **sweep)  # read back from the store
     np.testing.assert_array_equal(d.maxima[1], again.maxima[1])
     f = bifurcation(
         DZ, parameter="f_e", values=[0.05, 0.1], progress=False, workers=1, transient=100, record=20
