@@ -1,15 +1,16 @@
 /*
- * flight.c - the dead zone's free flight in closed form.
+ * flight.c - closed-form segments of the dead-zone trajectory.
  *
  * Inside the backlash (|x| <= 1) f = 0 and the motion obeys the linear
  *     v' + 2 h v = F_av + F_e omega^2 cos(omega t),
  * whose solution, and that of the tangent equations dx' = dv, dv' = -2h dv,
- * is known exactly.  A track in the free-flight region is advanced by
- * evaluating it, the exit |x| = 1 and the extrema v = 0 are located by a
- * bracketing root finder on the closed form, and CVODE resumes (restarted)
- * at the exit.  Integrator steps are then spent on the contact phases only.
- * Grazing exits (x touching 1 between two evaluation points) are caught
- * because every extremum of x in the flight is located and tested.
+ * is known exactly.  In contact the motion is linear too, and contact.c gives
+ * it from a basis computed once per parameter point.  A track in such a
+ * segment is advanced by evaluating it: the end of the segment (x reaching a
+ * flank) and the extrema v = 0 are located by a bracketing root finder on the
+ * closed form, and the next segment (or the integrator, restarted) takes over.
+ * Grazing (x touching a flank between two evaluation points) is caught
+ * because every extremum of x is located and tested.
  */
 #include <math.h>
 
@@ -19,6 +20,8 @@
  * v has at most a few zeros per period, so one sign change per interval. */
 #define GS_FLIGHT_POINTS_PER_PERIOD 64
 #define GS_FLIGHT_MAX_DT 0.25
+/* As the integrator's GS_STATE_LIMIT: beyond it the motion has escaped. */
+#define GS_CLOSED_STATE_LIMIT 1e100
 
 typedef struct {
     double t0, x0, c;           /* c = v0 - v_p(t0) */
@@ -28,10 +31,15 @@ typedef struct {
     int n_tangent;
 } flight_t;
 
-int gs_flight_applies(const gs_solver_t *s, const gs_track_t *tr)
+int gs_closed_applies(gs_solver_t *s, const gs_track_t *tr)
 {
-    return s->options.free_flight && s->backlash.model == GS_MODEL_DEADZONE && tr->region == 0 &&
-           s->params.h > 1e-8;
+    if (s->backlash.model != GS_MODEL_DEADZONE) {
+        return 0;
+    }
+    if (tr->region == 0) {
+        return s->options.free_flight && s->params.h > 1e-8;
+    }
+    return s->options.contact_basis && gs_contact_ready(s);
 }
 
 static double v_particular(const flight_t *f, double t)
@@ -63,8 +71,9 @@ static void flight_init(flight_t *f, const gs_solver_t *s, const gs_track_t *tr)
 }
 
 /* x and v at t (and the tangent vectors into y when y != NULL). */
-static void flight_eval(const flight_t *f, double t, double *x, double *v, sunrealtype *y)
+static void flight_eval(gs_segment_t *seg, double t, double *x, double *v, sunrealtype *y)
 {
+    const flight_t *f = seg->data;
     double tau = t - f->t0;
     double e = exp(-f->k * tau);
     double g = -expm1(-f->k * tau) / f->k; /* integral of e^{-k s} over [0, tau] */
@@ -82,17 +91,17 @@ static void flight_eval(const flight_t *f, double t, double *x, double *v, sunre
 }
 
 /* Value whose root is sought: x - level (what = 0) or v (what = 1). */
-static double flight_g(const flight_t *f, double t, int what, double level)
+static double seg_g(gs_segment_t *seg, double t, int what, double level)
 {
     double x, v;
-    flight_eval(f, t, &x, &v, NULL);
+    seg->eval(seg, t, &x, &v, NULL);
     return what == 0 ? x - level : v;
 }
 
 /* Root in [a, b] with g(a), g(b) of opposite signs (Illinois false position),
  * to a few ulps of t; returns the end on g(b)'s side so that the state there
  * has crossed. */
-static double bracket_root(const flight_t *f, double a, double b, double ga, double gb, int what,
+static double bracket_root(gs_segment_t *seg, double a, double b, double ga, double gb, int what,
                            double level)
 {
     int side = 0;
@@ -101,7 +110,7 @@ static double bracket_root(const flight_t *f, double a, double b, double ga, dou
         if (!(c > a && c < b)) {
             c = 0.5 * (a + b);
         }
-        double gc = flight_g(f, c, what, level);
+        double gc = seg_g(seg, c, what, level);
         if (gc == 0.0) {
             return c;
         }
@@ -124,22 +133,25 @@ static double bracket_root(const flight_t *f, double a, double b, double ga, dou
     return b;
 }
 
-/* Earliest exit from |x| <= 1 in (a, b] given x, v at both ends; returns 1 and
- * *t_exit, *level when there is one.  An extremum of x in the interval is
- * located first: the exit can only be before it, or (if it stays inside) after. */
-static int find_exit(const flight_t *f, double a, double xa, double va, double b, double xb, double vb,
-                     gs_recorder_t *rec, int want_extrema, double *t_exit, double *level)
+/* Earliest end of the segment in (a, b] given x, v at both ends; returns 1
+ * and the index of the level reached in *which and its time in *t_exit when
+ * there is one.  An extremum of x in the interval is located first: the
+ * segment can only end before it, or (if it stays) after. */
+static int find_exit(gs_segment_t *seg, double a, double xa, double va, double b, double xb, double vb,
+                     gs_recorder_t *rec, int want_extrema, double *t_exit, int *which)
 {
     double t_lo = a, x_lo = xa;
     if ((va > 0.0 && vb < 0.0) || (va < 0.0 && vb > 0.0)) {
-        double te = bracket_root(f, a, b, va, vb, 1, 0.0);
+        double te = bracket_root(seg, a, b, va, vb, 1, 0.0);
         double xe, ve;
-        flight_eval(f, te, &xe, &ve, NULL);
-        double lev = xe > 0.0 ? 1.0 : -1.0;
-        if (fabs(xe) > 1.0 && (x_lo - lev) * (xe - lev) < 0.0) {
-            *t_exit = bracket_root(f, a, te, xa - lev, xe - lev, 0, lev);
-            *level = lev;
-            return 1;
+        seg->eval(seg, te, &xe, &ve, NULL);
+        for (int i = 0; i < seg->n_levels; i++) {
+            double lev = seg->level[i];
+            if ((x_lo - lev) * (xe - lev) < 0.0) {
+                *t_exit = bracket_root(seg, a, te, xa - lev, xe - lev, 0, lev);
+                *which = i;
+                return 1;
+            }
         }
         if (want_extrema && rec != NULL) {
             gs_record_extremum(rec, te, xe, ve, va > 0.0);
@@ -147,25 +159,45 @@ static int find_exit(const flight_t *f, double a, double xa, double va, double b
         t_lo = te;
         x_lo = xe;
     }
-    for (int i = 0; i < 2; i++) {
-        double lev = i == 0 ? 1.0 : -1.0;
-        /* x landing exactly on the flank at b is an exit when it moves on
-         * outwards (otherwise it only touches); a start exactly on the flank
-         * is the entry into the flight, not an exit. */
-        int onto = xb == lev && x_lo != lev && (lev > 0.0 ? vb > 0.0 : vb < 0.0);
+    for (int i = 0; i < seg->n_levels; i++) {
+        double lev = seg->level[i];
+        /* x landing exactly on the flank at b ends the segment when it moves
+         * on across (otherwise it only touches); a start exactly on the flank
+         * is the entry into the segment, not its end. */
+        int onto = xb == lev && x_lo != lev && vb * seg->out_sign[i] > 0.0;
         if ((x_lo - lev) * (xb - lev) < 0.0 || onto) {
-            *t_exit = bracket_root(f, t_lo, b, x_lo - lev, xb - lev, 0, lev);
-            *level = lev;
+            *t_exit = bracket_root(seg, t_lo, b, x_lo - lev, xb - lev, 0, lev);
+            *which = i;
             return 1;
         }
     }
     return 0;
 }
 
-gs_status gs_flight_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec, int *exited)
+static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, flight_t *f)
 {
+    flight_init(f, s, tr);
+    seg->eval = flight_eval;
+    seg->data = f;
+    seg->n_levels = 2;
+    seg->level[0] = 1.0;
+    seg->level[1] = -1.0;
+    seg->next_region[0] = 1;
+    seg->next_region[1] = -1;
+    seg->out_sign[0] = 1;
+    seg->out_sign[1] = -1;
+}
+
+gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec, int *exited)
+{
+    gs_segment_t seg;
     flight_t f;
-    flight_init(&f, s, tr);
+    gs_contact_t c;
+    if (tr->region == 0) {
+        flight_segment(s, tr, &seg, &f);
+    } else {
+        gs_contact_segment(s, tr, &seg, &c);
+    }
     sunrealtype *y = N_VGetArrayPointer(tr->y);
     double dt = fmin(s->period / GS_FLIGHT_POINTS_PER_PERIOD, GS_FLIGHT_MAX_DT);
     double a = tr->t, xa = y[0], va = y[1];
@@ -173,13 +205,20 @@ gs_status gs_flight_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
     while (a < tout) {
         double b = fmin(a + dt, tout);
         double xb, vb;
-        flight_eval(&f, b, &xb, &vb, NULL);
-        double t_exit, level;
-        if (find_exit(&f, a, xa, va, b, xb, vb, rec, tr->want_extrema, &t_exit, &level)) {
+        seg.eval(&seg, b, &xb, &vb, NULL);
+        if (!(fabs(xb) < GS_CLOSED_STATE_LIMIT && fabs(vb) < GS_CLOSED_STATE_LIMIT)) {
+            /* Only a contact phase can grow (a parametrically unstable one). */
+            s->last_flag = 0;
+            s->fail_time = b;
+            return GS_ERR_DIVERGED;
+        }
+        double t_exit;
+        int which;
+        if (find_exit(&seg, a, xa, va, b, xb, vb, rec, tr->want_extrema, &t_exit, &which)) {
             double x, v;
-            flight_eval(&f, t_exit, &x, &v, y);
+            seg.eval(&seg, t_exit, &x, &v, y);
             tr->t = t_exit;
-            tr->region = level > 0.0 ? 1 : -1;
+            tr->region = seg.next_region[which];
             tr->stats.kinks++;
             if (rec != NULL) {
                 gs_record_kink(rec, t_exit, x);
@@ -192,7 +231,7 @@ gs_status gs_flight_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         va = vb;
     }
     double x, v;
-    flight_eval(&f, tout, &x, &v, y);
+    seg.eval(&seg, tout, &x, &v, y);
     tr->t = tout;
     return GS_OK;
 }

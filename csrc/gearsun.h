@@ -84,6 +84,7 @@ typedef struct {
     long max_steps;            /* most internal steps between two outputs (> 0) */
     int method;                /* enum gs_method */
     int free_flight;           /* dead zone: the motion inside |x| <= 1 in closed form (default 1) */
+    int contact_basis;         /* dead zone: contact phases from a precomputed Floquet basis (default 1) */
 } gs_options_t;
 
 typedef struct {

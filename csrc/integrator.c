@@ -140,6 +140,14 @@ int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t)
     return CVodeReInit(tr->mem, t, tr->y);
 }
 
+int gs_integ_tolerances(gs_track_t *tr, double rtol, double atol)
+{
+    if (tr->erk) {
+        return GS_ARK(SStolerances)(tr->mem, rtol, atol);
+    }
+    return CVodeSStolerances(tr->mem, rtol, atol);
+}
+
 int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g)
 {
     if (tr->erk) {

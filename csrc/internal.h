@@ -42,16 +42,48 @@ typedef struct {
     gs_stats_t stats;    /* accumulated over restarts */
 } gs_track_t;
 
+/* The dead zone's contact flow over one forcing period (contact.c): with
+ * z = x -/+ 1 both flanks obey z'' + 2h z' + k(t) z = F(t), linear with
+ * T-periodic coefficients, so z = p(t) + Phi(t) c with the fundamental matrix
+ * Phi (Phi(0) = I, Phi(t + T) = Phi(t) Phi(T)) and the T-periodic solution p.
+ * Both are tabulated on [0, T] with their derivatives for quintic Hermite
+ * interpolation. */
+typedef struct {
+    int state;           /* 0: not built for the current parameters, 1: built, -1: unavailable */
+    long n;              /* intervals on [0, T] */
+    double H;            /* T / n */
+    double *node;        /* (n + 1) nodes x 3 columns (Phi e1, Phi e2, p) x 4 derivatives 0..3 of z */
+    long cap;            /* nodes allocated */
+    double phi_T[4];     /* Phi(T), row-major */
+} gs_basis_t;
+
+#define GS_TRACK_BASIS 3
+#define GS_N_TRACKS 4
+
 struct gs_solver {
     SUNContext ctx;
     gs_params_t params;
     gs_backlash_t backlash;
     gs_options_t options;
     double period;       /* 2 pi / omega */
-    gs_track_t track[3];  /* 0: reference, 1: Benettin partner, 2: with tangent vectors */
+    /* 0: reference, 1: Benettin partner, 2: with tangent vectors, 3: builds the basis */
+    gs_track_t track[GS_N_TRACKS];
+    gs_basis_t basis;
     int last_flag;
     double fail_time;
 };
+
+/* A stretch of a dead-zone trajectory known in closed form (the free flight,
+ * or a contact phase from the basis) until x reaches one of its levels. */
+typedef struct gs_segment {
+    /* x and v at t, and the whole state (tangent vectors too) into y when y != NULL */
+    void (*eval)(struct gs_segment *seg, double t, double *x, double *v, sunrealtype *y);
+    void *data;
+    int n_levels;
+    double level[2];     /* boundaries x = level that end the segment */
+    int next_region[2];  /* region entered through each level */
+    int out_sign[2];     /* sign of v leaving through each level */
+} gs_segment_t;
 
 /* Event callback: invoked at every located extremum of x in [record_from, ...). */
 typedef struct {
@@ -67,15 +99,38 @@ typedef struct {
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0);
 void gs_integ_free(gs_track_t *tr);
 int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t);
+int gs_integ_tolerances(gs_track_t *tr, double rtol, double atol);
 int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g);
 int gs_integ_evolve(gs_track_t *tr, double tout, double *tret);
 int gs_integ_root_info(gs_track_t *tr, int *found);
 void gs_integ_counters(const gs_track_t *tr, long *steps, long *rhs_evals);
 
-/* flight.c: the dead zone's free flight in closed form */
-int gs_flight_applies(const struct gs_solver *s, const gs_track_t *tr);
-gs_status gs_flight_advance(struct gs_solver *s, gs_track_t *tr, double tout, gs_recorder_t *rec,
+/* flight.c: closed-form segments of the dead zone (the free flight, and the
+ * contact phases of contact.c); advance returns at tout or at the segment's end */
+int gs_closed_applies(struct gs_solver *s, const gs_track_t *tr);
+gs_status gs_closed_advance(struct gs_solver *s, gs_track_t *tr, double tout, gs_recorder_t *rec,
                             int *exited);
+
+/* contact.c: the contact flow from the Floquet basis.  A contact phase
+ * starting at t0 = n0 T + s0 in state Y0 (tangent vectors D0) continues as
+ *     Y(t) = p(s) + Phi(s) Phi(T)^m c,   c = Phi(s0)^-1 (Y0 - p(s0)),
+ * for t = (n0 + m) T + s; tangent vectors likewise without p. */
+typedef struct {
+    const gs_basis_t *b;
+    double T, r;                          /* period; the flank, +1 or -1 */
+    long n0;                              /* period index of the start */
+    long m;                               /* cm holds Phi(T)^m c and Phi(T)^(m+1) c */
+    int n_vec;                            /* 1 + number of tangent vectors */
+    double c[1 + GS_MAX_TANGENT][2];
+    double cm[2][1 + GS_MAX_TANGENT][2];
+} gs_contact_t;
+int gs_contact_ready(struct gs_solver *s);
+void gs_contact_segment(struct gs_solver *s, const gs_track_t *tr, gs_segment_t *seg, gs_contact_t *c);
+void gs_basis_free(gs_basis_t *b);
+
+/* solver.c: the contact equation (region +1) with two tangent vectors from
+ * t = 0, y(0) = (1, 0, 1, 0, 0, 1), sampled at t = i H, i = 0..n, into out[6 (n + 1)] */
+gs_status gs_track_linear_contact(struct gs_solver *s, long n, double H, double *out);
 void gs_record_extremum(gs_recorder_t *rec, double t, double x, double v, int is_max);
 void gs_record_kink(gs_recorder_t *rec, double t, double x);
 

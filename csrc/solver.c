@@ -99,6 +99,7 @@ void gs_options_default(gs_options_t *o)
     o->max_steps = 100000;
     o->method = GS_METHOD_ADAMS;
     o->free_flight = 1;
+    o->contact_basis = 1;
 }
 
 void gs_sim_request_default(gs_sim_request_t *r)
@@ -131,6 +132,7 @@ gs_status gs_options_check(const gs_options_t *o)
     if (!isfinite(o->rtol) || o->rtol <= 0.0 || !isfinite(o->atol) || o->atol <= 0.0 ||
         !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
         (o->free_flight != 0 && o->free_flight != 1) ||
+        (o->contact_basis != 0 && o->contact_basis != 1) ||
         (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF && o->method != GS_METHOD_ERK)) {
         return GS_ERR_OPTIONS;
     }
@@ -313,6 +315,9 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want
 
 gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
 {
+    if (gs_closed_applies(s, tr)) {
+        return GS_OK; /* no integrator runs here; it restarts when the segment ends */
+    }
     track_fold_counters(tr);
     tr->stats.reinits++;
     int flag = gs_integ_reinit(tr, rhs, tr->t);
@@ -364,16 +369,19 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
 {
     int stalled = 0;
     while (tr->t != tout) {
-        if (gs_flight_applies(s, tr)) {
+        if (gs_closed_applies(s, tr)) {
             int exited = 0;
-            gs_status st = gs_flight_advance(s, tr, tout, rec, &exited);
+            gs_status st = gs_closed_advance(s, tr, tout, rec, &exited);
             if (st != GS_OK) {
                 return st;
             }
             if (!exited) {
                 break;
             }
-            /* Contact begins: CVODE resumes from the exit, with no history. */
+            if (gs_closed_applies(s, tr)) {
+                continue;
+            }
+            /* An integrated phase begins: CVODE resumes from the exit, with no history. */
             st = gs_track_restart(s, tr);
             if (st != GS_OK) {
                 return st;
@@ -426,8 +434,8 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (rec != NULL) {
             gs_record_kink(rec, tret, y[0]);
         }
-        if (gs_flight_applies(s, tr)) {
-            continue; /* the flight is closed-form; CVODE restarts when it ends */
+        if (gs_closed_applies(s, tr)) {
+            continue; /* a closed-form segment; CVODE restarts when it ends */
         }
         /* The right-hand side's derivative jumps at the kink; a multistep
          * method must not carry its history across it. */
@@ -481,9 +489,10 @@ void gs_solver_free(gs_solver_t *s)
     if (s == NULL) {
         return;
     }
-    for (int i = 2; i >= 0; i--) {
+    for (int i = GS_N_TRACKS - 1; i >= 0; i--) {
         track_destroy(&s->track[i]);
     }
+    gs_basis_free(&s->basis);
     SUNContext_Free(&s->ctx);
     free(s);
 }
@@ -499,6 +508,53 @@ gs_status gs_solver_set_params(gs_solver_t *s, const gs_params_t *params)
     }
     s->params = *params;
     s->period = GS_TWO_PI / params->omega;
+    s->basis.state = 0; /* rebuilt for the new parameters when first needed */
+    return GS_OK;
+}
+
+/* The basis is a hundred times more accurate than the trajectories it serves:
+ * its errors are made once per period, theirs at every step. */
+#define GS_BASIS_RTOL_FACTOR 1e-2
+#define GS_BASIS_MIN_RTOL 1e-13
+
+gs_status gs_track_linear_contact(gs_solver_t *s, long n, double H, double *out)
+{
+    gs_track_t *tr = &s->track[GS_TRACK_BASIS];
+    const double y0[6] = {1.0, 0.0, 1.0, 0.0, 0.0, 1.0};
+    gs_options_t o = s->options;
+    if (!tr->ready) {
+        gs_status st = track_create(s, tr, 2, 0.0);
+        if (st != GS_OK) {
+            return st;
+        }
+    }
+    sunrealtype *y = N_VGetArrayPointer(tr->y);
+    for (int i = 0; i < 6; i++) {
+        y[i] = y0[i];
+    }
+    /* Region +1 throughout, with no root functions: the equation stays linear. */
+    tr->region = 1;
+    tr->t = 0.0;
+    tr->escaped = 0;
+    tr->exact_outputs = 1;
+    double rtol = fmax(o.rtol * GS_BASIS_RTOL_FACTOR, GS_BASIS_MIN_RTOL);
+    if (gs_integ_reinit(tr, rhs, 0.0) != CV_SUCCESS ||
+        gs_integ_tolerances(tr, rtol, fmax(o.atol * GS_BASIS_RTOL_FACTOR, rtol * 1e-2)) != CV_SUCCESS) {
+        return GS_ERR_SOLVER;
+    }
+    for (int k = 0; k < 6; k++) {
+        out[k] = y[k];
+    }
+    for (long i = 1; i <= n; i++) {
+        double tout = (double)i * H, tret;
+        if (gs_integ_evolve(tr, tout, &tret) != CV_SUCCESS) {
+            return GS_ERR_SOLVER;
+        }
+        tr->t = tout;
+        for (int k = 0; k < 6; k++) {
+            out[6 * i + k] = y[k];
+        }
+    }
     return GS_OK;
 }
 

@@ -61,8 +61,12 @@ class SolverOptions:
     ``"bdf"`` (BDF, Newton with a dense linear solver) or ``"erk"`` (ARKODE's
     explicit Dormand-Prince 5(4) Runge-Kutta, which restarts at full order after a kink).
     ``free_flight``: the dead zone's motion inside the backlash, where f = 0 and
-    the equation is linear, is evaluated in closed form; the integrator runs
-    only during contact.
+    the equation is linear, is evaluated in closed form.
+    ``contact_basis``: the dead zone's contact phases, linear with T-periodic
+    coefficients, are evaluated from their fundamental matrix and periodic
+    solution over one forcing period, integrated once per parameter point at
+    a hundredth of ``rtol`` and interpolated (quintic Hermite); with both on,
+    the integrator builds only that basis.
     """
 
     rtol: float = 1e-9
@@ -71,6 +75,7 @@ class SolverOptions:
     max_step: float = 0.0
     max_steps: int = 100000
     free_flight: bool = True
+    contact_basis: bool = True
 
     def __post_init__(self) -> None:
         from gearsun import _validate
@@ -101,6 +106,7 @@ def _options(o: SolverOptions) -> Any:
     c.rtol, c.atol, c.max_step, c.max_steps = o.rtol, o.atol, o.max_step, o.max_steps
     c.method = METHOD_CODES[o.method]
     c.free_flight = int(o.free_flight)
+    c.contact_basis = int(o.contact_basis)
     return c
 
 

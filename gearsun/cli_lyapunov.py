@@ -31,8 +31,23 @@ def _lyapunov_args(p: argparse.ArgumentParser) -> None:
         default="adams",
         help="integrator: CVODE Adams (default), CVODE BDF, or ARKODE explicit RK",
     )
+    p.add_argument(
+        "--dead-zone",
+        choices=tuple(DEAD_ZONE_MODES),
+        default="basis",
+        help="dead zone: flight in closed form and contact from its Floquet basis (default), "
+        "closed-form flight with integrated contact, or integrated throughout",
+    )
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
     p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
+
+
+# --dead-zone: which regions of the dead zone are evaluated rather than integrated.
+DEAD_ZONE_MODES = {
+    "basis": {"free_flight": True, "contact_basis": True},
+    "flight": {"free_flight": True, "contact_basis": False},
+    "integrate": {"free_flight": False, "contact_basis": False},
+}
 
 
 def _options(args: argparse.Namespace) -> dict[str, Any]:
@@ -46,6 +61,7 @@ def _options(args: argparse.Namespace) -> dict[str, Any]:
         "x0": args.x0,
         "v0": args.v0,
         "solver": args.solver,
+        **DEAD_ZONE_MODES[args.dead_zone],
     }
 
 

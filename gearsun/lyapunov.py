@@ -108,6 +108,7 @@ def lyapunov(
     periodic_tol: float = 1e-8,
     solver: str = "adams",
     free_flight: bool = True,
+    contact_basis: bool = True,
 ) -> LyapunovResult:
     """Lyapunov exponents of eq. (5) at one parameter point.
 
@@ -132,10 +133,11 @@ def lyapunov(
         only f'(x) switches at the reference trajectory's kinks.
     x0, v0:
         Initial state.
-    rtol, atol, solver, free_flight:
+    rtol, atol, solver, free_flight, contact_basis:
         Integrator settings (``solver``: ``"adams"``, ``"bdf"`` or ``"erk"``;
         ``free_flight``: the dead zone's motion inside the backlash in closed
-        form, see :class:`gearsun.SolverOptions`).
+        form; ``contact_basis``: its contact phases from a Floquet basis, see
+        :class:`gearsun.SolverOptions`).
     spectrum:
         Both exponents, from the tangent method with Gram-Schmidt
         re-orthonormalisation (implies ``method="tangent"``); they sum to -2h.
@@ -165,7 +167,9 @@ def lyapunov(
         periodic_tol,
     )
     _check_eps0(settings["eps0"])
-    options = SolverOptions(rtol=rtol, atol=atol, method=solver, free_flight=free_flight)
+    options = SolverOptions(
+        rtol=rtol, atol=atol, method=solver, free_flight=free_flight, contact_basis=contact_basis
+    )
     n_running = settings["average"] // settings["renorm_periods"] + 2
     t0 = time.perf_counter()
     with _core.Solver(params, backlash, options) as handle:
@@ -182,5 +186,12 @@ def lyapunov(
         orbit_period=int(out["orbit_period"]),
         seconds=seconds,
         stats=out["stats"],
-        settings={**settings, "rtol": rtol, "atol": atol, "solver": solver, "free_flight": free_flight},
+        settings={
+            **settings,
+            "rtol": rtol,
+            "atol": atol,
+            "solver": solver,
+            "free_flight": free_flight,
+            "contact_basis": contact_basis,
+        },
     )

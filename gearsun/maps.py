@@ -121,6 +121,7 @@ def lyapunov_map(
     atol: float = 1e-11,
     solver: str = "adams",
     free_flight: bool = True,
+    contact_basis: bool = True,
     **lyapunov_options: Any,
 ) -> LyapunovMap:
     """Largest Lyapunov exponent over the grid ``f_e`` x ``omega``.
@@ -144,7 +145,7 @@ def lyapunov_map(
         A progress bar with ETA on a terminal.
     chunk_rows:
         Grid rows (f_e values) per chunk, each one C batch call.
-    rtol, atol, solver, free_flight, **lyapunov_options:
+    rtol, atol, solver, free_flight, contact_basis, **lyapunov_options:
         As :func:`gearsun.lyapunov` (transient, average, eps0, renorm_periods,
         method, x0, v0, spectrum, early_stop, max_orbit_period, periodic_tol).
 
@@ -165,7 +166,9 @@ def lyapunov_map(
     fe_arr = _validate.grid("f_e", f_e)
     settings = lyapunov_settings(**lyapunov_options)
     _check_eps0(settings["eps0"])
-    options = SolverOptions(rtol=rtol, atol=atol, method=solver, free_flight=free_flight)
+    options = SolverOptions(
+        rtol=rtol, atol=atol, method=solver, free_flight=free_flight, contact_basis=contact_basis
+    )
     chunk_rows = _validate.count("chunk_rows", chunk_rows, minimum=1)
     if workers is not None:
         workers = _validate.count("workers", workers, minimum=1, maximum=4096)

@@ -113,11 +113,12 @@ def simulate(
     max_step: float = 0.0,
     max_steps: int = 100000,
     free_flight: bool = True,
+    contact_basis: bool = True,
 ) -> Trajectory:
     """Integrate eq. (5) and record the window after ``transient`` periods.
 
-    The dead zone is integrated exactly: CVODE stops at every |x| = 1 and
-    restarts in the new region.
+    The dead zone is integrated exactly, region by region: every |x| = 1 is
+    root-located and the motion restarts in the new region.
 
     Parameters
     ----------
@@ -139,7 +140,11 @@ def simulate(
         Whether to record extrema of x and kink times.
     free_flight:
         Dead zone: evaluate the motion inside the backlash (f = 0, a linear
-        equation) in closed form and integrate only the contact phases.
+        equation) in closed form.
+    contact_basis:
+        Dead zone: evaluate the contact phases (linear, T-periodic
+        coefficients) from their Floquet basis instead of integrating each
+        (see :class:`gearsun.SolverOptions`).
 
     Examples
     --------
@@ -159,7 +164,13 @@ def simulate(
     if periods * max(samples_per_period, 1) > 10**9:
         raise InputError("periods * samples_per_period is too large (> 1e9 samples)")
     options = SolverOptions(
-        rtol=rtol, atol=atol, method=method, max_step=max_step, max_steps=max_steps, free_flight=free_flight
+        rtol=rtol,
+        atol=atol,
+        method=method,
+        max_step=max_step,
+        max_steps=max_steps,
+        free_flight=free_flight,
+        contact_basis=contact_basis,
     )
     with _core.Solver(params, backlash, options) as solver:
         out = solver.simulate(
@@ -185,6 +196,7 @@ def simulate(
         "max_step": max_step,
         "max_steps": max_steps,
         "free_flight": free_flight,
+        "contact_basis": contact_basis,
         "x_end": out["x_end"],
         "v_end": out["v_end"],
     }

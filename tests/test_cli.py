@@ -3,6 +3,7 @@ import subprocess
 import sys
 import tempfile
 
+import numpy as np
 import pytest
 
 from gearsun.cli import main
@@ -108,6 +109,20 @@ def test_lle_json(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["value"] == pytest.approx(-0.0898, abs=2e-3)
     assert sum(data["spectrum"]) == pytest.approx(-2 * data["params"]["h"], abs=1e-6)
+
+
+def test_lle_dead_zone_modes(capsys):
+    args = ["lle", "--omega", "1.8", "--transient", "100", "--average", "100", "--json", "--rtol", "1e-11"]
+    values = []
+    for mode in ("basis", "flight", "integrate"):
+        assert main([*args, "--dead-zone", mode]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["settings"]["contact_basis"] == (mode == "basis")
+        assert data["settings"]["free_flight"] == (mode != "integrate")
+        assert (data["stats"]["steps"] == 0) == (mode == "basis")
+        values.append(data["value"])
+    assert values[0] == pytest.approx(-data["params"]["h"], abs=1e-3)
+    np.testing.assert_allclose(values, values[0], atol=1e-6)
 
 
 def test_map_command(tmp_path, capsys):

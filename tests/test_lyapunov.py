@@ -109,11 +109,12 @@ def _fd_poincare_jacobian(p, b, state, delta=1e-6):
 # On periodic attractors the two agree tightly; on the chaotic one the finite
 # difference Jacobians follow the sampled trajectory while the flow exponent
 # follows its own integration, and the two drift apart after ~30 periods, so
-# only finite-time statistics are compared there.
-@pytest.mark.parametrize(("omega", "tol"), [(0.5, 1e-3), (0.7, 1e-3), (1.4, 1e-2)])
-def test_stroboscopic_map_exponent_over_T_equals_flow_exponent(omega, tol):
+# only finite-time statistics are compared there, over enough periods for
+# their scatter (~0.025 after 150 periods) to fall below the tolerance.
+@pytest.mark.parametrize(("omega", "tol", "n_iter"), [(0.5, 1e-3, 150), (0.7, 1e-3, 150), (1.4, 1e-2, 600)])
+def test_stroboscopic_map_exponent_over_T_equals_flow_exponent(omega, tol, n_iter):
     p = PAPER.replace(omega=omega)
-    n_iter, transient = 150, 200
+    transient = 200
     traj = simulate(p, DZ, periods=n_iter, transient=transient, samples_per_period=0, rtol=1e-11, atol=1e-13)
     q = np.eye(2)
     logs = np.zeros(2)

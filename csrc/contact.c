@@ -1,0 +1,241 @@
+/*
+ * contact.c - the dead zone's contact phases from a Floquet basis.
+ *
+ * In contact, z = x - 1 (x > 1) or z = x + 1 (x < -1) obeys on both flanks
+ *     z'' + 2h z' + k(t) z = F(t),  k = 1 + alpha cos(omega t),
+ *                                   F = F_av + F_e omega^2 cos(omega t),
+ * and the tangent vectors obey its homogeneous part.  The equation is linear
+ * with T-periodic coefficients, so its flow over any time is known from two
+ * functions on one period: the fundamental matrix Phi(s) (Phi(0) = I) and the
+ * T-periodic solution p(s), with Phi(nT + s) = Phi(s) Phi(T)^n.  They are
+ * integrated once per parameter point (by the integrator, at a tolerance a
+ * hundred times tighter than the trajectory's) and tabulated with their first
+ * three derivatives, which the equation gives exactly, for quintic Hermite
+ * interpolation (error ~ H^6 |z^(6)| / 46080, below 1e-11 at the node
+ * spacing used).  A contact phase then costs a handful of interpolations
+ * instead of integrator steps, and its end x = +/-1 is root-located on it like
+ * the free flight's.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "internal.h"
+
+/* Node spacing: at most 0.1 time units and 64 intervals per period. */
+#define GS_BASIS_MAX_H 0.1
+#define GS_BASIS_MIN_INTERVALS 64
+/* The periodic solution needs I - Phi(T) invertible (no Floquet multiplier 1);
+ * closer than this to singular the contact phases are integrated instead. */
+#define GS_BASIS_MIN_DET 1e-8
+
+void gs_basis_free(gs_basis_t *b)
+{
+    free(b->node);
+    b->node = NULL;
+    b->cap = 0;
+    b->state = 0;
+}
+
+/* Column col (0, 1: Phi e1, Phi e2; 2: p), derivative d, at node i. */
+static double *node_at(const gs_basis_t *b, long i, int col)
+{
+    return b->node + 12 * i + 4 * col;
+}
+
+/* The second and third derivatives of z from z, z' and the equation. */
+static void derivatives(const gs_params_t *p, double s, int forced, double *z)
+{
+    double c = cos(p->omega * s), sn = sin(p->omega * s);
+    double k = 1.0 + p->alpha * c, dk = -p->alpha * p->omega * sn;
+    double w2 = p->omega * p->omega;
+    double F = forced ? p->f_av + p->f_e * w2 * c : 0.0;
+    double dF = forced ? -p->f_e * w2 * p->omega * sn : 0.0;
+    z[2] = F - 2.0 * p->h * z[1] - k * z[0];
+    z[3] = dF - 2.0 * p->h * z[2] - dk * z[0] - k * z[1];
+}
+
+static int build(gs_solver_t *s)
+{
+    gs_basis_t *b = &s->basis;
+    const double T = s->period;
+    long n = (long)ceil(T / GS_BASIS_MAX_H);
+    if (n < GS_BASIS_MIN_INTERVALS) {
+        n = GS_BASIS_MIN_INTERVALS;
+    }
+    if (b->cap < n + 1) {
+        double *node = realloc(b->node, (size_t)(n + 1) * 12 * sizeof *node);
+        if (node == NULL) {
+            return -1;
+        }
+        b->node = node;
+        b->cap = n + 1;
+    }
+    b->n = n;
+    b->H = T / (double)n;
+    /* Integrated as the contact state (x = 1 + z) with two tangent vectors:
+     * the state from z = 0 gives a particular solution q, the tangent vectors
+     * the columns of Phi. */
+    double *raw = malloc((size_t)(n + 1) * 6 * sizeof *raw);
+    if (raw == NULL) {
+        return -1;
+    }
+    gs_status st = gs_track_linear_contact(s, n, b->H, raw);
+    if (st != GS_OK) {
+        free(raw);
+        return -1;
+    }
+    const double *end = raw + 6 * n;
+    double P[4] = {end[2], end[4], end[3], end[5]};
+    double qT[2] = {end[0] - 1.0, end[1]};
+    double a = 1.0 - P[0], bb = -P[1], c = -P[2], d = 1.0 - P[3];
+    double det = a * d - bb * c;
+    if (!(fabs(det) > GS_BASIS_MIN_DET)) {
+        free(raw);
+        return -1;
+    }
+    /* p(0) = (I - Phi(T))^-1 q(T) makes p = q + Phi p(0) periodic. */
+    double p0[2] = {(d * qT[0] - bb * qT[1]) / det, (-c * qT[0] + a * qT[1]) / det};
+    for (long i = 0; i <= n; i++) {
+        const double *r = raw + 6 * i;
+        double si = (double)i * b->H;
+        double *z1 = node_at(b, i, 0), *z2 = node_at(b, i, 1), *zp = node_at(b, i, 2);
+        z1[0] = r[2];
+        z1[1] = r[3];
+        z2[0] = r[4];
+        z2[1] = r[5];
+        zp[0] = r[0] - 1.0 + p0[0] * r[2] + p0[1] * r[4];
+        zp[1] = r[1] + p0[0] * r[3] + p0[1] * r[5];
+        derivatives(&s->params, si, 0, z1);
+        derivatives(&s->params, si, 0, z2);
+        derivatives(&s->params, si, 1, zp);
+    }
+    for (int i = 0; i < 4; i++) {
+        b->phi_T[i] = P[i];
+    }
+    free(raw);
+    return 0;
+}
+
+int gs_contact_ready(gs_solver_t *s)
+{
+    if (s->basis.state == 0) {
+        s->basis.state = build(s) == 0 ? 1 : -1;
+    }
+    return s->basis.state == 1;
+}
+
+/* Phi(s) and p(s) (value and derivative of each column) by quintic Hermite
+ * interpolation: out[col][0] = z, out[col][1] = z'. */
+static void basis_eval(const gs_basis_t *b, double s, double out[3][2])
+{
+    long i = (long)(s / b->H);
+    if (i < 0) {
+        i = 0;
+    } else if (i >= b->n) {
+        i = b->n - 1;
+    }
+    double H = b->H, u = (s - (double)i * H) / H;
+    double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+    double h0 = 1.0 - 10.0 * u3 + 15.0 * u4 - 6.0 * u5;
+    double h1 = (u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5) * H;
+    double h2 = 0.5 * (u2 - 3.0 * u3 + 3.0 * u4 - u5) * H * H;
+    double h3 = 10.0 * u3 - 15.0 * u4 + 6.0 * u5;
+    double h4 = (-4.0 * u3 + 7.0 * u4 - 3.0 * u5) * H;
+    double h5 = 0.5 * (u3 - 2.0 * u4 + u5) * H * H;
+    for (int col = 0; col < 3; col++) {
+        const double *l = node_at(b, i, col), *r = node_at(b, i + 1, col);
+        out[col][0] = h0 * l[0] + h1 * l[1] + h2 * l[2] + h3 * r[0] + h4 * r[1] + h5 * r[2];
+        out[col][1] = h0 * l[1] + h1 * l[2] + h2 * l[3] + h3 * r[1] + h4 * r[2] + h5 * r[3];
+    }
+}
+
+static void mul_phi_T(const gs_basis_t *b, const double in[2], double out[2])
+{
+    double u = b->phi_T[0] * in[0] + b->phi_T[1] * in[1];
+    double w = b->phi_T[2] * in[0] + b->phi_T[3] * in[1];
+    out[0] = u;
+    out[1] = w;
+}
+
+/* Coefficients Phi(T)^m c for period offset m, from the two cached ones;
+ * the scan moves forward by less than a period, so the cache follows it. */
+static const double (*coefficients(gs_contact_t *c, long m))[2]
+{
+    if (m < c->m) {
+        /* Not reached by the forward scan; recomputed from the start. */
+        c->m = 0;
+        for (int j = 0; j < c->n_vec; j++) {
+            c->cm[0][j][0] = c->c[j][0];
+            c->cm[0][j][1] = c->c[j][1];
+            mul_phi_T(c->b, c->cm[0][j], c->cm[1][j]);
+        }
+    }
+    while (m > c->m + 1) {
+        for (int j = 0; j < c->n_vec; j++) {
+            c->cm[0][j][0] = c->cm[1][j][0];
+            c->cm[0][j][1] = c->cm[1][j][1];
+            mul_phi_T(c->b, c->cm[0][j], c->cm[1][j]);
+        }
+        c->m++;
+    }
+    return c->cm[m - c->m];
+}
+
+static void contact_eval(gs_segment_t *seg, double t, double *x, double *v, sunrealtype *y)
+{
+    gs_contact_t *c = seg->data;
+    double nf = floor(t / c->T);
+    double s = t - nf * c->T;
+    if (s < 0.0) {
+        s = 0.0;
+    }
+    double e[3][2];
+    basis_eval(c->b, s, e);
+    const double (*cm)[2] = coefficients(c, (long)nf - c->n0);
+    *x = c->r + e[2][0] + e[0][0] * cm[0][0] + e[1][0] * cm[0][1];
+    *v = e[2][1] + e[0][1] * cm[0][0] + e[1][1] * cm[0][1];
+    if (y != NULL) {
+        y[0] = *x;
+        y[1] = *v;
+        for (int j = 1; j < c->n_vec; j++) {
+            y[2 * j] = e[0][0] * cm[j][0] + e[1][0] * cm[j][1];
+            y[2 * j + 1] = e[0][1] * cm[j][0] + e[1][1] * cm[j][1];
+        }
+    }
+}
+
+void gs_contact_segment(gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, gs_contact_t *c)
+{
+    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    c->b = &s->basis;
+    c->T = s->period;
+    c->r = (double)tr->region;
+    double nf = floor(tr->t / c->T);
+    double s0 = tr->t - nf * c->T;
+    if (s0 < 0.0) {
+        s0 = 0.0;
+    }
+    c->n0 = (long)nf;
+    c->n_vec = 1 + tr->n_tangent;
+    double e[3][2];
+    basis_eval(c->b, s0, e);
+    /* Phi(s0)^-1 by its adjugate: det Phi = exp(-2 h s0) (Liouville), far from 0. */
+    double det = e[0][0] * e[1][1] - e[1][0] * e[0][1];
+    for (int j = 0; j < c->n_vec; j++) {
+        double z = y[2 * j], w = y[2 * j + 1];
+        if (j == 0) {
+            z -= c->r + e[2][0];
+            w -= e[2][1];
+        }
+        c->c[j][0] = (e[1][1] * z - e[1][0] * w) / det;
+        c->c[j][1] = (-e[0][1] * z + e[0][0] * w) / det;
+    }
+    c->m = 1; /* below any offset: the first lookup fills the cache from c */
+    coefficients(c, 0);
+    seg->eval = contact_eval;
+    seg->data = c;
+    seg->n_levels = 1;
+    seg->level[0] = c->r;
+    seg->next_region[0] = 0;
+    seg->out_sign[0] = tr->region > 0 ? -1 : 1;
+}

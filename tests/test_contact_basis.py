@@ -1,0 +1,87 @@
+"""The dead zone's contact phases from the Floquet basis against integrated ones."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gearsun import Backlash, ModelParams, lyapunov, reference, simulate
+
+PAPER = ModelParams.paper()
+DZ = Backlash.deadzone()
+TIGHT = {"rtol": 1e-11, "atol": 1e-13}
+
+
+def _both(p, **kw):
+    args = {"periods": 10, "samples_per_period": 32, **TIGHT, **kw}
+    return simulate(p, DZ, **args), simulate(p, DZ, contact_basis=False, **args)
+
+
+@pytest.mark.parametrize("omega", [0.2, 0.5, 1.05, 1.4, 2.0])
+def test_matches_integrated_contact(omega):
+    a, b = _both(PAPER.replace(omega=omega))
+    assert np.max(np.abs(a.x - b.x)) <= 1e-8
+    assert np.max(np.abs(a.v - b.v)) <= 1e-8
+    np.testing.assert_allclose(a.kink_times, b.kink_times, atol=1e-8)
+    np.testing.assert_allclose(a.extrema_x, b.extrema_x, atol=1e-8)
+    assert a.stats["steps"] == 0 < b.stats["steps"]
+
+
+def test_both_flanks_match_scipy():
+    p = PAPER.replace(omega=0.6, f_e=0.5)  # back-side impacts (x = -1) too
+    traj = simulate(p, DZ, periods=8, samples_per_period=16, **TIGHT)
+    assert np.any(traj.kink_x < 0) and np.any(traj.kink_x > 0)
+    _, ref = reference.integrate(p, DZ, (0.0, 0.0), 0.0, traj.t[-1], t_eval=traj.t)
+    assert np.max(np.abs(traj.x - ref[0])) <= 1e-6
+    assert np.max(np.abs(traj.v - ref[1])) <= 1e-6
+
+
+def test_contact_over_many_periods_with_stiffness_variation():
+    # Contact never lost: one contact phase spans all 60 periods, through
+    # Phi(T)^m, with a strongly varying mesh stiffness.
+    p = PAPER.replace(alpha=0.3, f_av=2.0, omega=0.5)
+    a, b = _both(p, periods=60, samples_per_period=8, x0=3.0)
+    assert a.kink_times.size == 0
+    assert np.max(np.abs(a.x - b.x)) <= 1e-8
+
+
+def test_parametrically_unstable_contact():
+    # Near the principal parametric resonance (omega = 2) with alpha = 0.9 and
+    # little damping, Phi(T) has a multiplier outside the unit circle: the
+    # contact motion grows until the teeth separate.
+    p = PAPER.replace(alpha=0.9, h=0.01, f_av=2.0, f_e=0.0, omega=2.0)
+    a, b = _both(p, periods=12, samples_per_period=16, x0=3.01)
+    assert np.max(np.abs(a.x - 3.0)) > 0.1
+    assert np.max(np.abs(a.x - b.x)) <= 1e-7 * np.max(np.abs(b.x))
+
+
+@pytest.mark.parametrize("depth", [1e-4, 1e-8])
+def test_catches_grazing_separation(depth):
+    # alpha = 0, started on the contact steady state z = f_av + A cos(w t - phi)
+    # with f_av = A - depth: z dips below 0 by `depth` once per period, between
+    # two evaluation points. Every extremum in contact is located and tested,
+    # so even a separation of 1e-8 is found.
+    w, h = 1.0, PAPER.h
+    f_e = 0.2
+    amp = f_e * w**2 / math.hypot(1 - w**2, 2 * h * w)
+    phi = math.atan2(2 * h * w, 1 - w**2)
+    p = PAPER.replace(alpha=0.0, f_av=amp - depth, f_e=f_e, omega=w)
+    z0, v0 = p.f_av + amp * math.cos(-phi), -amp * w * math.sin(-phi)
+    traj = simulate(p, DZ, periods=1, samples_per_period=0, x0=1 + z0, v0=v0)
+    assert traj.kink_times.size >= 2
+    assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
+    t_min = (math.pi + phi) / w
+    assert traj.kink_times[0] == pytest.approx(t_min, abs=2 * math.sqrt(2 * depth / (amp * w**2)) + 1e-6)
+
+
+@pytest.mark.parametrize("omega", [0.5, 0.7, 1.8])
+def test_exponents_match_integrated_contact(omega):
+    p = PAPER.replace(omega=omega)
+    for method in ("benettin", "tangent"):
+        kw = {"method": method, "transient": 100, "average": 100, **TIGHT}
+        a = lyapunov(p, DZ, **kw)
+        b = lyapunov(p, DZ, contact_basis=False, **kw)
+        assert a.value == pytest.approx(b.value, abs=1e-7)
+        assert a.stats["steps"] == 0
+    s = lyapunov(p, DZ, spectrum=True, transient=100, average=100)
+    assert sum(s.spectrum) == pytest.approx(-2 * p.h, abs=1e-6)
