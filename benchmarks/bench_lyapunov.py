@@ -20,6 +20,7 @@ from datetime import datetime, timezone
 import numpy as np
 
 from gearsun import Backlash, ModelParams, lyapunov, lyapunov_map, reference
+from gearsun._core import DEAD_ZONE_MODES
 
 PAPER = ModelParams.paper()
 TEST_OMEGAS = (0.5, 0.7, 1.0, 1.4, 1.8)  # at F_e = 0.1: periodic, 2T, chaotic, chaotic, periodic
@@ -75,13 +76,23 @@ def tolerance_study(method: str) -> dict:
     return out
 
 
-#: (method, solver, early_stop): the paper's algorithm, then the fast paths.
-CONFIGS = (("benettin", "adams", False), ("tangent", "adams", True), ("tangent", "erk", True))
+#: (method, solver, early_stop, dead-zone mode): the paper's algorithm, then
+#: the fast paths, each with the contact phases from the Floquet basis (the
+#: default) and integrated (``flight``, the previous default).
+CONFIGS = (
+    ("benettin", "adams", False, "basis"),
+    ("tangent", "adams", True, "basis"),
+    ("benettin", "adams", False, "flight"),
+    ("tangent", "adams", True, "flight"),
+    ("tangent", "erk", True, "flight"),
+)
 
 
-def per_point_times(rtol: float, method: str, solver: str, early_stop: bool) -> dict:
+def per_point_times(rtol: float, method: str, solver: str, early_stop: bool, mode: str) -> dict:
     rows = {}
-    for b in MODELS:
+    # The mode only concerns the dead zone; the smooth models are timed once per integrator.
+    models = MODELS if mode == "basis" else MODELS[:1]
+    for b in models:
         times, values = [], []
         for w in TEST_OMEGAS:
             r = lyapunov(
@@ -92,6 +103,7 @@ def per_point_times(rtol: float, method: str, solver: str, early_stop: bool) -> 
                 atol=rtol / 100,
                 early_stop=early_stop,
                 solver=solver,
+                **DEAD_ZONE_MODES[mode],
                 **LONG,
             )
             times.append(r.seconds)
@@ -112,18 +124,30 @@ def scipy_ratio(rtol: float) -> dict:
             p, Backlash.deadzone(), LONG["transient"], LONG["average"], rtol=rtol, atol=rtol / 100
         )
         row = {"scipy_seconds": time.perf_counter() - t0, "scipy_value": lam_scipy}
-        for solver in ("adams", "erk"):
+        for solver, mode in (("adams", "basis"), ("adams", "flight"), ("erk", "flight")):
             runs = [
-                lyapunov(p, Backlash.deadzone(), rtol=rtol, atol=rtol / 100, solver=solver, **LONG)
+                lyapunov(
+                    p,
+                    Backlash.deadzone(),
+                    rtol=rtol,
+                    atol=rtol / 100,
+                    solver=solver,
+                    **DEAD_ZONE_MODES[mode],
+                    **LONG,
+                )
                 for _ in range(3)
             ]
             best = min(r.seconds for r in runs)
-            row[solver] = {"seconds": best, "ratio": row["scipy_seconds"] / best, "value": runs[0].value}
+            row[f"{solver}-{mode}"] = {
+                "seconds": best,
+                "ratio": row["scipy_seconds"] / best,
+                "value": runs[0].value,
+            }
         out[w] = row
     return out
 
 
-def canonical_map(n: int, rtol: float, method: str, solver: str, early_stop: bool) -> dict:
+def canonical_map(n: int, rtol: float, method: str, solver: str, early_stop: bool, mode: str) -> dict:
     omega = np.linspace(0.2, 2.0, n)
     f_e = np.linspace(0.0, 0.4, n)
     m = lyapunov_map(
@@ -136,6 +160,7 @@ def canonical_map(n: int, rtol: float, method: str, solver: str, early_stop: boo
         solver=solver,
         early_stop=early_stop,
         progress=False,
+        **DEAD_ZONE_MODES[mode],
         **LONG,
     )
     s = m.summary()
@@ -145,6 +170,7 @@ def canonical_map(n: int, rtol: float, method: str, solver: str, early_stop: boo
         "method": method,
         "solver": solver,
         "early_stop": early_stop,
+        "dead_zone": mode,
         "wall_seconds": m.wall_seconds,
         "cpu_seconds": s["cpu_seconds"],
         "extrapolated_500x500_wall_seconds": m.wall_seconds * scale,
@@ -163,20 +189,18 @@ def main() -> None:
     report = {"machine": machine(), "rtol": args.rtol, "command": " ".join(sys.argv)}
     report["tolerance_benettin"] = tolerance_study("benettin")
     report["tolerance_tangent"] = tolerance_study("tangent")
-    for method, solver, early in CONFIGS:
-        report[f"per_point {_tag(method, solver, early)}"] = per_point_times(args.rtol, method, solver, early)
+    for config in CONFIGS:
+        report[f"per_point {_tag(*config)}"] = per_point_times(args.rtol, *config)
     report["scipy"] = scipy_ratio(args.rtol)
-    for method, solver, early in CONFIGS:
-        report[f"map {_tag(method, solver, early)}"] = canonical_map(
-            args.grid, args.rtol, method, solver, early
-        )
+    for config in CONFIGS:
+        report[f"map {_tag(*config)}"] = canonical_map(args.grid, args.rtol, *config)
     with open(args.out, "w") as fh:
         json.dump(report, fh, indent=1, default=float)
     print(json.dumps(report, indent=1, default=float))
 
 
-def _tag(method: str, solver: str, early: bool) -> str:
-    return f"{method}-{solver}" + ("-early" if early else "")
+def _tag(method: str, solver: str, early: bool, mode: str) -> str:
+    return f"{method}-{solver}" + ("-early" if early else "") + f"-{mode}"
 
 
 if __name__ == "__main__":

@@ -53,6 +53,17 @@ def flag_name(flag: int) -> str:
     return ffi.string(lib.gs_cvode_flag_name(flag)).decode()
 
 
+#: The dead zone's regions evaluated rather than integrated, by name (the
+#: CLI's ``--dead-zone``): ``basis`` (default) evaluates both the flight and
+#: the contact phases; ``flight`` integrates the contact phases; ``integrate``
+#: integrates everything, root-locating every kink.
+DEAD_ZONE_MODES = {
+    "basis": {"free_flight": True, "contact_basis": True},
+    "flight": {"free_flight": True, "contact_basis": False},
+    "integrate": {"free_flight": False, "contact_basis": False},
+}
+
+
 @dataclass(frozen=True)
 class SolverOptions:
     """Integrator settings shared by every computation.

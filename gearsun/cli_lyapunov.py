@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gearsun._core import DEAD_ZONE_MODES
 from gearsun.errors import InputError
 
 
@@ -40,14 +41,6 @@ def _lyapunov_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
     p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
-
-
-# --dead-zone: which regions of the dead zone are evaluated rather than integrated.
-DEAD_ZONE_MODES = {
-    "basis": {"free_flight": True, "contact_basis": True},
-    "flight": {"free_flight": True, "contact_basis": False},
-    "integrate": {"free_flight": False, "contact_basis": False},
-}
 
 
 def _options(args: argparse.Namespace) -> dict[str, Any]:
