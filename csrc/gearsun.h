@@ -6,10 +6,14 @@
  *     x'' + 2 h x' + [1 + alpha cos(omega t)] f(x) = F_av + F_e omega^2 cos(omega t)
  *
  * integrated with SUNDIALS CVODE (or ARKODE's explicit Runge-Kutta stepper).
- * The dead-zone backlash is integrated exactly: inside the backlash the
- * motion is linear and evaluated in closed form, in contact the integrator
- * runs, every kink |x| = 1 is located and the integrator restarts in the new
- * region, so the right-hand side it sees is always smooth.
+ * The dead-zone backlash is handled exactly, region by region: every kink
+ * |x| = 1 is located and the motion restarts in the new region, so nothing
+ * steps across the jump of the right-hand side's derivative.  Inside the
+ * backlash the motion is evaluated in closed form (free_flight); in contact
+ * it is linear with T-periodic coefficients and is evaluated from its
+ * fundamental matrix and periodic solution over one period, integrated once
+ * per parameter point (contact_basis).  With both options off the integrator
+ * runs throughout and root-finds the kinks.
  *
  * Conventions: every symbol is prefixed gs_; every fallible function returns
  * a gs_status (0 ok, < 0 error, > 0 informative) explained by

@@ -128,6 +128,7 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from gearsun._core import DEAD_ZONE_MODES
     from gearsun.simulate import simulate
 
     params, backlash = model_from_args(args, args.omega)
@@ -139,6 +140,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         samples_per_period=args.samples,
         x0=args.x0,
         v0=args.v0,
+        **DEAD_ZONE_MODES[args.dead_zone],
         **tolerances(args, 1e-9, 1e-11),
     )
     if args.out:
@@ -188,20 +190,21 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     p.add_argument("--json", action="store_true", help="print JSON")
     commands["params"] = cmd_params
 
+    from gearsun import cli_analysis, cli_attractors, cli_lyapunov, cli_physical, cli_study
+
     p = sub.add_parser("simulate", help="integrate one trajectory; time history and phase portrait")
     add_model_args(p)
     p.add_argument("--omega", type=float, default=1.05, help="dimensionless mesh frequency (1.05)")
     p.add_argument("--periods", type=int, default=50, help="forcing periods recorded (50)")
     p.add_argument("--transient", type=int, default=200, help="forcing periods discarded (200)")
     p.add_argument("--samples", type=int, default=64, help="samples per period (64)")
+    cli_lyapunov.add_dead_zone_arg(p)
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
     p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
     p.add_argument("--out", type=Path, help="write the trajectory (.npz)")
     p.add_argument("--plot", type=Path, help="write the figure (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     commands["simulate"] = cmd_simulate
-
-    from gearsun import cli_analysis, cli_attractors, cli_lyapunov, cli_physical, cli_study
 
     commands.update(cli_lyapunov.register(sub))
     commands.update(cli_analysis.register(sub))

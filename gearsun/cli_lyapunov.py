@@ -10,6 +10,17 @@ from gearsun._core import DEAD_ZONE_MODES
 from gearsun.errors import InputError
 
 
+def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
+    """``--dead-zone basis|flight|integrate``: which regions are evaluated rather than integrated."""
+    p.add_argument(
+        "--dead-zone",
+        choices=tuple(DEAD_ZONE_MODES),
+        default="basis",
+        help="dead zone: flight in closed form and contact from its Floquet basis (default), "
+        "closed-form flight with integrated contact, or integrated throughout",
+    )
+
+
 def _lyapunov_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--transient", type=int, default=200, help="forcing periods discarded (200)")
     p.add_argument("--average", type=int, default=300, help="forcing periods averaged (300)")
@@ -32,13 +43,7 @@ def _lyapunov_args(p: argparse.ArgumentParser) -> None:
         default="adams",
         help="integrator: CVODE Adams (default), CVODE BDF, or ARKODE explicit RK",
     )
-    p.add_argument(
-        "--dead-zone",
-        choices=tuple(DEAD_ZONE_MODES),
-        default="basis",
-        help="dead zone: flight in closed form and contact from its Floquet basis (default), "
-        "closed-form flight with integrated contact, or integrated throughout",
-    )
+    add_dead_zone_arg(p)
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
     p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
 
