@@ -74,6 +74,8 @@ def test_bad_params(field, value):
         ("max_steps", 0),
         ("max_step", -1.0),
         ("method", 7),
+        ("free_flight", 2),
+        ("contact_basis", -1),
     ],
 )
 def test_bad_options(field, value):
