@@ -162,6 +162,9 @@ class Solver:
         if status in (lib.GS_ERR_SOLVER, lib.GS_ERR_DIVERGED):
             flag, t = ffi.new("int *"), ffi.new("double *")
             lib.gs_solver_error(self._handle, flag, t)
+            if flag[0] == 0:
+                # Stopped outside the integrator (a closed-form segment): no flag to name.
+                raise SolverError(f"{status_message(status)} at t = {t[0]:.6g}", flag="", time=float(t[0]))
             name = flag_name(flag[0])
             if self._erk:  # ARKODE's flags have CVODE's numbers
                 name = "ARK_" + name.removeprefix("CV_")

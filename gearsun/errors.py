@@ -17,7 +17,8 @@ class SolverError(GearsunError, RuntimeError):
     Attributes
     ----------
     flag:
-        Name of the CVODE return flag (e.g. ``"CV_TOO_MUCH_WORK"``).
+        Name of the CVODE return flag (e.g. ``"CV_TOO_MUCH_WORK"``), or ``""``
+        when the failure was outside the integrator (a closed-form segment).
     time:
         Dimensionless time at which the failure happened.
     """
