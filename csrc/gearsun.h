@@ -92,7 +92,7 @@ typedef struct {
 } gs_options_t;
 
 typedef struct {
-    long steps;                /* internal CVODE steps */
+    long steps;                /* integrator steps along the trajectories (not those building the contact basis) */
     long rhs_evals;            /* right-hand-side evaluations */
     long kinks;                /* region changes |x| = 1 (dead zone only) */
     long reinits;              /* integrator restarts */
