@@ -17,7 +17,9 @@
 #include "internal.h"
 
 /* Closed-form evaluation points per forcing period (bounded in time too):
- * v has at most a few zeros per period, so one sign change per interval. */
+ * in flight v has at most a few zeros per period, in contact it oscillates
+ * with about the natural period 2 pi (>= 25 intervals), so an interval holds
+ * at most one sign change of v. */
 #define GS_FLIGHT_POINTS_PER_PERIOD 64
 #define GS_FLIGHT_MAX_DT 0.25
 /* As the integrator's GS_STATE_LIMIT: beyond it the motion has escaped. */
