@@ -316,7 +316,9 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want
 gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
 {
     if (gs_closed_applies(s, tr)) {
-        return GS_OK; /* no integrator runs here; it restarts when the segment ends */
+        /* No integrator runs in a closed-form segment; it restarts when the
+         * segment ends (the one place that decides, for kinks and renormalisations). */
+        return GS_OK;
     }
     track_fold_counters(tr);
     tr->stats.reinits++;
@@ -378,10 +380,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             if (!exited) {
                 break;
             }
-            if (gs_closed_applies(s, tr)) {
-                continue;
-            }
-            /* An integrated phase begins: CVODE resumes from the exit, with no history. */
+            /* When an integrated phase begins, CVODE resumes from the exit with no history. */
             st = gs_track_restart(s, tr);
             if (st != GS_OK) {
                 return st;
@@ -434,11 +433,9 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (rec != NULL) {
             gs_record_kink(rec, tret, y[0]);
         }
-        if (gs_closed_applies(s, tr)) {
-            continue; /* a closed-form segment; CVODE restarts when it ends */
-        }
         /* The right-hand side's derivative jumps at the kink; a multistep
-         * method must not carry its history across it. */
+         * method must not carry its history across it (into a closed-form
+         * segment the restart waits for the segment's end). */
         gs_status st = gs_track_restart(s, tr);
         if (st != GS_OK) {
             return st;

@@ -162,14 +162,13 @@ class Solver:
         if status in (lib.GS_ERR_SOLVER, lib.GS_ERR_DIVERGED):
             flag, t = ffi.new("int *"), ffi.new("double *")
             lib.gs_solver_error(self._handle, flag, t)
-            if flag[0] == 0:
-                # Stopped outside the integrator (a closed-form segment): no flag to name.
-                raise SolverError(f"{status_message(status)} at t = {t[0]:.6g}", flag="", time=float(t[0]))
-            name = flag_name(flag[0])
-            if self._erk:  # ARKODE's flags have CVODE's numbers
+            # Flag 0: stopped outside the integrator (a closed-form segment), no flag to name.
+            name = flag_name(flag[0]) if flag[0] != 0 else ""
+            if name and self._erk:  # ARKODE's flags have CVODE's numbers
                 name = "ARK_" + name.removeprefix("CV_")
+            where = f": {name}" if name else ""
             raise SolverError(
-                f"{status_message(status)}: {name} at t = {t[0]:.6g}", flag=name, time=float(t[0])
+                f"{status_message(status)}{where} at t = {t[0]:.6g}", flag=name, time=float(t[0])
             )
         raise InputError(status_message(status))
 
