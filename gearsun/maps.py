@@ -16,7 +16,7 @@ from gearsun._core import SolverOptions
 from gearsun.lyapunov import _check_eps0, lyapunov_settings
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
-from gearsun.store import ChunkStore
+from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
 #: Status of points whose chunk failed twice (its worker died, or it raised).
@@ -179,9 +179,9 @@ def lyapunov_map(
     for chunk in rows:
         pts = np.array([[base.h, base.alpha, base.f_av, fe_arr[r], w] for r in chunk for w in omega_arr])
         tasks.append((pts, backlash.to_dict(), opts, settings))
-    chunk_store = None
-    if store is not None:
-        meta = {
+    chunk_store = open_store(
+        store,
+        {
             "kind": "lyapunov_map",
             "backlash": backlash.to_dict(),
             "base": base.to_dict(),
@@ -190,8 +190,8 @@ def lyapunov_map(
             "settings": settings,
             "options": opts,
             "chunk_rows": chunk_rows,
-        }
-        chunk_store = ChunkStore(store, meta)
+        },
+    )
     t0 = time.perf_counter()
     results, failures = run_chunks(
         _lyap_chunk,

@@ -88,3 +88,8 @@ class ChunkStore:
     def done(self) -> list[int]:
         """Indices of the chunks on disk."""
         return sorted(int(p.stem.split("_")[1]) for p in self.path.glob("chunk_*.npz"))
+
+
+def open_store(path: str | Path | None, meta: dict[str, Any]) -> ChunkStore | None:
+    """The sweep's store at ``path`` identified by ``meta``, or None when there is none."""
+    return None if path is None else ChunkStore(path, meta)

@@ -27,7 +27,7 @@ from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
-from gearsun.store import ChunkStore
+from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
 #: Label of an initial state whose integration failed or escaped.
@@ -315,19 +315,17 @@ def basins(
     settings = _settings(transient, record, rtol, atol)
     tol = _validate.real("tol", tol, minimum=0.0, strict=True)
     tasks = [(params.to_dict(), backlash.to_dict(), np.c_[xs, np.full(xs.size, v)], settings) for v in vs]
-    chunk_store = None
-    if store is not None:
-        chunk_store = ChunkStore(
-            store,
-            {
-                "kind": "basins",
-                "params": params.to_dict(),
-                "backlash": backlash.to_dict(),
-                "x0": xs.tolist(),
-                "v0": vs.tolist(),
-                "settings": settings,
-            },
-        )
+    chunk_store = open_store(
+        store,
+        {
+            "kind": "basins",
+            "params": params.to_dict(),
+            "backlash": backlash.to_dict(),
+            "x0": xs.tolist(),
+            "v0": vs.tolist(),
+            "settings": settings,
+        },
+    )
     t0 = time.perf_counter()
     results, _ = run_chunks(
         _end_records,
@@ -552,20 +550,18 @@ def multistability(
         "tol": _validate.real("tol", tol, minimum=0.0, strict=True),
     }
     tasks = [(np.c_[np.full(w.size, f), w], base.to_dict(), backlash.to_dict(), ics, settings) for f in fe]
-    chunk_store = None
-    if store is not None:
-        chunk_store = ChunkStore(
-            store,
-            {
-                "kind": "multistability",
-                "base": base.to_dict(),
-                "backlash": backlash.to_dict(),
-                "omega": w.tolist(),
-                "f_e": fe.tolist(),
-                "ics": ics.tolist(),
-                "settings": settings,
-            },
-        )
+    chunk_store = open_store(
+        store,
+        {
+            "kind": "multistability",
+            "base": base.to_dict(),
+            "backlash": backlash.to_dict(),
+            "omega": w.tolist(),
+            "f_e": fe.tolist(),
+            "ics": ics.tolist(),
+            "settings": settings,
+        },
+    )
     t0 = time.perf_counter()
     results, _ = run_chunks(
         _count_chunk,

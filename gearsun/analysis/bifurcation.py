@@ -15,7 +15,7 @@ from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
-from gearsun.store import ChunkStore
+from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
 PARAMETERS = ("omega", "f_e", "a1")
@@ -256,20 +256,18 @@ def bifurcation(
     chunk_size = _validate.count("chunk_size", chunk_size, minimum=1)
     chunks = [grid[i : i + chunk_size] for i in range(0, grid.size, chunk_size)]
     tasks = [(c, parameter, base.to_dict(), backlash.to_dict(), settings) for c in chunks]
-    chunk_store = None
-    if store is not None:
-        chunk_store = ChunkStore(
-            store,
-            {
-                "kind": "bifurcation",
-                "parameter": parameter,
-                "values": grid.tolist(),
-                "base": base.to_dict(),
-                "backlash": backlash.to_dict(),
-                "settings": settings,
-                "chunk_size": chunk_size,
-            },
-        )
+    chunk_store = open_store(
+        store,
+        {
+            "kind": "bifurcation",
+            "parameter": parameter,
+            "values": grid.tolist(),
+            "base": base.to_dict(),
+            "backlash": backlash.to_dict(),
+            "settings": settings,
+            "chunk_size": chunk_size,
+        },
+    )
     t0 = time.perf_counter()
     results, failures = run_chunks(
         _bifurcation_chunk,
