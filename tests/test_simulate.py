@@ -105,7 +105,9 @@ def test_other_integrators_match_scipy(method):
 
 def test_erk_failure_names_the_arkode_flag():
     with pytest.raises(SolverError) as info:
-        simulate(PAPER, Backlash.log(60.0), periods=50, max_steps=10, method="erk")
+        # One output per period: a whole period needs far more than 10 steps
+        # whatever the SUNDIALS version's step-size controller.
+        simulate(PAPER, Backlash.log(60.0), periods=50, samples_per_period=1, max_steps=10, method="erk")
     assert info.value.flag == "ARK_TOO_MUCH_WORK"
 
 
