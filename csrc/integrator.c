@@ -127,15 +127,27 @@ void gs_integ_free(gs_track_t *tr)
 int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t)
 {
     if (tr->erk) {
-        /* A one-step method needs no start-up: the last step size is a better
-         * first step than ARKODE's conservative estimate. */
-        sunrealtype h_last = 0.0;
-        GS_ARK(GetLastStep)(tr->mem, &h_last);
+        /* A new trajectory: nothing of the handle's previous use may leak into
+         * it (a reused handle would otherwise start from the last point's step
+         * size, and the result would depend on the order of the points). */
         int flag = ERKStepReInit(tr->mem, rhs, t, tr->y);
-        if (flag == ARK_SUCCESS && h_last > 0.0) {
-            flag = GS_ARK(SetInitStep)(tr->mem, h_last);
+        if (flag == ARK_SUCCESS) {
+            flag = GS_ARK(SetInitStep)(tr->mem, 0.0);
         }
         return flag;
+    }
+    return CVodeReInit(tr->mem, t, tr->y);
+}
+
+int gs_integ_restart(gs_track_t *tr, CVRhsFn rhs, double t)
+{
+    if (tr->erk) {
+        /* The same trajectory after a kink or a renormalisation: a one-step
+         * method needs no start-up, so the reset keeps the step size, the
+         * controller's history and the counters, and drops only the stale
+         * first stage. */
+        (void)rhs;
+        return GS_ARK(Reset)(tr->mem, t, tr->y);
     }
     return CVodeReInit(tr->mem, t, tr->y);
 }

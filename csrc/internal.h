@@ -30,6 +30,7 @@ typedef struct {
     SUNNonlinearSolver NLS;
     const struct gs_solver *owner;
     int n_tangent;
+    int partner;         /* smooth models: y[2..3] is a second trajectory (Benettin in one integrator) */
     int region;          /* -1: x < -1, 0: |x| <= 1, +1: x > 1 (dead zone only) */
     int want_extrema;
     int n_roots;         /* root functions currently registered */
@@ -99,6 +100,7 @@ typedef struct {
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0);
 void gs_integ_free(gs_track_t *tr);
 int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t);
+int gs_integ_restart(gs_track_t *tr, CVRhsFn rhs, double t);
 int gs_integ_tolerances(gs_track_t *tr, double rtol, double atol);
 int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g);
 int gs_integ_evolve(gs_track_t *tr, double tout, double *tret);
@@ -139,7 +141,8 @@ double gs_backlash_df(const gs_backlash_t *b, double x);
 
 int gs_region_at(const struct gs_solver *s, double t, double x, double v);
 
-gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int n_tangent, int want_extrema,
+/* partner: a second trajectory in y[2..3] instead of tangent vectors (n_tangent = 0, smooth models) */
+gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int n_tangent, int partner, int want_extrema,
                          double t0, const double *y0);
 gs_status gs_track_advance(struct gs_solver *s, gs_track_t *tr, double tout, gs_recorder_t *rec);
 gs_status gs_track_restart(struct gs_solver *s, gs_track_t *tr);

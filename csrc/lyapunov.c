@@ -104,7 +104,7 @@ static gs_status floquet(gs_solver_t *s, gs_track_t *tr, long n, double x, doubl
 {
     const double T = s->period;
     double y0[6] = {x, v, 1.0, 0.0, 0.0, 1.0};
-    gs_status st = gs_track_start(s, tr, 2, 0, (double)n * T, y0);
+    gs_status st = gs_track_start(s, tr, 2, 0, 0, (double)n * T, y0);
     tr->exact_outputs = 1;
     if (st == GS_OK) {
         st = gs_track_advance(s, tr, (double)(n + k) * T, NULL);
@@ -169,8 +169,12 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     const long N = r->transient + r->average;
     const int tangent = r->method == GS_LYAP_TANGENT;
     const int deadzone = s->backlash.model == GS_MODEL_DEADZONE;
+    /* A smooth model's two Benettin trajectories share one integrator, so
+     * they share its steps and a renormalisation costs one restart; the dead
+     * zone's keep their own, since each changes region at its own kinks. */
+    const int paired = !tangent && !deadzone;
     gs_track_t *ref = tangent ? &s->track[2] : &s->track[0];
-    gs_track_t *pert = &s->track[1];
+    gs_track_t *pert = (tangent || paired) ? NULL : &s->track[1];
     const double e = r->eps0 / sqrt(2.0);
     double y_ref[6] = {r->x0, r->v0, 1.0, 0.0, 0.0, 1.0};
     double y_pert[2] = {r->x0 + e, r->v0 + e};
@@ -179,11 +183,18 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     if (n_tangent == 1) {
         y_ref[3] = 0.0; /* (x, v, dx, dv) = (x0, v0, 1, 0) */
     }
-    st = gs_track_start(s, ref, n_tangent, 0, 0.0, y_ref);
-    if (st == GS_OK && !tangent) {
-        st = gs_track_start(s, pert, 0, 0, 0.0, y_pert);
+    if (paired) {
+        y_ref[2] = y_pert[0];
+        y_ref[3] = y_pert[1];
     }
-    ref->exact_outputs = pert->exact_outputs = 1;
+    st = gs_track_start(s, ref, n_tangent, paired, 0, 0.0, y_ref);
+    if (st == GS_OK && pert != NULL) {
+        st = gs_track_start(s, pert, 0, 0, 0, 0.0, y_pert);
+    }
+    ref->exact_outputs = 1;
+    if (pert != NULL) {
+        pert->exact_outputs = 1;
+    }
     double acc1 = 0.0, acc2 = 0.0;
     strobe_history_t hist;
     hist.count = 0;
@@ -191,7 +202,7 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     for (n = 1; st == GS_OK && n <= N; n++) {
         const double t = (double)n * T;
         st = gs_track_advance(s, ref, t, NULL);
-        if (st == GS_OK && !tangent) {
+        if (st == GS_OK && pert != NULL) {
             st = gs_track_advance(s, pert, t, NULL);
         }
         if (st != GS_OK) {
@@ -259,7 +270,7 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
                 st = gs_track_restart(s, ref);
             }
         } else {
-            sunrealtype *yp = N_VGetArrayPointer(pert->y);
+            sunrealtype *yp = paired ? y + 2 : N_VGetArrayPointer(pert->y);
             double dx = yp[0] - y[0], dv = yp[1] - y[1];
             double d = hypot(dx, dv);
             if (!(d > 0.0)) {
@@ -275,14 +286,16 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
             }
             yp[0] = y[0] + r->eps0 * dx / d;
             yp[1] = y[1] + r->eps0 * dv / d;
-            if (deadzone) {
+            if (paired) {
+                st = gs_track_restart(s, ref);
+            } else {
                 pert->region = gs_region_at(s, t, yp[0], yp[1]);
+                st = gs_track_restart(s, pert);
             }
-            st = gs_track_restart(s, pert);
         }
     }
     gs_track_collect_stats(ref, &res->stats);
-    if (!tangent) {
+    if (pert != NULL) {
         gs_track_collect_stats(pert, &res->stats);
     }
     return st;

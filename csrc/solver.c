@@ -183,6 +183,12 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
     }
     yd[0] = v;
     yd[1] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * v - k * f;
+    if (tr->partner) {
+        double xp = y[2], vp = y[3];
+        yd[2] = vp;
+        yd[3] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * vp -
+                k * gs_backlash_f(&s->backlash, xp);
+    }
     for (int j = 0; j < tr->n_tangent; j++) {
         double dx = y[2 + 2 * j], dv = y[3 + 2 * j];
         yd[2 + 2 * j] = dv;
@@ -226,19 +232,22 @@ static void track_destroy(gs_track_t *tr)
     memset(tr, 0, sizeof *tr);
 }
 
-static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, double t0)
+static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int partner, double t0)
 {
     const gs_options_t *o = &s->options;
-    int dim = 2 + 2 * n_tangent;
+    int dim = 2 + 2 * (n_tangent + partner);
     memset(tr, 0, sizeof *tr);
     tr->owner = s;
     tr->n_tangent = n_tangent;
+    tr->partner = partner;
     tr->extremum_root = -1;
     tr->y = N_VNew_Serial(dim, s->ctx);
     if (tr->y == NULL) {
         goto fail;
     }
     N_VConst(0.0, tr->y);
+    /* One fused linear combination per stage instead of a scale and a sum per term. */
+    N_VEnableFusedOps_Serial(tr->y, SUNTRUE);
     if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
         goto fail;
     }
@@ -276,20 +285,20 @@ void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out)
     gs_stats_add(out, &cur);
 }
 
-gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int want_extrema,
+gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int partner, int want_extrema,
                          double t0, const double *y0)
 {
-    if (tr->ready && tr->n_tangent != n_tangent) {
+    if (tr->ready && (tr->n_tangent != n_tangent || tr->partner != partner)) {
         track_destroy(tr);
     }
     if (!tr->ready) {
-        gs_status st = track_create(s, tr, n_tangent, t0);
+        gs_status st = track_create(s, tr, n_tangent, partner, t0);
         if (st != GS_OK) {
             return st;
         }
     }
     sunrealtype *y = N_VGetArrayPointer(tr->y);
-    for (int i = 0; i < 2 + 2 * n_tangent; i++) {
+    for (int i = 0; i < 2 + 2 * (n_tangent + partner); i++) {
         y[i] = y0[i];
     }
     tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_at(s, t0, y[0], y[1]) : 0;
@@ -320,9 +329,11 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
          * segment ends (the one place that decides, for kinks and renormalisations). */
         return GS_OK;
     }
-    track_fold_counters(tr);
+    if (!tr->erk) {
+        track_fold_counters(tr); /* CVodeReInit zeroes the counters; ARKODE's reset keeps them */
+    }
     tr->stats.reinits++;
-    int flag = gs_integ_reinit(tr, rhs, tr->t);
+    int flag = gs_integ_restart(tr, rhs, tr->t);
     if (flag != CV_SUCCESS) {
         s->last_flag = flag;
         s->fail_time = tr->t;
@@ -520,7 +531,7 @@ gs_status gs_track_linear_contact(gs_solver_t *s, long n, double H, double *out)
     const double y0[6] = {1.0, 0.0, 1.0, 0.0, 0.0, 1.0};
     gs_options_t o = s->options;
     if (!tr->ready) {
-        gs_status st = track_create(s, tr, 2, 0.0);
+        gs_status st = track_create(s, tr, 2, 0, 0.0);
         if (st != GS_OK) {
             return st;
         }
@@ -610,7 +621,7 @@ gs_status gs_simulate(gs_solver_t *s, const gs_sim_request_t *r, gs_sim_output_t
     memset(&o->stats, 0, sizeof o->stats);
     o->n_extrema = 0;
     o->n_kinks = 0;
-    st = gs_track_start(s, tr, 0, r->record_extrema, 0.0, y0);
+    st = gs_track_start(s, tr, 0, 0, r->record_extrema, 0.0, y0);
     if (st != GS_OK) {
         return st;
     }

@@ -198,3 +198,17 @@ def test_every_model_with_every_integrator(backlash, solver):
             early_stop=True,
         )
         assert math.isfinite(r.value) and r.value < 0.3
+
+
+@pytest.mark.parametrize("solver", ["adams", "erk"])
+@pytest.mark.parametrize(("backlash", "omega"), [(Backlash.log(60.0), 0.5), (Backlash.cubic(), 1.4)])
+def test_smooth_benettin_in_one_integrator_against_scipy(backlash, omega, solver):
+    # A smooth model's two trajectories share one integrator (and its steps);
+    # scipy integrates them apart, period by period, as the paper describes.
+    from gearsun import reference
+
+    p = PAPER.replace(omega=omega)
+    ref = reference.lyapunov_benettin(p, backlash, transient=20, average=20, rtol=1e-11, atol=1e-13)
+    ours = lyapunov(p, backlash, transient=20, average=20, rtol=1e-10, atol=1e-12, solver=solver)
+    assert ours.value == pytest.approx(ref, abs=1e-5)
+    assert ours.stats["reinits"] == 39  # one restart per renormalisation: one integrator, not two

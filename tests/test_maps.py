@@ -179,3 +179,23 @@ def test_worker_failure_marks_its_chunk(monkeypatch):
     m = lyapunov_map(Backlash.deadzone(), OMEGA, FE, **QUICK)
     assert np.all(m.status == WORKER_FAILED)
     assert "chunk 1 (f_e rows 1-1)" in m.failures[0]
+
+
+@pytest.mark.parametrize("solver", ["adams", "bdf", "erk"])
+@pytest.mark.parametrize(("backlash", "method"), [(Backlash.log(60.0), "benettin"), (Backlash.cubic(), "tangent")])
+def test_every_solver_is_independent_of_chunking_and_neighbours(solver, backlash, method):
+    # One reused C handle per chunk: nothing of one point (ERK's last step size,
+    # CVODE's history) may leak into the next, so chunk rows 1 and 3 and a
+    # single-point call all give the same bits.
+    omega, fe = np.array([0.6, 1.4]), np.array([0.05, 0.1, 0.2])
+    kw = {"transient": 10, "average": 10, "progress": False, "solver": solver, "method": method}
+    with ThreadPoolExecutor(1) as pool:
+        rows1 = lyapunov_map(backlash, omega, fe, executor=pool, chunk_rows=1, **kw)
+        rows3 = lyapunov_map(backlash, omega, fe, executor=pool, chunk_rows=3, **kw)
+    _same(rows1, rows3)
+    for i, j in [(0, 0), (2, 1)]:
+        one = lyapunov(
+            ModelParams.paper().replace(f_e=fe[i], omega=omega[j]), backlash, transient=10, average=10,
+            solver=solver, method=method,
+        )
+        assert rows3.values[i, j] == one.value
