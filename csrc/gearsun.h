@@ -60,7 +60,8 @@ enum gs_model {
 enum gs_method {
     GS_METHOD_ADAMS = 0,       /* Adams-Moulton with fixed-point iteration (default) */
     GS_METHOD_BDF = 1,         /* BDF with Newton iteration and a dense linear solver */
-    GS_METHOD_ERK = 2          /* ARKODE explicit Runge-Kutta, Dormand-Prince 5(4): restarts at full order */
+    GS_METHOD_ERK = 2,         /* ARKODE explicit Runge-Kutta, Dormand-Prince 5(4): restarts at full order */
+    GS_METHOD_AUTO = 3         /* ADAMS for the dead zone, ERK for the smooth models (measured fastest) */
 };
 
 enum gs_lyap_method {

@@ -160,6 +160,14 @@ int gs_integ_tolerances(gs_track_t *tr, double rtol, double atol)
     return CVodeSStolerances(tr->mem, rtol, atol);
 }
 
+int gs_integ_weights(gs_track_t *tr, CVEwtFn efun)
+{
+    if (tr->erk) {
+        return GS_ARK(WFtolerances)(tr->mem, efun);
+    }
+    return CVodeWFtolerances(tr->mem, efun);
+}
+
 int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g)
 {
     if (tr->erk) {

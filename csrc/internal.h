@@ -102,6 +102,8 @@ void gs_integ_free(gs_track_t *tr);
 int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t);
 int gs_integ_restart(gs_track_t *tr, CVRhsFn rhs, double t);
 int gs_integ_tolerances(gs_track_t *tr, double rtol, double atol);
+/* Error weights from a function of the state (CVEwtFn and ARKEwtFn agree) */
+int gs_integ_weights(gs_track_t *tr, CVEwtFn efun);
 int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g);
 int gs_integ_evolve(gs_track_t *tr, double tout, double *tret);
 int gs_integ_root_info(gs_track_t *tr, int *found);

@@ -133,7 +133,8 @@ gs_status gs_options_check(const gs_options_t *o)
         !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
         (o->free_flight != 0 && o->free_flight != 1) ||
         (o->contact_basis != 0 && o->contact_basis != 1) ||
-        (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF && o->method != GS_METHOD_ERK)) {
+        (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF && o->method != GS_METHOD_ERK &&
+         o->method != GS_METHOD_AUTO)) {
         return GS_ERR_OPTIONS;
     }
     return GS_OK;
@@ -214,6 +215,33 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
 }
 
 
+/* Error weights of a track with tangent vectors: the state's alone.  A
+ * tangent vector's scale is arbitrary (it is renormalised only when it has
+ * grown or shrunk a hundredfold) and its equation is the state's linearised
+ * along the same solution, so the steps the state needs serve it as well;
+ * weighing it too shortened every step near |x| = 1, where f' changes
+ * fastest.  The state's weights are scaled so that the WRMS norm over the
+ * whole vector equals the norm over the state alone.  Not for the modified
+ * cubic: its f' jumps at |a2 x| = 1 inside a step, and only the tangent
+ * vectors' own error test sees that jump.  Explicit steps only: the implicit
+ * methods' nonlinear iterations test their convergence in the same norm, and
+ * the tangent vectors must converge too. */
+static int state_weights(N_Vector yv, N_Vector wv, void *user_data)
+{
+    const gs_track_t *tr = user_data;
+    const gs_options_t *o = &tr->owner->options;
+    const sunrealtype *y = N_VGetArrayPointer(yv);
+    sunrealtype *w = N_VGetArrayPointer(wv);
+    const double scale = sqrt(1.0 + (double)tr->n_tangent);
+    for (int i = 0; i < 2; i++) {
+        w[i] = scale / (o->rtol * fabs(y[i]) + o->atol);
+    }
+    for (int i = 2; i < 2 + 2 * tr->n_tangent; i++) {
+        w[i] = 0.0;
+    }
+    return 0;
+}
+
 static void track_destroy(gs_track_t *tr)
 {
     gs_integ_free(tr);
@@ -249,6 +277,10 @@ static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int
     /* One fused linear combination per stage instead of a scale and a sum per term. */
     N_VEnableFusedOps_Serial(tr->y, SUNTRUE);
     if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
+        goto fail;
+    }
+    if (n_tangent > 0 && o->method == GS_METHOD_ERK && s->backlash.model != GS_MODEL_MODCUBIC &&
+        gs_integ_weights(tr, state_weights) != 0) {
         goto fail;
     }
     tr->ready = 1;
@@ -487,6 +519,12 @@ gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash
     s->params = *params;
     s->backlash = *backlash;
     s->options = *options;
+    if (s->options.method == GS_METHOD_AUTO) {
+        /* The smooth models take no restart but the renormalisations, where a
+         * one-step method keeps its step; the dead zone's integrator builds
+         * only its contact basis (or runs between kinks, where Adams is cheaper). */
+        s->options.method = backlash->model == GS_MODEL_DEADZONE ? GS_METHOD_ADAMS : GS_METHOD_ERK;
+    }
     s->period = GS_TWO_PI / params->omega;
     *out = s;
     return GS_OK;

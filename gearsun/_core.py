@@ -24,7 +24,21 @@ MODEL_CODES = {
     "log": lib.GS_MODEL_LOG,
     "linear": lib.GS_MODEL_LINEAR,
 }
-METHOD_CODES = {"adams": lib.GS_METHOD_ADAMS, "bdf": lib.GS_METHOD_BDF, "erk": lib.GS_METHOD_ERK}
+METHOD_CODES = {
+    "auto": lib.GS_METHOD_AUTO,
+    "adams": lib.GS_METHOD_ADAMS,
+    "bdf": lib.GS_METHOD_BDF,
+    "erk": lib.GS_METHOD_ERK,
+}
+
+
+def resolved_method(method: str, backlash: Backlash) -> str:
+    """The integrator ``method`` names for ``backlash`` (``"auto"``: Adams for
+    the dead zone, ERK for the smooth models, as the C library decides)."""
+    if method != "auto":
+        return method
+    return "adams" if backlash.model == "deadzone" else "erk"
+
 LYAP_CODES = {"benettin": lib.GS_LYAP_BENETTIN, "tangent": lib.GS_LYAP_TANGENT}
 
 #: Status codes (for the per-point status arrays of sweeps).
@@ -68,7 +82,9 @@ DEAD_ZONE_MODES = {
 class SolverOptions:
     """Integrator settings shared by every computation.
 
-    ``method`` is ``"adams"`` (Adams-Moulton, fixed-point iteration) or
+    ``method`` is ``"auto"`` (the default: ``"adams"`` for the dead zone,
+    ``"erk"`` for the smooth models, which measure fastest so) or
+    ``"adams"`` (Adams-Moulton, fixed-point iteration) or
     ``"bdf"`` (BDF, Newton with a dense linear solver) or ``"erk"`` (ARKODE's
     explicit Dormand-Prince 5(4) Runge-Kutta, which restarts at full order after a kink).
     ``free_flight``: the dead zone's motion inside the backlash, where f = 0 and
@@ -82,7 +98,7 @@ class SolverOptions:
 
     rtol: float = 1e-9
     atol: float = 1e-11
-    method: str = "adams"
+    method: str = "auto"
     max_step: float = 0.0
     max_steps: int = 100000
     free_flight: bool = True
@@ -141,7 +157,7 @@ class Solver:
         if status != lib.GS_OK:
             raise InputError(status_message(status))
         self._handle = out[0]
-        self._erk = options.method == "erk"
+        self._erk = resolved_method(options.method, backlash) == "erk"
 
     def close(self) -> None:
         """Free the C handle (idempotent)."""

@@ -39,9 +39,10 @@ def _lyapunov_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--solver",
-        choices=("adams", "bdf", "erk"),
-        default="adams",
-        help="integrator: CVODE Adams (default), CVODE BDF, or ARKODE explicit RK",
+        choices=("auto", "adams", "bdf", "erk"),
+        default="auto",
+        help="integrator: auto (default: CVODE Adams for the dead zone, ARKODE explicit RK for the "
+        "smooth models), CVODE Adams, CVODE BDF, or ARKODE explicit RK",
     )
     add_dead_zone_arg(p)
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")

@@ -106,7 +106,7 @@ def lyapunov(
     early_stop: bool = False,
     max_orbit_period: int = 16,
     periodic_tol: float = 1e-8,
-    solver: str = "adams",
+    solver: str = "auto",
     free_flight: bool = True,
     contact_basis: bool = True,
 ) -> LyapunovResult:
@@ -134,7 +134,8 @@ def lyapunov(
     x0, v0:
         Initial state.
     rtol, atol, solver, free_flight, contact_basis:
-        Integrator settings (``solver``: ``"adams"``, ``"bdf"`` or ``"erk"``;
+        Integrator settings (``solver``: ``"auto"``, the default, for Adams
+        on the dead zone and ERK on the smooth models; or ``"adams"``, ``"bdf"``, ``"erk"``;
         ``free_flight``: the dead zone's motion inside the backlash in closed
         form; ``contact_basis``: its contact phases from a Floquet basis, see
         :class:`gearsun.SolverOptions`).

@@ -119,7 +119,7 @@ def lyapunov_map(
     chunk_rows: int = 1,
     rtol: float = 1e-9,
     atol: float = 1e-11,
-    solver: str = "adams",
+    solver: str = "auto",
     free_flight: bool = True,
     contact_basis: bool = True,
     **lyapunov_options: Any,

@@ -112,7 +112,7 @@ def simulate(
     poincare_phase: float = 0.0,
     extrema: bool = True,
     kinks: bool = True,
-    method: str = "adams",
+    method: str = "auto",
     max_step: float = 0.0,
     max_steps: int = 100000,
     free_flight: bool = True,

@@ -182,7 +182,9 @@ def test_worker_failure_marks_its_chunk(monkeypatch):
 
 
 @pytest.mark.parametrize("solver", ["adams", "bdf", "erk"])
-@pytest.mark.parametrize(("backlash", "method"), [(Backlash.log(60.0), "benettin"), (Backlash.cubic(), "tangent")])
+@pytest.mark.parametrize(
+    ("backlash", "method"), [(Backlash.log(60.0), "benettin"), (Backlash.cubic(), "tangent")]
+)
 def test_every_solver_is_independent_of_chunking_and_neighbours(solver, backlash, method):
     # One reused C handle per chunk: nothing of one point (ERK's last step size,
     # CVODE's history) may leak into the next, so chunk rows 1 and 3 and a
