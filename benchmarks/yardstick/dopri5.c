@@ -1,0 +1,160 @@
+/*
+ * dopri5.c - a hand-written Dormand-Prince 5(4) integrator of the gear model,
+ * the yardstick for what an explicit Runge-Kutta method can cost per point.
+ * It is a benchmark's reference, not a code path of gearsun.
+ *
+ * The paper's two-trajectory Lyapunov exponent (eq. 11): a reference and a
+ * perturbed trajectory, each integrated over one forcing period at a time
+ * (the last step shortened to land on the period's end), the perturbation
+ * renormalised to eps0 after every period of the averaging window.  Error
+ * control as in Hairer, Norsett & Wanner's DOPRI5: the RMS norm of the
+ * embedded error against atol + rtol max(|y_old|, |y_new|), PI step control
+ * (beta = 0.04, safety 0.9, step ratio in [0.2, 10]); the step size is carried
+ * from one period to the next (a one-step method needs no restart).
+ *
+ *   cc -O2 -shared -fPIC -o libdopri5.so dopri5.c -lm
+ */
+#include <math.h>
+
+typedef struct {
+    int model;            /* 1 cubic, 2 modified cubic, 3 log, 4 linear (gearsun's numbering) */
+    double a1, a2, a3;
+    double h, alpha, f_av, f_e, omega;
+} yard_model_t;
+
+static double softplus(double z)
+{
+    return (z > 0.0 ? z : 0.0) + log1p(exp(-fabs(z)));
+}
+
+static double backlash(const yard_model_t *m, double x)
+{
+    switch (m->model) {
+    case 1: return m->a1 * x + m->a2 * x * x * x;
+    case 2: return m->a1 * (fabs(m->a2 * x - 1.0) - fabs(m->a2 * x + 1.0)) + m->a3 * x * x * x;
+    case 3: return (softplus(m->a1 * (x - 1.0)) - softplus(-m->a1 * (x + 1.0))) / m->a1;
+    default: return x;
+    }
+}
+
+static void rhs(const yard_model_t *m, double t, const double *y, double *dy)
+{
+    double c = cos(m->omega * t);
+    dy[0] = y[1];
+    dy[1] = m->f_av + m->f_e * m->omega * m->omega * c - 2.0 * m->h * y[1] -
+            (1.0 + m->alpha * c) * backlash(m, y[0]);
+}
+
+typedef struct {
+    double h;             /* next step */
+    double err_old;       /* previous accepted error norm (PI control) */
+    long accepted, rejected;
+} yard_stepper_t;
+
+/* Integrate y from t0 to t1 (the last step shortened to land on t1). */
+static int integrate(const yard_model_t *m, yard_stepper_t *st, double t0, double t1, double *y,
+                     double rtol, double atol)
+{
+    static const double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
+    static const double a21 = 1.0 / 5;
+    static const double a31 = 3.0 / 40, a32 = 9.0 / 40;
+    static const double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+    static const double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
+                        a54 = -212.0 / 729;
+    static const double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+                        a65 = -5103.0 / 18656;
+    static const double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192, a75 = -2187.0 / 6784,
+                        a76 = 11.0 / 84;
+    static const double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
+                        e6 = 22.0 / 525, e7 = -1.0 / 40;
+    const double beta = 0.04, expo = 0.2 - beta * 0.75, safety = 0.9;
+    double t = t0, k1[2], k2[2], k3[2], k4[2], k5[2], k6[2], k7[2], yt[2], yn[2];
+    rhs(m, t, y, k1);
+    while (t < t1) {
+        double h = st->h;
+        int last = 0;
+        if (t + h >= t1) {
+            h = t1 - t;
+            last = 1;
+        }
+        for (int i = 0; i < 2; i++) yt[i] = y[i] + h * a21 * k1[i];
+        rhs(m, t + c2 * h, yt, k2);
+        for (int i = 0; i < 2; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+        rhs(m, t + c3 * h, yt, k3);
+        for (int i = 0; i < 2; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+        rhs(m, t + c4 * h, yt, k4);
+        for (int i = 0; i < 2; i++)
+            yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
+        rhs(m, t + c5 * h, yt, k5);
+        for (int i = 0; i < 2; i++)
+            yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
+        rhs(m, t + h, yt, k6);
+        for (int i = 0; i < 2; i++)
+            yn[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
+        rhs(m, t + h, yn, k7);
+        double err = 0.0;
+        for (int i = 0; i < 2; i++) {
+            double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+            double sk = atol + rtol * fmax(fabs(y[i]), fabs(yn[i]));
+            err += (e / sk) * (e / sk);
+        }
+        err = sqrt(err / 2.0);
+        if (!isfinite(err)) {
+            return -1;
+        }
+        double fac;
+        if (err <= 1.0) {
+            double e = fmax(err, 1e-10);
+            fac = safety * pow(e, -expo) * pow(st->err_old, beta);
+            fac = fmin(10.0, fmax(0.2, fac));
+            st->err_old = fmax(err, 1e-4);
+            st->accepted++;
+            t = last ? t1 : t + h;
+            y[0] = yn[0];
+            y[1] = yn[1];
+            k1[0] = k7[0];
+            k1[1] = k7[1];
+            /* A shortened last step says nothing about the next one's size. */
+            if (!last) {
+                st->h = h * fac;
+            }
+        } else {
+            fac = fmax(0.2, safety * pow(err, -expo));
+            st->rejected++;
+            st->h = h * fac;
+        }
+        if (st->h < 1e-14 * fabs(t1)) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The largest Lyapunov exponent by the paper's algorithm; steps counts both
+ * trajectories' accepted steps, rejected their rejected ones. */
+double yard_lyapunov(int model, double a1, double a2, double a3, double h, double alpha, double f_av,
+                     double f_e, double omega, long transient, long average, double eps0, double rtol,
+                     double atol, long *steps, long *rejected)
+{
+    yard_model_t m = {model, a1, a2, a3, h, alpha, f_av, f_e, omega};
+    const double T = 6.283185307179586476925286766559 / omega;
+    const double e = eps0 / sqrt(2.0);
+    double y[2] = {0.0, 0.0}, z[2] = {e, e};
+    yard_stepper_t sy = {T / 100.0, 1e-4, 0, 0}, sz = sy;
+    double acc = 0.0;
+    for (long n = 1; n <= transient + average; n++) {
+        if (integrate(&m, &sy, (n - 1) * T, n * T, y, rtol, atol) != 0 ||
+            integrate(&m, &sz, (n - 1) * T, n * T, z, rtol, atol) != 0) {
+            return NAN;
+        }
+        double dx = z[0] - y[0], dv = z[1] - y[1], d = hypot(dx, dv);
+        if (n > transient) {
+            acc += log(d / eps0);
+        }
+        z[0] = y[0] + eps0 * dx / d;
+        z[1] = y[1] + eps0 * dv / d;
+    }
+    *steps = sy.accepted + sz.accepted;
+    *rejected = sy.rejected + sz.rejected;
+    return acc / ((double)average * T);
+}
