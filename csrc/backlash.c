@@ -73,7 +73,8 @@ gs_status gs_backlash_check(const gs_backlash_t *b)
     case GS_MODEL_MODCUBIC:
         return (isfinite(b->a1) && isfinite(b->a2) && isfinite(b->a3)) ? GS_OK : GS_ERR_BACKLASH;
     case GS_MODEL_LOG:
-        return (isfinite(b->a1) && b->a1 > 0.0) ? GS_OK : GS_ERR_BACKLASH;
+        /* Below a1 = 1e-3 the two softplus terms cancel to rounding and f loses x. */
+        return (isfinite(b->a1) && b->a1 >= 1e-3) ? GS_OK : GS_ERR_BACKLASH;
     default:
         return GS_ERR_BACKLASH;
     }

@@ -24,6 +24,10 @@
 /* Node spacing: at most 0.1 time units and 64 intervals per period. */
 #define GS_BASIS_MAX_H 0.1
 #define GS_BASIS_MIN_INTERVALS 64
+/* At most this many intervals (144 bytes each while building, 96 kept: at
+ * most 9.4 MB a handle); longer periods (omega below about 1e-3) integrate
+ * their contact phases instead. */
+#define GS_BASIS_MAX_INTERVALS 65536
 /* The periodic solution needs I - Phi(T) invertible (no Floquet multiplier 1);
  * closer than this to singular the contact phases are integrated instead. */
 #define GS_BASIS_MIN_DET 1e-8
@@ -58,7 +62,11 @@ static int build(gs_solver_t *s)
 {
     gs_basis_t *b = &s->basis;
     const double T = s->period;
-    long n = (long)ceil(T / GS_BASIS_MAX_H);
+    double n_real = ceil(T / GS_BASIS_MAX_H);
+    if (!(n_real <= GS_BASIS_MAX_INTERVALS)) {
+        return -1;
+    }
+    long n = (long)n_real;
     if (n < GS_BASIS_MIN_INTERVALS) {
         n = GS_BASIS_MIN_INTERVALS;
     }

@@ -206,6 +206,11 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
     *exited = 0;
     while (a < tout) {
         double b = fmin(a + dt, tout);
+        if (!(b > a)) {
+            s->last_flag = 0; /* dt lost against a: no progress is possible */
+            s->fail_time = a;
+            return GS_ERR_KINK;
+        }
         double xb, vb;
         seg.eval(&seg, b, &xb, &vb, NULL);
         if (!(fabs(xb) < GS_CLOSED_STATE_LIMIT && fabs(vb) < GS_CLOSED_STATE_LIMIT)) {

@@ -46,7 +46,10 @@ enum gs_status_code {
     GS_ERR_REQUEST = -5,       /* bad request (counts, initial state, eps0, ...) */
     GS_ERR_MEMORY = -6,        /* allocation failed */
     GS_ERR_SOLVER = -7,        /* CVODE failed; see gs_solver_error() */
-    GS_ERR_DIVERGED = -8       /* the state became non-finite or left the representable range */
+    GS_ERR_DIVERGED = -8,      /* the state became non-finite or left the representable range */
+    GS_ERR_KINK = -9           /* dead zone: a kink |x| = 1 could not be located (the motion crosses
+                                  the backlash faster than the root-finding resolves), or the
+                                  time loop stopped progressing */
 };
 
 enum gs_model {
@@ -79,7 +82,7 @@ typedef struct {
     double alpha;              /* relative amplitude of the mesh stiffness variation */
     double f_av;               /* mean dimensionless load */
     double f_e;                /* dimensionless transmission error amplitude */
-    double omega;              /* dimensionless mesh frequency (> 0) */
+    double omega;              /* dimensionless mesh frequency, in [1e-6, 1e6] */
 } gs_params_t;
 
 typedef struct {

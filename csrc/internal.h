@@ -142,6 +142,7 @@ double gs_backlash_f(const gs_backlash_t *b, double x);
 double gs_backlash_df(const gs_backlash_t *b, double x);
 
 int gs_region_at(const struct gs_solver *s, double t, double x, double v);
+gs_status gs_region_check(struct gs_solver *s, const gs_track_t *tr);
 
 /* partner: a second trajectory in y[2..3] instead of tangent vectors (n_tangent = 0, smooth models) */
 gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int n_tangent, int partner, int want_extrema,

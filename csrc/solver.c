@@ -20,6 +20,16 @@
 /* Root returns at one instant before giving up: guards a pathological
  * grazing contact that CVODE keeps reporting without progress. */
 #define GS_MAX_STALLED_ROOTS 16
+/* The forcing frequency's range: every time in a run (up to 2e9 periods of
+ * 2 pi / omega) and every count derived from the period stays finite and
+ * representable, and the smallest period still spans many steps. */
+#define GS_MIN_OMEGA 1e-6
+/* A relative tolerance is a small number: 1e300 "accepts" any garbage. */
+#define GS_MAX_RTOL 1e-2
+#define GS_MAX_OMEGA 1e6
+/* How far x may sit from the boundary at a located kink, and from its region
+ * anywhere (the band is 2 wide): beyond it the kink was not resolved. */
+#define GS_REGION_TOL 1e-3
 
 #if SUNDIALS_VERSION_MAJOR >= 7
 #define GS_SUN_COMM_NULL SUN_COMM_NULL
@@ -43,13 +53,16 @@ const char *gs_status_message(gs_status status)
     case GS_OK: return "success";
     case GS_TRUNCATED: return "output buffer too small; the counts give the size needed";
     case GS_ERR_NULL: return "a required pointer is NULL";
-    case GS_ERR_PARAMS: return "invalid model parameter (NaN, infinite, omega <= 0 or h < 0)";
+    case GS_ERR_PARAMS: return "invalid model parameter (NaN, infinite, h < 0 or omega outside [1e-6, 1e6])";
     case GS_ERR_BACKLASH: return "invalid backlash model or coefficient";
-    case GS_ERR_OPTIONS: return "invalid solver option (tolerances must be positive and finite)";
+    case GS_ERR_OPTIONS: return "invalid solver option (rtol must be in (0, 1e-2], atol positive and finite)";
     case GS_ERR_REQUEST: return "invalid request (counts, initial state or Lyapunov settings)";
     case GS_ERR_MEMORY: return "out of memory";
     case GS_ERR_SOLVER: return "the CVODE integrator failed";
     case GS_ERR_DIVERGED: return "the solution diverged (state non-finite or beyond 1e100)";
+    case GS_ERR_KINK:
+        return "the dead zone's region could not be kept: a kink |x| = 1 was not located (the motion "
+               "crosses the backlash faster than the root-finding resolves) or time stopped advancing";
     default: return "unknown status";
     }
 }
@@ -118,7 +131,7 @@ gs_status gs_params_check(const gs_params_t *p)
         return GS_ERR_NULL;
     }
     if (!isfinite(p->h) || !isfinite(p->alpha) || !isfinite(p->f_av) || !isfinite(p->f_e) ||
-        !isfinite(p->omega) || p->omega <= 0.0 || p->h < 0.0) {
+        !(p->omega >= GS_MIN_OMEGA && p->omega <= GS_MAX_OMEGA) || p->h < 0.0) {
         return GS_ERR_PARAMS;
     }
     return GS_OK;
@@ -129,7 +142,7 @@ gs_status gs_options_check(const gs_options_t *o)
     if (o == NULL) {
         return GS_ERR_NULL;
     }
-    if (!isfinite(o->rtol) || o->rtol <= 0.0 || !isfinite(o->atol) || o->atol <= 0.0 ||
+    if (!isfinite(o->rtol) || o->rtol <= 0.0 || o->rtol > GS_MAX_RTOL || !isfinite(o->atol) || o->atol <= 0.0 ||
         !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
         (o->free_flight != 0 && o->free_flight != 1) ||
         (o->contact_basis != 0 && o->contact_basis != 1) ||
@@ -374,6 +387,27 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
     return GS_OK;
 }
 
+/* The dead zone's invariant: the stored region agrees with x (to
+ * GS_REGION_TOL, the accuracy a located kink leaves).  A violated one means a
+ * kink was missed or misplaced, and every later step would integrate the
+ * wrong equation: the run stops instead. */
+gs_status gs_region_check(gs_solver_t *s, const gs_track_t *tr)
+{
+    if (s->backlash.model != GS_MODEL_DEADZONE) {
+        return GS_OK;
+    }
+    double x = N_VGetArrayPointer(tr->y)[0];
+    int ok = tr->region == 0   ? fabs(x) <= 1.0 + GS_REGION_TOL
+             : tr->region > 0 ? x >= 1.0 - GS_REGION_TOL
+                              : x <= -1.0 + GS_REGION_TOL;
+    if (ok) {
+        return GS_OK;
+    }
+    s->last_flag = 0;
+    s->fail_time = tr->t;
+    return GS_ERR_KINK;
+}
+
 /* A root of x -/+ 1 changes the region by the crossing direction CVODE
  * reports (x sits on the boundary at the root, so its sign cannot tell). */
 static int region_after(int root, int direction)
@@ -413,15 +447,33 @@ void gs_record_kink(gs_recorder_t *rec, double t, double x)
 gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec)
 {
     int stalled = 0;
+    long segments = 0;
+    if (!(tout >= tr->t) || !isfinite(tout)) {
+        s->last_flag = 0;
+        s->fail_time = tr->t;
+        return GS_ERR_KINK; /* a time loop that cannot move forward */
+    }
     while (tr->t != tout) {
         if (gs_closed_applies(s, tr)) {
             int exited = 0;
+            double t_before = tr->t;
             gs_status st = gs_closed_advance(s, tr, tout, rec, &exited);
+            if (st == GS_OK) {
+                st = gs_region_check(s, tr);
+            }
             if (st != GS_OK) {
                 return st;
             }
             if (!exited) {
                 break;
+            }
+            /* Kinks without progress, or more segments than the step limit
+             * allows between two outputs: the same guard the integrator has. */
+            stalled = tr->t == t_before ? stalled + 1 : 0;
+            if (stalled > GS_MAX_STALLED_ROOTS || ++segments > s->options.max_steps) {
+                s->last_flag = stalled > GS_MAX_STALLED_ROOTS ? 0 : CV_TOO_MUCH_WORK;
+                s->fail_time = tr->t;
+                return stalled > GS_MAX_STALLED_ROOTS ? GS_ERR_KINK : GS_ERR_SOLVER;
             }
             /* When an integrated phase begins, CVODE resumes from the exit with no history. */
             st = gs_track_restart(s, tr);
@@ -462,6 +514,12 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (s->backlash.model != GS_MODEL_DEADZONE) {
             continue;
         }
+        if (found[0] != 0 && found[1] != 0) {
+            /* Both flanks at one instant: the whole band crossed inside the root tolerance. */
+            s->last_flag = 0;
+            s->fail_time = tret;
+            return GS_ERR_KINK;
+        }
         int region = tr->region;
         for (int i = 0; i < 2; i++) {
             if (found[i] != 0) {
@@ -473,6 +531,10 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         }
         tr->region = region;
         tr->stats.kinks++;
+        gs_status inv = gs_region_check(s, tr);
+        if (inv != GS_OK) {
+            return inv;
+        }
         if (rec != NULL) {
             gs_record_kink(rec, tret, y[0]);
         }

@@ -107,7 +107,7 @@ class SolverOptions:
     def __post_init__(self) -> None:
         from gearsun import _validate
 
-        _validate.real("rtol", self.rtol, minimum=0.0, strict=True)
+        _validate.within("rtol", _validate.real("rtol", self.rtol))
         _validate.real("atol", self.atol, minimum=0.0, strict=True)
         _validate.real("max_step", self.max_step, minimum=0.0)
         _validate.count("max_steps", self.max_steps, minimum=1, maximum=2**31 - 1)
@@ -175,7 +175,7 @@ class Solver:
         self.close()
 
     def _raise(self, status: int) -> None:
-        if status in (lib.GS_ERR_SOLVER, lib.GS_ERR_DIVERGED):
+        if status in (lib.GS_ERR_SOLVER, lib.GS_ERR_DIVERGED, lib.GS_ERR_KINK):
             flag, t = ffi.new("int *"), ffi.new("double *")
             lib.gs_solver_error(self._handle, flag, t)
             # Flag 0: stopped outside the integrator (a closed-form segment), no flag to name.

@@ -9,6 +9,21 @@ import numpy as np
 
 from gearsun.errors import InputError
 
+#: Ranges the C library accepts (gearsun.h): the forcing frequency, so that
+#: every time of a run and every count derived from the period stay finite
+#: and representable; the log model's a1, below which its two softplus terms
+#: cancel to rounding (f would lose x); relative tolerances well below 1.
+RANGES = {"omega": (1e-6, 1e6), "a1 of the log model": (1e-3, math.inf), "rtol": (0.0, 1e-2)}
+
+
+def within(name: str, value: float, key: str | None = None) -> float:
+    """Return ``value`` if it lies in ``RANGES[key or name]`` (the lower end
+    excluded when it is 0), or raise InputError naming ``name`` and the range."""
+    lo, hi = RANGES[key or name]
+    if not ((value > lo if lo == 0.0 else value >= lo) and value <= hi):
+        raise InputError(f"{name} must be in [{lo:g}, {hi:g}], got {value:g}")
+    return value
+
 
 def real(name: str, value: object, *, minimum: float | None = None, strict: bool = False) -> float:
     """Return ``value`` as a finite float, or raise InputError naming ``name``."""
@@ -48,4 +63,7 @@ def grid(name: str, values: object, *, positive: bool = False) -> np.ndarray:
         raise InputError(f"{name} contains NaN or infinite values")
     if positive and np.any(arr <= 0):
         raise InputError(f"{name} must be > 0 everywhere, got min {arr.min()}")
+    if name in RANGES:
+        within(f"every {name}", float(arr.min()), name)
+        within(f"every {name}", float(arr.max()), name)
     return arr

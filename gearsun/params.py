@@ -44,8 +44,7 @@ class ModelParams:
     def __post_init__(self) -> None:
         for name in ("h", "alpha", "f_av", "f_e", "omega"):
             object.__setattr__(self, name, _validate.real(name, getattr(self, name)))
-        if self.omega <= 0:
-            raise InputError(f"omega must be > 0, got {self.omega}")
+        _validate.within("omega", self.omega)
         if self.h < 0:
             raise InputError(f"h must be >= 0, got {self.h}")
 
@@ -231,8 +230,8 @@ class Backlash:
         object.__setattr__(self, "coefficients", _COEFFICIENTS[self.model])
         for name in ("a1", "a2", "a3"):
             object.__setattr__(self, name, _validate.real(name, getattr(self, name)))
-        if self.model == "log" and self.a1 <= 0:
-            raise InputError(f"a1 of the log model must be > 0, got {self.a1}")
+        if self.model == "log":
+            _validate.within("a1 of the log model", self.a1)
 
     @classmethod
     def deadzone(cls) -> Backlash:

@@ -1,0 +1,141 @@
+"""Defects of a fault-injection pass, each kept out by a test that fails without its fix:
+hangs on extreme frequencies, the dead zone's region lost at extreme forcing,
+unbounded basis memory, garbage tolerances and coefficients."""
+
+import math
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import pytest
+from gearsun._gearsun_cffi import ffi, lib
+
+from gearsun import Backlash, InputError, ModelParams, SolverError, lyapunov, lyapunov_map, simulate
+
+PAPER = ModelParams.paper()
+DZ = Backlash.deadzone()
+MODES = [{}, {"contact_basis": False}, {"free_flight": False, "contact_basis": False}]
+
+
+def _c_params(omega):
+    return ffi.new("gs_params_t *", {"h": 0.09, "alpha": 0.065, "f_av": 0.025, "f_e": 0.1, "omega": omega})
+
+
+@pytest.mark.parametrize("omega", [1e-320, 1e-300, 1e-7, 1e7, math.inf])
+def test_frequencies_whose_period_is_not_representable_are_refused(omega):
+    # 1e-320 made T = 2 pi / omega infinite and gs_simulate spun forever with
+    # SIGINT ignored; 1e-300 overflowed a cast of T / 0.1.
+    assert lib.gs_params_check(_c_params(omega)) == lib.GS_ERR_PARAMS
+    with pytest.raises(InputError, match="omega"):
+        ModelParams.paper().replace(omega=omega)
+    with pytest.raises(InputError, match="omega"):
+        lyapunov_map(DZ, [1.0, omega] if math.isfinite(omega) else [1.0, 1e300], [0.1], progress=False)
+
+
+def test_cli_refuses_a_tiny_omega_at_once():
+    t0 = time.perf_counter()
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "gearsun",
+            "simulate",
+            "--omega=1e-320",
+            "--periods",
+            "1",
+            "--transient",
+            "0",
+            "--samples",
+            "0",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tempfile.gettempdir(),
+    )
+    assert out.returncode == 2 and "omega" in out.stderr and "Traceback" not in out.stderr
+    assert time.perf_counter() - t0 < 30
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_forcing_beyond_the_root_tolerance_is_an_error_not_a_wrong_answer(mode):
+    # F_e = 1e12 at the paper's gear: |v| times the root tolerance in t exceeds
+    # the band width, and the kinks were reported at x = -2.2, 86, -525 with
+    # max|x|/F_e = 27.5 instead of the linear model's 5.15.
+    with pytest.raises(SolverError, match="kink"):
+        simulate(PAPER.replace(f_e=1e12), DZ, periods=20, transient=100, **mode)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_large_forcing_that_can_be_resolved_matches_the_linear_model(mode):
+    # Far outside the backlash the dead zone is the linear model shifted by 1:
+    # the relative amplitude agrees with it to the backlash's share.
+    p = PAPER.replace(f_e=1e4)
+    dz = simulate(p, DZ, periods=5, transient=100, **mode)
+    lin = simulate(p, Backlash.linear(), periods=5, transient=100)
+    assert np.max(np.abs(dz.x)) / np.max(np.abs(lin.x)) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_parametrically_unstable_contact_is_not_frozen_in_the_wrong_region():
+    # alpha = 3 makes the stiffness negative over part of the period: x grew to
+    # 2.3e15 and stayed there in region 0 (the free flight) with rc 0.
+    with pytest.raises(SolverError):
+        simulate(PAPER.replace(alpha=3.0), DZ, periods=50)
+    with pytest.raises(SolverError):
+        lyapunov(PAPER.replace(alpha=3.0), DZ, transient=20, average=30)
+
+
+def test_long_periods_use_a_bounded_contact_basis():
+    # The basis allocated ceil(T / 0.1) intervals: omega = 1e-6 took 106 s and
+    # 8.9 GB. Now it is capped (longer periods integrate the contact phases),
+    # and the step limit stops a period that needs too many steps.
+    code = (
+        "import resource\n"
+        "from gearsun import simulate, Backlash, ModelParams, SolverError\n"
+        "p = ModelParams.paper().replace(omega=1e-6)\n"
+        "try:\n"
+        "    simulate(p, Backlash.deadzone(), periods=1, transient=0, samples_per_period=0)\n"
+        "except SolverError as exc:\n"
+        "    print('solver error', exc)\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+    )
+    t0 = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tempfile.gettempdir()
+    )
+    assert out.returncode == 0, out.stderr
+    assert "CV_TOO_MUCH_WORK" in out.stdout
+    assert int(out.stdout.split()[-1]) < 400 * 1024  # kB: the interpreter and numpy, no basis of GB
+    assert time.perf_counter() - t0 < 60
+    # A period the basis still covers runs on it.
+    traj = simulate(PAPER.replace(omega=1e-3), DZ, periods=1, samples_per_period=0)
+    assert traj.stats["steps"] == 0
+
+
+@pytest.mark.parametrize("rtol", [1e300, 0.5, 1.0])
+def test_tolerances_well_below_one(rtol):
+    # rtol = 1e300 gave lambda = 8.08 and x = -7e15 with rc 0.
+    with pytest.raises(InputError, match="rtol"):
+        lyapunov(PAPER, DZ, rtol=rtol)
+    with pytest.raises(InputError, match="rtol"):
+        simulate(PAPER, Backlash.log(60.0), periods=1, rtol=rtol)
+    o = ffi.new("gs_options_t *")
+    lib.gs_options_default(o)
+    o.rtol = rtol
+    assert lib.gs_options_check(o) == lib.GS_ERR_OPTIONS
+
+
+@pytest.mark.parametrize("a1", [1e-12, 1e-4, 0.0, -1.0])
+def test_log_a1_range(a1):
+    # For a1 <= 1e-12 the two softplus terms cancelled and f = 0 where the limit is f = x.
+    with pytest.raises(InputError, match="a1"):
+        Backlash.log(a1)
+    b = ffi.new("gs_backlash_t *", {"model": lib.GS_MODEL_LOG, "a1": a1})
+    assert lib.gs_backlash_check(b) == lib.GS_ERR_BACKLASH
+
+
+def test_smallest_log_a1_still_approaches_the_linear_model():
+    x = np.linspace(-3, 3, 13)
+    np.testing.assert_allclose(Backlash.log(1e-3)(x), x, atol=2e-3)
