@@ -12,7 +12,7 @@ from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation, npsi
 from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension
 from gearsun.analysis.poincare import PoincareSection, compare_sections, poincare_section, time_histories
 from gearsun.analysis.spectra import Spectrogram, Spectrum, spectrogram, spectrum
-from gearsun.errors import GearsunError, InputError, SolverError
+from gearsun.errors import GearsunError, InputError, SolverError, StoreError
 from gearsun.lyapunov import LyapunovResult, lyapunov
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, GearPair, ModelParams
@@ -32,6 +32,7 @@ __all__ = [
     "ModelParams",
     "PoincareSection",
     "SolverError",
+    "StoreError",
     "SolverOptions",
     "Spectrogram",
     "Spectrum",

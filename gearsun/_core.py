@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from gearsun import _validate
 from gearsun._gearsun_cffi import ffi, lib
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
@@ -215,6 +216,8 @@ class Solver:
         # A first guess for the event buffers; C reports the real counts and
         # the call is repeated once with room for all of them.
         capacity = 8 * periods + 16
+        nbytes = 8 * (3 * n_samples + 2 * periods + 6 * capacity)
+        _validate.memory("the samples and events of this simulation", nbytes)
         while True:
             t, x, v = (np.empty(n_samples) for _ in range(3))
             poincare = np.empty((periods, 2))

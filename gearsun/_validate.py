@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 import numbers
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -67,3 +70,39 @@ def grid(name: str, values: object, *, positive: bool = False) -> np.ndarray:
         within(f"every {name}", float(arr.min()), name)
         within(f"every {name}", float(arr.max()), name)
     return arr
+
+
+def memory(what: str, nbytes: int) -> None:
+    """Raise InputError naming ``what`` and its size when ``nbytes`` exceeds
+    the memory this process may have (the machine's, or a lower address-space
+    limit set with ulimit): checked before allocating, so that a huge request
+    is an error message, not a MemoryError or a machine swapping."""
+    try:
+        import resource
+
+        limit = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        for which in (resource.RLIMIT_AS, resource.RLIMIT_DATA):
+            soft = resource.getrlimit(which)[0]
+            if soft != resource.RLIM_INFINITY:
+                limit = min(limit, soft)
+    except (ImportError, AttributeError, ValueError, OSError):  # not a POSIX system
+        return
+    if nbytes > limit:
+        raise InputError(
+            f"{what} need {nbytes / 2**30:.1f} GiB, more than the {limit / 2**30:.1f} GiB of memory "
+            "this process may use; ask for fewer points, periods or samples"
+        )
+
+
+def figure_path(text: str) -> Path:
+    """A ``--plot`` argument: a path whose suffix is a format matplotlib writes,
+    checked before any computation (argparse reports the error)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    path = Path(text)
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if path.suffix.lstrip(".").lower() not in formats:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the figure format is taken from the suffix, one of {', '.join(sorted(formats))}"
+        )
+    return path

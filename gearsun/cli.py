@@ -16,6 +16,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from gearsun import _validate
 from gearsun.errors import GearsunError, InputError, SolverError
 from gearsun.params import MODELS, Backlash, GearPair, ModelParams
 
@@ -33,16 +34,17 @@ def parse_range(text: str, name: str) -> np.ndarray:
     try:
         if len(parts) == 1:
             return np.array([float(parts[0])])
-        if len(parts) == 3:
-            start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1:
-                raise InputError(f"--{name}: the number of points must be >= 1, got {n}")
-            if not (math.isfinite(start) and math.isfinite(stop)):
-                raise InputError(f"--{name}: range ends must be finite")
-            return np.linspace(start, stop, n)
+        if len(parts) != 3:
+            raise ValueError
+        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
     except ValueError:
-        pass
-    raise InputError(f"--{name} must be a number or START:STOP:N, got {text!r}")
+        raise InputError(f"--{name} must be a number or START:STOP:N, got {text!r}") from None
+    if n < 1:
+        raise InputError(f"--{name}: the number of points must be >= 1, got {n}")
+    _validate.memory(f"--{name}'s {n} points", 8 * n)
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise InputError(f"--{name}: range ends must be finite")
+    return np.linspace(start, stop, n)
 
 
 def _json_default(obj: Any) -> Any:
@@ -202,7 +204,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
     p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
     p.add_argument("--out", type=Path, help="write the trajectory (.npz)")
-    p.add_argument("--plot", type=Path, help="write the figure (.png, .pdf, .svg)")
+    p.add_argument("--plot", type=_validate.figure_path, help="write the figure (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     commands["simulate"] = cmd_simulate
 
@@ -235,6 +237,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"gearsun {args.command}: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(f"gearsun {args.command}: error: not enough memory for this request", file=sys.stderr)
+        return 2
     except OSError as exc:
         print(f"gearsun {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -6,13 +6,14 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gearsun import _validate
 from gearsun.errors import InputError
 from gearsun.params import Backlash
 
 
 def add_output_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, help="write the result (.npz)")
-    p.add_argument("--plot", type=Path, help="write the figure (.png, .pdf, .svg)")
+    p.add_argument("--plot", type=_validate.figure_path, help="write the figure (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
 
 
@@ -75,6 +76,7 @@ def cmd_spectrum(args: argparse.Namespace) -> int:
     from gearsun.analysis.spectra import spectrum
     from gearsun.cli import tolerances
 
+    _validate.count("--peaks", args.peaks, minimum=1)  # before the computation, not after
     params, models = _models(args)
     tol = tolerances(args, 1e-9, 1e-11)
     spectra = [spectrum(params, m, window=args.window, transient=args.transient, **tol) for m in models]

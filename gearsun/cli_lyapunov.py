@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gearsun import _validate
 from gearsun._core import DEAD_ZONE_MODES
 from gearsun.errors import InputError
 
@@ -99,9 +100,11 @@ def cmd_map(args: argparse.Namespace) -> int:
             from distributed import Client
         except ImportError:
             raise InputError("--scheduler needs Dask: pip install 'gearsun[dask]'") from None
+        if not args.connect_timeout > 0:
+            raise InputError(f"--connect-timeout must be > 0 seconds, got {args.connect_timeout}")
         try:
             client = Client(args.scheduler, timeout=args.connect_timeout)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: not an address
             raise InputError(f"cannot reach the Dask scheduler at {args.scheduler}: {exc}") from None
         executor = client.get_executor()
     try:
@@ -161,7 +164,7 @@ def register(sub: Any) -> dict[str, Any]:
     m.add_argument("--chunk-rows", type=int, default=1, help="F_e rows per chunk (1)")
     m.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
     m.add_argument("--out", type=Path, default=Path("lyapunov_map.npz"), help="result (.npz)")
-    m.add_argument("--plot", type=Path, help="figure (.png, .pdf, .svg)")
+    m.add_argument("--plot", type=_validate.figure_path, help="figure (.png, .pdf, .svg)")
     m.add_argument("--quiet", action="store_true", help="no progress bar")
     m.add_argument("--json", action="store_true", help="print a JSON summary")
     return {"lle": cmd_lle, "map": cmd_map}

@@ -6,6 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gearsun import _validate
+
 
 def cmd_optimize_a1(args: argparse.Namespace) -> int:
     from gearsun import plots
@@ -70,7 +72,7 @@ def register(sub: Any) -> dict[str, Any]:
     o.add_argument("--omega-min", type=float, default=0.35, help="lower end of the omega1 search (0.35)")
     o.add_argument("--omega-max", type=float, default=0.5, help="upper end of the omega1 search (0.5)")
     o.add_argument("--scan", type=int, default=31, help="scan points before bisection (31)")
-    o.add_argument("--plot", type=Path, help="figure of the fit (.png, .pdf, .svg)")
+    o.add_argument("--plot", type=_validate.figure_path, help="figure of the fit (.png, .pdf, .svg)")
     o.add_argument("--json", action="store_true", help="print JSON: p, q, r, asymptote, a1_1pct, a1_01pct")
 
     r = sub.add_parser("reproduce", help="Figs. 2-9 of the paper and report.md with its numbers beside ours")

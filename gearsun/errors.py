@@ -11,6 +11,12 @@ class InputError(GearsunError, ValueError):
     """An argument is invalid; the message names it."""
 
 
+class StoreError(GearsunError, OSError):
+    """A sweep's finished results could not be written to its store (a full
+    disk, a vanished directory): the sweep stops, since every result computed
+    after it would be lost as well; what the store holds is kept."""
+
+
 class SolverError(GearsunError, RuntimeError):
     """The integrator failed.
 

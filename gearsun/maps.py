@@ -16,7 +16,7 @@ from gearsun._core import SolverOptions
 from gearsun.lyapunov import _check_eps0, lyapunov_settings
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
-from gearsun.store import open_store
+from gearsun.store import open_store, swept_base
 from gearsun.sweep import run_chunks
 
 #: Status of points whose chunk failed twice (its worker died, or it raised).
@@ -174,6 +174,8 @@ def lyapunov_map(
         workers = _validate.count("workers", workers, minimum=1, maximum=4096)
     opts = dataclasses.asdict(options)
     n_rows, n_cols = fe_arr.size, omega_arr.size
+    # The point table (5 doubles), the results (4 arrays) and their copies in flight.
+    _validate.memory(f"the {n_rows} x {n_cols} map", 2 * 8 * 9 * n_rows * n_cols)
     rows = [list(range(r, min(r + chunk_rows, n_rows))) for r in range(0, n_rows, chunk_rows)]
     tasks = []
     for chunk in rows:
@@ -184,7 +186,7 @@ def lyapunov_map(
         {
             "kind": "lyapunov_map",
             "backlash": backlash.to_dict(),
-            "base": base.to_dict(),
+            "base": swept_base(base),
             "omega": omega_arr.tolist(),
             "f_e": fe_arr.tolist(),
             "settings": settings,

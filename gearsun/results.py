@@ -18,6 +18,14 @@ import numpy as np
 from gearsun.errors import InputError
 
 
+def honour_umask(path: str | Path) -> None:
+    """Give a file made by ``tempfile.mkstemp`` (always 0600) the permissions
+    the user's umask asks for, as an ordinary ``open`` would."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> Path:
     """Write ``arrays`` and ``meta`` to ``path`` atomically (rename of a temporary file)."""
     from gearsun import __version__
@@ -33,6 +41,7 @@ def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str
             np.savez(fh, _meta=np.array(header), **arrays)
             fh.flush()
             os.fsync(fh.fileno())
+        honour_umask(tmp)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

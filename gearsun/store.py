@@ -9,16 +9,27 @@ error, never a silent mix.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import re
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from gearsun.errors import InputError
-from gearsun.results import load_npz, save_npz
+from gearsun.results import honour_umask, load_npz, save_npz
+
+_CHUNK_NAME = re.compile(r"chunk_(\d{6})\.npz")
+
+
+def swept_base(base: Any) -> dict[str, float]:
+    """A map's base parameters without the two its grid sets (omega, f_e), so
+    that the store's identity does not depend on values no point uses."""
+    return {k: v for k, v in base.to_dict().items() if k not in ("omega", "f_e")}
 
 
 def _canonical(meta: dict[str, Any]) -> dict[str, Any]:
@@ -44,6 +55,9 @@ class ChunkStore:
     def __init__(self, path: str | Path, meta: dict[str, Any]) -> None:
         self.path = Path(path)
         self.meta = _canonical(meta)
+        # Every chunk carries the store's fingerprint and its own index, so a
+        # chunk copied from another store or under another name is recognised.
+        self.fingerprint = hashlib.sha256(json.dumps(self.meta, sort_keys=True).encode()).hexdigest()
         if self.path.exists() and not self.path.is_dir():
             raise InputError(f"store {self.path} exists and is not a directory")
         self.path.mkdir(parents=True, exist_ok=True)
@@ -65,29 +79,47 @@ class ChunkStore:
                 json.dump(self.meta, fh, indent=1, sort_keys=True)
                 fh.flush()
                 os.fsync(fh.fileno())
+            honour_umask(tmp)
             os.replace(tmp, meta_file)
 
     def _chunk_path(self, index: int) -> Path:
         return self.path / f"chunk_{index:06d}.npz"
 
     def load(self, index: int) -> dict[str, np.ndarray] | None:
-        """The arrays of a finished chunk, or None when it is not there."""
+        """The arrays of a finished chunk, or None when it is not there or
+        cannot be trusted (unreadable, truncated, from another store or saved
+        under another index): such a chunk is reported and computed again."""
         path = self._chunk_path(index)
         if not path.exists():
             return None
         try:
-            _, arrays = load_npz(path, "chunk")
-        except InputError:
-            return None  # not ours to trust: it will be computed again
+            meta, arrays = load_npz(path, "chunk")
+        except Exception as exc:  # a damaged zip fails in many ways (BadZipFile, EOFError, zlib.error)
+            return self._distrust(path, f"unreadable ({exc.__class__.__name__}: {exc})")
+        if meta.get("store") != self.fingerprint:
+            return self._distrust(path, "it belongs to another store")
+        if meta.get("index") != index:
+            return self._distrust(path, f"it holds chunk {meta.get('index')}")
         return arrays
+
+    def _distrust(self, path: Path, why: str) -> None:
+        warnings.warn(f"store {self.path}: {path.name} is not used, {why}; computed again", stacklevel=3)
+        return None
 
     def save(self, index: int, arrays: dict[str, np.ndarray]) -> None:
         """Write a finished chunk atomically."""
-        save_npz(self._chunk_path(index), "chunk", {"index": index}, arrays)
+        save_npz(self._chunk_path(index), "chunk", {"index": index, "store": self.fingerprint}, arrays)
 
     def done(self) -> list[int]:
-        """Indices of the chunks on disk."""
-        return sorted(int(p.stem.split("_")[1]) for p in self.path.glob("chunk_*.npz"))
+        """Indices of the chunks on disk (other files named chunk_* are reported and ignored)."""
+        found = []
+        for p in self.path.glob("chunk_*.npz"):
+            m = _CHUNK_NAME.fullmatch(p.name)
+            if m is None:
+                warnings.warn(f"store {self.path}: ignoring {p.name}, not a chunk name", stacklevel=2)
+            else:
+                found.append(int(m.group(1)))
+        return sorted(found)
 
 
 def open_store(path: str | Path | None, meta: dict[str, Any]) -> ChunkStore | None:

@@ -5,18 +5,23 @@ The default is a process pool over all cores, owned and shut down here; a
 ``distributed.Client(...).get_executor()`` runs the same chunks on a cluster.
 Finished chunks go to the store as they arrive, so an interrupted sweep
 resumes.  A chunk whose worker dies (or that raises) is retried once; a
-second failure is reported with the chunk and the sweep carries on.
+second failure is reported with the chunk and the sweep carries on.  When a
+caller's process pool breaks (one of its workers died), the chunks it still
+held finish on a process pool of the sweep's own, under the same rules.  A
+chunk that cannot be written to the store stops the sweep (StoreError).
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
+from gearsun.errors import StoreError
 from gearsun.store import ChunkStore
 
 Task = tuple[Any, ...]
@@ -72,14 +77,24 @@ def run_chunks(
     def finished(i: int, value: dict[str, Any]) -> None:
         results[i] = value
         if store is not None:
-            store.save(i, value)
+            try:
+                store.save(i, value)
+            except OSError as exc:
+                raise StoreError(f"chunk {i} could not be saved to the store {store.path}: {exc}") from None
         bar.update(weights[i])
 
     try:
         if executor is None:
             _run_owned_pool(fn, tasks, pending, workers or default_workers(), finished, failures)
         else:
-            _run_on_executor(fn, tasks, pending, executor, finished, failures)
+            left = _run_on_executor(fn, tasks, pending, executor, finished, failures)
+            if left:
+                warnings.warn(
+                    f"the executor broke (a worker process died); its {len(left)} unfinished chunks "
+                    "run on a process pool of the sweep's own",
+                    stacklevel=2,
+                )
+                _run_owned_pool(fn, tasks, left, workers or default_workers(), finished, failures)
     finally:
         bar.close()
     return results, failures
@@ -92,35 +107,52 @@ def _run_on_executor(
     executor: Executor,
     finished: Callable[[int, dict[str, Any]], None],
     failures: list[ChunkFailure],
-) -> None:
+) -> list[int]:
+    """Run the pending chunks on the caller's executor; returns the chunks
+    left unfinished because the executor broke (a process pool whose worker
+    died refuses all further work), for the caller to run elsewhere."""
     attempts = dict.fromkeys(pending, 0)
     futures: dict[Future, int] = {}
+    left: list[int] = []
 
     def submit(i: int) -> None:
         attempts[i] += 1
         try:
             futures[executor.submit(fn, *tasks[i])] = i
-        except Exception as exc:  # a broken or shut-down executor refuses new work
+        except BrokenProcessPool:
+            left.append(i)
+        except Exception as exc:  # a shut-down executor refuses new work
             failures.append(ChunkFailure(i, f"could not be submitted: {exc!r}"))
 
     for i in pending:
-        submit(i)
+        if left:
+            left.append(i)
+        else:
+            submit(i)
     try:
         while futures:
             done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
             for fut in done:
                 i = futures.pop(fut)
                 try:
-                    finished(i, fut.result())
+                    value = fut.result()
+                except BrokenProcessPool:
+                    left.append(i)
+                    continue
                 except Exception as exc:
-                    if attempts[i] < 2:
+                    if attempts[i] < 2 and not left:
                         submit(i)
+                    elif attempts[i] < 2:
+                        left.append(i)
                     else:
                         failures.append(ChunkFailure(i, f"failed twice: {exc!r}"))
+                    continue
+                finished(i, value)
     except BaseException:
         for fut in futures:
             fut.cancel()
         raise
+    return sorted(left)
 
 
 def _run_owned_pool(
@@ -151,12 +183,15 @@ def _run_owned_pool(
                 for fut in done:
                     i = futures.pop(fut)
                     try:
-                        finished(i, fut.result())
+                        value = fut.result()
                     except BrokenProcessPool:
                         suspects.append(i)
                         broken = True
+                        continue
                     except Exception:
                         suspects.append(i)  # retried alone below, where its error is kept
+                        continue
+                    finished(i, value)
                 if broken:
                     suspects += list(futures.values())
                     futures.clear()
@@ -178,8 +213,11 @@ def _retry_alone(
 ) -> None:
     with ProcessPoolExecutor(max_workers=1) as pool:
         try:
-            finished(i, pool.submit(fn, *tasks[i]).result())
+            value = pool.submit(fn, *tasks[i]).result()
         except BrokenProcessPool:
             failures.append(ChunkFailure(i, "its worker process died twice"))
+            return
         except Exception as exc:
             failures.append(ChunkFailure(i, f"failed twice: {exc!r}"))
+            return
+    finished(i, value)

@@ -139,3 +139,55 @@ def test_log_a1_range(a1):
 def test_smallest_log_a1_still_approaches_the_linear_model():
     x = np.linspace(-3, 3, 13)
     np.testing.assert_allclose(Backlash.log(1e-3)(x), x, atol=2e-3)
+
+
+def _limit_memory():
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, resource.RLIM_INFINITY))
+
+
+def _cli(*args, timeout=120):
+    # Under a 3 GiB address-space limit, as on a shared machine or a cluster node.
+    return subprocess.run(
+        [sys.executable, "-m", "gearsun", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=tempfile.gettempdir(),
+        preexec_fn=_limit_memory,
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["simulate", "--periods", "10000000", "--samples", "64"], "GiB"),
+        (["map", "--omega", "0.2:2:100000000000", "--fe", "0.1"], "GiB"),
+        (["map", "--omega", "0.5:1:3", "--fe", "0.1", "--scheduler", "garbage"], "scheduler"),
+        (
+            [
+                "map",
+                "--omega",
+                "0.5:1:3",
+                "--fe",
+                "0.1",
+                "--scheduler",
+                "tcp://127.0.0.1:1",
+                "--connect-timeout",
+                "-1",
+            ],
+            "connect-timeout",
+        ),
+        (["simulate", "--periods", "2", "--plot", "x.unknownext"], "suffix"),
+        (["spectrum", "--peaks", "-1"], "peaks"),
+        (["map", "--omega", "0.5:1:0", "--fe", "0.1"], "number of points must be >= 1"),
+    ],
+)
+def test_cli_errors_are_one_line_and_exit_2(args, words):
+    t0 = time.perf_counter()
+    out = _cli(*args)
+    assert out.returncode == 2, out.stderr
+    assert "Traceback" not in out.stderr and words in out.stderr
+    assert len(out.stderr.strip().splitlines()) <= 3  # argparse adds its usage line
+    assert time.perf_counter() - t0 < 60  # refused before computing

@@ -27,7 +27,7 @@ from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
-from gearsun.store import open_store
+from gearsun.store import open_store, swept_base
 from gearsun.sweep import run_chunks
 
 #: Label of an initial state whose integration failed or escaped.
@@ -554,7 +554,7 @@ def multistability(
         store,
         {
             "kind": "multistability",
-            "base": base.to_dict(),
+            "base": swept_base(base),
             "backlash": backlash.to_dict(),
             "omega": w.tolist(),
             "f_e": fe.tolist(),

@@ -92,6 +92,7 @@ class Spectrum:
 
     def peaks(self, n: int = 5) -> list[tuple[float, float]]:
         """The ``n`` largest local maxima as (frequency / omega, amplitude)."""
+        n = _validate.count("n (peaks)", n, minimum=1)
         idx, _ = signal.find_peaks(self.amplitude)
         top = idx[np.argsort(self.amplitude[idx])[::-1][:n]]
         return [(float(self.frequency[i]), float(self.amplitude[i])) for i in sorted(top)]
