@@ -8,46 +8,83 @@ the distortion each approximation brings can be measured.
 
 from gearsun import reference
 from gearsun._core import SolverOptions
+from gearsun.analysis.attractors import (
+    Attractor,
+    AttractorSet,
+    BasinMap,
+    HysteresisSweep,
+    MultistabilityMap,
+    attractors,
+    basins,
+    hysteresis,
+    multistability,
+)
 from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation, npsi
+from gearsun.analysis.compare import Comparison, compare
 from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension
+from gearsun.analysis.optimise_a1 import A1Fit, fit_omega1, omega1, optimise_a1, optimize_a1
 from gearsun.analysis.poincare import PoincareSection, compare_sections, poincare_section, time_histories
+from gearsun.analysis.reproduce import reproduce
 from gearsun.analysis.spectra import Spectrogram, Spectrum, spectrogram, spectrum
 from gearsun.errors import GearsunError, InputError, SolverError, StoreError
 from gearsun.lyapunov import LyapunovResult, lyapunov
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, GearPair, ModelParams
+from gearsun.physical import PhysicalResponse, TwoDofSolution, physical_response, physical_sweep, two_dof
 from gearsun.simulate import Trajectory, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "A1Fit",
+    "Attractor",
+    "AttractorSet",
     "Backlash",
+    "BasinMap",
     "BifurcationDiagram",
+    "Comparison",
     "CorrelationDimension",
     "GearPair",
     "GearsunError",
+    "HysteresisSweep",
     "InputError",
     "LyapunovMap",
     "LyapunovResult",
     "ModelParams",
+    "MultistabilityMap",
+    "PhysicalResponse",
     "PoincareSection",
     "SolverError",
-    "StoreError",
     "SolverOptions",
     "Spectrogram",
     "Spectrum",
+    "StoreError",
     "Trajectory",
+    "TwoDofSolution",
     "__version__",
+    "attractors",
+    "basins",
     "bifurcation",
+    "compare",
     "compare_sections",
     "correlation_dimension",
+    "fit_omega1",
+    "hysteresis",
     "lyapunov",
     "lyapunov_map",
+    "multistability",
     "npsi",
+    "omega1",
+    "optimise_a1",
+    "optimize_a1",
+    "physical_response",
+    "physical_sweep",
     "poincare_section",
     "reference",
+    "reproduce",
     "simulate",
     "spectrogram",
     "spectrum",
     "time_histories",
+    "two_dof",
 ]

@@ -122,10 +122,12 @@ def cmd_params(args: argparse.Namespace) -> int:
     if args.json:
         print_json(data)
         return 0
+    from gearsun.params import UNITS
+
     for title, table in data.items():
         print(f"{title}:")
         for k, v in table.items():
-            print(f"  {k:16s} {v:.6g}")
+            print(f"  {k:16s} {v:<12.6g} {UNITS.get(k, '')}".rstrip())
     return 0
 
 

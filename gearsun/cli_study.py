@@ -11,11 +11,11 @@ from gearsun import _validate
 
 def cmd_optimize_a1(args: argparse.Namespace) -> int:
     from gearsun import plots
-    from gearsun.analysis.optimise_a1 import optimise_a1
+    from gearsun.analysis.optimise_a1 import optimize_a1
     from gearsun.cli import print_json
 
     values = _a1_values(args.a1)
-    fit, points = optimise_a1(values, omega_range=(args.omega_min, args.omega_max), n_scan=args.scan)
+    fit, points = optimize_a1(values, omega_range=(args.omega_min, args.omega_max), n_scan=args.scan)
     if args.plot:
         plots.a1_fit_figure(fit, args.plot)
     data = fit.to_dict()

@@ -195,6 +195,31 @@ class GearPair:
         return dataclasses.asdict(self)
 
 
+#: Units of a GearPair's fields and derived quantities (for printing; "" is dimensionless).
+UNITS = {
+    "module": "m",
+    "z1": "",
+    "z2": "",
+    "J1": "kg m^2",
+    "J2": "kg m^2",
+    "b": "N s/m",
+    "c0": "N/m",
+    "c1": "N/m",
+    "e1": "m",
+    "power": "W",
+    "speed_rpm": "1/min",
+    "mu": "",
+    "backlash_factor": "",
+    "R1": "m",
+    "R2": "m",
+    "m_red": "kg",
+    "omega0": "rad/s",
+    "L_Z": "m",
+    "M_N": "N m",
+    "delta": "m/s^2",
+    "omega_operating": "",
+}
+
 MODELS = ("deadzone", "cubic", "modcubic", "log", "linear")
 _COEFFICIENTS = {
     "deadzone": (),

@@ -231,7 +231,7 @@ def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None) -> A
     )
 
 
-def optimise_a1(
+def optimize_a1(
     a1_values: Any = (20, 40, 60, 100, 150, 250, 420, 685, 1200, 2500, 6980),
     base: ModelParams | None = None,
     **omega1_options: Any,
@@ -241,3 +241,7 @@ def optimise_a1(
     points = [omega1(Backlash.log(float(a)), base=base, **omega1_options) for a in values]
     fit = fit_omega1(values, [p["omega1"] for p in points], rules=[p["rule"] for p in points])
     return fit, points
+
+
+#: The British spelling, kept as an alias: the CLI command is ``optimize-a1``.
+optimise_a1 = optimize_a1

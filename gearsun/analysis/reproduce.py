@@ -18,7 +18,7 @@ import numpy as np
 from gearsun import plots
 from gearsun.analysis.bifurcation import bifurcation
 from gearsun.analysis.compare import PAPER_SECONDS, PAPER_ZONES, compare
-from gearsun.analysis.optimise_a1 import PAPER_EQ12, optimise_a1
+from gearsun.analysis.optimise_a1 import PAPER_EQ12, optimize_a1
 from gearsun.analysis.poincare import poincare_section, time_histories
 from gearsun.analysis.spectra import spectrogram, spectrum
 from gearsun.params import Backlash, GearPair, ModelParams
@@ -152,7 +152,7 @@ def reproduce(
         d.plot(figs / f"fig7-a1-{a1:g}.png")
 
     # a1 optimisation (eq. 12)
-    fit, points = optimise_a1(res.a1_values, base=base, n_scan=res.a1_scan)
+    fit, points = optimize_a1(res.a1_values, base=base, n_scan=res.a1_scan)
     plots.a1_fit_figure(fit, figs / "fig7-omega1-fit.png")
     numbers["a1_fit"] = fit.to_dict()
     numbers["omega1_points"] = points
