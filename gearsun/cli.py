@@ -1,4 +1,4 @@
-"""The ``gearsun`` command.
+"""gearsun: event-exact dynamics of a spur gear pair with backlash, and what smooth backlash models distort.
 
 Bad input exits with status 2 and one line on stderr; a solver failure exits
 with status 1; no traceback is shown for either.
@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -21,11 +22,47 @@ from gearsun.errors import GearsunError, InputError, SolverError
 from gearsun.params import MODELS, Backlash, GearPair, ModelParams
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Shows each option's default, unless its help already states it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            default in (None, False, argparse.SUPPRESS)
+            or action.option_strings == []
+            or "default" in text
+            or f"({default})" in text
+        ):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message (status 2)."""
+    """argparse with a one-line error message (status 2) and defaults in --help."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+#: A value such as -2:2:10 or -0.5: argparse would take it for an option.
+_NEGATIVE_VALUE = re.compile(r"-[0-9.][0-9.eE+-]*(:-?[0-9.][0-9.eE+-]*:[0-9]+)?")
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--x0 -2:2:10`` as ``--x0=-2:2:10``: an option followed by a negative
+    number or range takes it as its value."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and _NEGATIVE_VALUE.fullmatch(arg):
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
 
 
 def parse_range(text: str, name: str) -> np.ndarray:
@@ -71,6 +108,36 @@ def print_json(data: dict[str, Any]) -> None:
     print(json.dumps(clean(json.loads(text)), indent=2))
 
 
+def _text(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)):
+        if len(value) > 12:
+            flat = np.asarray(value, dtype=object).ravel()
+            return f"{len(value)} values, from {_text(flat[0])} to {_text(flat[-1])}"
+        return "[" + ", ".join(_text(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={_text(v)}" for k, v in value.items())
+    return str(value)
+
+
+def print_text(data: dict[str, Any], indent: str = "") -> None:
+    """Write ``data`` as readable text: one ``key: value`` a line, nested
+    tables indented, long series summarised by their length and ends."""
+    for key, value in data.items():
+        if isinstance(value, dict) and value and any(isinstance(v, (dict, list)) for v in value.values()):
+            print(f"{indent}{key}:")
+            print_text(value, indent + "  ")
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            print(f"{indent}{key}:")
+            for item in value:
+                print(f"{indent}  - {_text(item)}")
+        else:
+            print(f"{indent}{key}: {_text(value)}")
+
+
 def add_model_args(p: argparse.ArgumentParser, point: bool = True) -> None:
     """--model, --a1/--a2/--a3, --toml, tolerances and, for one point, --fe."""
     p.add_argument("--model", choices=MODELS, default="deadzone", help="backlash model (default deadzone)")
@@ -80,8 +147,8 @@ def add_model_args(p: argparse.ArgumentParser, point: bool = True) -> None:
     if point:
         p.add_argument("--fe", type=float, help="F_e (default: from the gear, 0.1)")
     p.add_argument("--toml", type=Path, help="gear description (default: the paper's gear)")
-    p.add_argument("--rtol", type=float, default=None, help="relative tolerance")
-    p.add_argument("--atol", type=float, default=None, help="absolute tolerance")
+    p.add_argument("--rtol", type=float, default=None, help="relative tolerance, in (0, 1e-2] (default 1e-9)")
+    p.add_argument("--atol", type=float, default=None, help="absolute tolerance (default 1e-11)")
 
 
 def model_from_args(
@@ -215,13 +282,16 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     commands.update(cli_study.register(sub))
     commands.update(cli_attractors.register(sub))
     commands.update(cli_physical.register(sub))
+    # Each subcommand's --help opens with its one-line description.
+    for action in sub._choices_actions:
+        sub.choices[action.dest].description = action.help
     return parser, commands
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser, commands = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     if args.command is None:
         parser.print_help()
         return 2

@@ -18,7 +18,8 @@ def add_output_args(p: argparse.ArgumentParser) -> None:
 
 
 def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
-    from gearsun.cli import print_json
+    """Save, draw and print (text or ``--json``) what the command was asked for."""
+    from gearsun.cli import print_json, print_text
 
     if args.out:
         result.save(args.out)
@@ -27,9 +28,7 @@ def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any]
     if args.json:
         print_json(summary)
     else:
-        for k, v in summary.items():
-            if not isinstance(v, (list, dict)):
-                print(f"{k}: {v}")
+        print_text(summary)
         for what, where in (("data", args.out), ("figure", args.plot)):
             if where:
                 print(f"{what} written to {where}")

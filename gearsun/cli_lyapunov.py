@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -124,9 +125,12 @@ def cmd_map(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             client.close()
-    lmap.save(args.out)
+    written = []
+    if args.out:
+        written.append(f"map written to {lmap.save(args.out)}")
     if args.plot:
         lmap.plot(path=args.plot)
+        written.append(f"figure written to {args.plot}")
     summary = lmap.summary()
     if args.json:
         print_json(summary)
@@ -138,7 +142,12 @@ def cmd_map(args: argparse.Namespace) -> int:
         )
         for line in summary["failures"]:
             print(f"  {line}")
-        print(f"map written to {args.out}" + (f", figure to {args.plot}" if args.plot else ""))
+        print("; ".join(written) if written else "nothing written (give --out and/or --plot to keep the map)")
+    if summary["failures"]:
+        # Some chunks have no result: the map is incomplete, and the exit status says so.
+        again = " (a rerun with the same --store computes only those)" if args.store else ""
+        print(f"gearsun map: {len(summary['failures'])} chunk(s) failed{again}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -163,7 +172,7 @@ def register(sub: Any) -> dict[str, Any]:
     m.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler")
     m.add_argument("--chunk-rows", type=int, default=1, help="F_e rows per chunk (1)")
     m.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
-    m.add_argument("--out", type=Path, default=Path("lyapunov_map.npz"), help="result (.npz)")
+    m.add_argument("--out", type=Path, help="write the map (.npz); nothing is written without it")
     m.add_argument("--plot", type=_validate.figure_path, help="figure (.png, .pdf, .svg)")
     m.add_argument("--quiet", action="store_true", help="no progress bar")
     m.add_argument("--json", action="store_true", help="print a JSON summary")

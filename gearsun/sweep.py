@@ -43,11 +43,14 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _progress_bar(total: int, desc: str, enabled: bool) -> Any:
+def _progress_bar(total: int, desc: str, enabled: bool, done: int = 0) -> Any:
     from tqdm.auto import tqdm
 
-    # disable=None: a bar (with its ETA) only on a terminal
-    return tqdm(total=total, desc=desc, unit="pt", disable=None if enabled else True, smoothing=0.05)
+    # disable=None: a bar (with its ETA) only on a terminal.  initial: the points
+    # a resumed sweep loads from its store count as done, but not in the rate.
+    return tqdm(
+        total=total, initial=done, desc=desc, unit="pt", disable=None if enabled else True, smoothing=0.05
+    )
 
 
 def run_chunks(
@@ -71,8 +74,8 @@ def run_chunks(
                 results[i] = store.load(i)
     pending = [i for i in range(len(tasks)) if results[i] is None]
     failures: list[ChunkFailure] = []
-    bar = _progress_bar(sum(weights), desc, progress)
-    bar.update(sum(weights[i] for i in range(len(tasks)) if results[i] is not None))
+    loaded = sum(weights[i] for i in range(len(tasks)) if results[i] is not None)
+    bar = _progress_bar(sum(weights), desc, progress, done=loaded)
 
     def finished(i: int, value: dict[str, Any]) -> None:
         results[i] = value

@@ -272,3 +272,62 @@ def test_analysis_bad_input_exits_2(args):
     assert res.returncode == 2, res.stderr
     assert "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_negative_range_values_and_help_defaults(capsys):
+    # "--x0 -2:2:3" was taken for an option; --help shows defaults
+    assert (
+        main(
+            [
+                "basins",
+                "--omega",
+                "0.5",
+                "--x0",
+                "-2:2:3",
+                "--v0",
+                "-0.5:0.5:2",
+                "--transient",
+                "10",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    assert len(json.loads(capsys.readouterr().out)["attractors"]) >= 1  # exit 2 had the range been refused
+    with pytest.raises(SystemExit):
+        main(["lle", "--help"])
+    text = capsys.readouterr().out
+    assert "Lyapunov exponents at one point" in text and "default 1e-9" in text
+
+
+def test_map_writes_only_what_is_asked(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert (
+        main(
+            [
+                "map",
+                "--omega",
+                "0.5:1.5:3",
+                "--fe",
+                "0.1",
+                "--transient",
+                "5",
+                "--average",
+                "5",
+                "--workers",
+                "1",
+                "--quiet",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_text_output_shows_the_key_results(capsys):
+    assert main(["spectrum", "--transient", "10", "--window", "40", "--peaks", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "peaks:" in out and "deadzone: [[" in out
+    assert main(["hysteresis", "--values", "0.45:0.55:3", "--transient", "10"]) == 0
+    assert "jumps_up:" in capsys.readouterr().out
