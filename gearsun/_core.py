@@ -94,7 +94,12 @@ class SolverOptions:
     coefficients, are evaluated from their fundamental matrix and periodic
     solution over one forcing period, integrated once per parameter point at
     a hundredth of ``rtol`` and interpolated (quintic Hermite); with both on,
-    the integrator builds only that basis.
+    the integrator builds only that basis.  The basis has one node per 0.1
+    time units (at least 64 a period), at most 65,536 intervals: 96 bytes an
+    interval kept per solver handle (so at most 6.3 MB, and 9.4 MB while it
+    is built), 6 kB at the paper's omega = 1.05; periods longer than 6,554
+    time units (omega below about 9.6e-4) integrate their contact phases
+    instead.  Every other per-point buffer is a few kB.
     """
 
     rtol: float = 1e-9

@@ -113,3 +113,18 @@ def test_optimize_a1_cli(capsys, tmp_path):
     assert len(data["omega1_points"]) == 3 and plot.exists()
     assert main(["optimize-a1", "--a1", "x,y"]) == 2
     assert main(["optimize-a1", "--a1", "0:10:3"]) == 2
+
+
+def test_reproduce_announces_its_steps_with_an_estimate(capsys):
+    from gearsun.analysis.reproduce import _Steps
+
+    steps = _Steps([("first", 0.0), ("second", 1.0), ("third", 3.0)], enabled=True)
+    for _ in range(3):
+        steps.next()
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("step 1 of 3: first (0:00 so far")
+    assert lines[1].startswith("step 2 of 3: second") and "left" not in lines[1]  # nothing done yet to scale
+    assert lines[2].startswith("step 3 of 3: third") and "left)" in lines[2]
+    quiet = _Steps([("only", 1.0)], enabled=False)
+    quiet.next()
+    assert capsys.readouterr().err == ""

@@ -68,6 +68,41 @@ def _zones(z: list[Any]) -> str:
     return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
 
 
+class _Steps:
+    """Announces "step k of N: what" on stderr with the time so far and an
+    overall estimate of the time left.  The estimate weighs each step by the
+    trajectories it integrates (its points times periods) and assumes the
+    steps still to come cost what the finished ones did per trajectory; a
+    resumed run's loaded chunks make the first estimates short."""
+
+    def __init__(self, steps: list[tuple[str, float]], enabled: bool) -> None:
+        self.steps, self.enabled = steps, enabled
+        self.total = sum(w for _, w in steps)
+        self.k, self.done, self.t0 = 0, 0.0, time.perf_counter()
+
+    def next(self) -> None:
+        if self.k > 0:
+            self.done += self.steps[self.k - 1][1]
+        what = self.steps[self.k][0]
+        self.k += 1
+        if not self.enabled:
+            return
+        import sys
+
+        elapsed = time.perf_counter() - self.t0
+        left = ""
+        if self.done > 0:
+            left = f", about {_minutes(elapsed * (self.total - self.done) / self.done)} left"
+        print(
+            f"step {self.k} of {len(self.steps)}: {what} ({_minutes(elapsed)} so far{left})", file=sys.stderr
+        )
+
+
+def _minutes(seconds: float) -> str:
+    m, s = divmod(round(seconds), 60)
+    return f"{m // 60}:{m % 60:02d}:{s:02d}" if m >= 60 else f"{m}:{s:02d}"
+
+
 def reproduce(
     out: str | Path,
     quick: bool = False,
@@ -85,12 +120,33 @@ def reproduce(
     gear = GearPair.paper()
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
+    # Weights: trajectories x periods (200 + 300 for a map point, 400 for a
+    # diagram's point), as the step's share of the work.
+    steps = _Steps(
+        [
+            ("Fig. 2, the backlash characteristics", 0.0),
+            (
+                "Figs. 3-4 and the comparison: maps and bifurcation diagrams of five models",
+                5 * (res.map_omega * res.map_fe * 1000 + res.bif_omega * 400),
+            ),
+            ("Fig. 5, time histories, spectra and Poincare sections at omega = 1.05", 4 * res.corrdim_points),
+            ("Fig. 6, wavelet spectrograms", 4 * 600),
+            ("Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980", 4 * res.fig7_omega * 400),
+            ("the a1 optimisation (eq. 12)", len(res.a1_values) * res.a1_scan * 400 * 2),
+            ("Fig. 8, Poincare sections and correlation dimensions", 4 * res.corrdim_points),
+            ("Fig. 9, time histories", 6 * 440),
+            ("report.md", 0.0),
+        ],
+        progress,
+    )
 
     # Fig. 2: the characteristics
+    steps.next()
     for tag, model in (("a", Backlash.cubic()), ("b", Backlash.modcubic()), ("c", Backlash.log(10.0))):
         plots.backlash_figure([model], figs / f"fig2{tag}.png")
 
     # Fig. 3 and 4, and the comparison: maps and bifurcation diagrams of every model
+    steps.next()
     models = [Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685]
     cmp = compare(
         models,
@@ -124,6 +180,7 @@ def reproduce(
         return sections[w, model]
 
     # Fig. 5: time histories, spectra, Poincaré sections at omega = 1.05
+    steps.next()
     p105 = base.replace(omega=1.05)
     plots.time_history_figure(time_histories(p105, [DEADZONE, LOG60], periods=20), figs / "fig5a.png")
     plots.spectrum_figure([spectrum(p105, m, window=350) for m in (DEADZONE, LOG60)], figs / "fig5b.png")
@@ -132,6 +189,7 @@ def reproduce(
     err60 = abs(dims[1].value - dims[0].value) / dims[0].value
 
     # Fig. 6: wavelet spectrograms
+    steps.next()
     bands = {}
     for tag, model in (("a", DEADZONE), ("b", LOG60), ("c", Backlash.log(370.0)), ("d", LOG685)):
         sg = spectrogram(p105, model, window=400, n=res.wavelet_n)
@@ -140,6 +198,7 @@ def reproduce(
     numbers["wavelet_bands"] = bands
 
     # Fig. 7: bifurcation diagrams over omega for a series of a1
+    steps.next()
     for a1 in (60.0, 420.0, 685.0, 6980.0):
         d = bifurcation(
             Backlash.log(a1),
@@ -152,12 +211,14 @@ def reproduce(
         d.plot(figs / f"fig7-a1-{a1:g}.png")
 
     # a1 optimisation (eq. 12)
+    steps.next()
     fit, points = optimize_a1(res.a1_values, base=base, n_scan=res.a1_scan)
     plots.a1_fit_figure(fit, figs / "fig7-omega1-fit.png")
     numbers["a1_fit"] = fit.to_dict()
     numbers["omega1_points"] = points
 
     # Fig. 8: Poincaré sections and correlation dimensions at 1.05 and 1.4
+    steps.next()
     fig8 = {}
     for w in (1.05, 1.4):
         s, d = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
@@ -168,6 +229,7 @@ def reproduce(
     numbers["corrdim"] = {f"{k:g}": v for k, v in fig8.items()}
 
     # Fig. 9: time histories, dead zone against log a1 = 685 and 6980
+    steps.next()
     for a1, tag in ((685.0, "a"), (6980.0, "b")):
         for w in (1.05, 1.4, 0.7):
             trajs = time_histories(
@@ -175,6 +237,7 @@ def reproduce(
             )
             plots.time_history_figure(trajs, figs / f"fig9{tag}-omega{w:g}.png")
 
+    steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
     (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=_json))
     report = _report(gear, base, cmp, fit, points, err60, dims, bands, fig8, res, numbers["seconds"], quick)
