@@ -23,6 +23,19 @@
  *
  * The block between the GS_CDEF markers is read verbatim by the Python
  * binding generator (cffi), so it holds plain declarations only.
+ *
+ * Sources (internal.h declares what they share): backlash.c, f(x) and f'(x);
+ * integrator.c, the only file that calls SUNDIALS (CVODE or ARKODE, 6.x or
+ * 7.x); solver.c, handles, tracks (one integrated trajectory each), regions
+ * and the time loop; flight.c, the closed-form segments and their root
+ * scanner; contact.c, the contact basis; lyapunov.c and batch.c, the
+ * exponents.  solver.c's time loop hands a dead-zone track to flight.c
+ * whenever its segment has a closed form, and contact.c builds its basis by
+ * integrating a track of solver.c: the two calls point in opposite
+ * directions on purpose.  The time loop is the one place that decides, kink
+ * by kink, whether the next stretch is integrated or evaluated, and the
+ * basis is one more integration with the same right-hand side; splitting
+ * either out would copy the region and restart rules into a second file.
  */
 #ifndef GEARSUN_H
 #define GEARSUN_H

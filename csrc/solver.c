@@ -24,7 +24,9 @@
  * 2 pi / omega) and every count derived from the period stays finite and
  * representable, and the smallest period still spans many steps. */
 #define GS_MIN_OMEGA 1e-6
-/* A relative tolerance is a small number: 1e300 "accepts" any garbage. */
+/* A relative tolerance is a small number (1e300 "accepts" any garbage) above
+ * rounding (below it the steps shrink to nothing). */
+#define GS_MIN_RTOL 1e-14
 #define GS_MAX_RTOL 1e-2
 #define GS_MAX_OMEGA 1e6
 /* How far x may sit from the boundary at a located kink, and from its region
@@ -55,7 +57,7 @@ const char *gs_status_message(gs_status status)
     case GS_ERR_NULL: return "a required pointer is NULL";
     case GS_ERR_PARAMS: return "invalid model parameter (NaN, infinite, h < 0 or omega outside [1e-6, 1e6])";
     case GS_ERR_BACKLASH: return "invalid backlash model or coefficient";
-    case GS_ERR_OPTIONS: return "invalid solver option (rtol must be in (0, 1e-2], atol positive and finite)";
+    case GS_ERR_OPTIONS: return "invalid solver option (rtol must be in [1e-14, 1e-2], atol positive and finite)";
     case GS_ERR_REQUEST: return "invalid request (counts, initial state or Lyapunov settings)";
     case GS_ERR_MEMORY: return "out of memory";
     case GS_ERR_SOLVER: return "the CVODE integrator failed";
@@ -142,7 +144,7 @@ gs_status gs_options_check(const gs_options_t *o)
     if (o == NULL) {
         return GS_ERR_NULL;
     }
-    if (!isfinite(o->rtol) || o->rtol <= 0.0 || o->rtol > GS_MAX_RTOL || !isfinite(o->atol) || o->atol <= 0.0 ||
+    if (!(o->rtol >= GS_MIN_RTOL && o->rtol <= GS_MAX_RTOL) || !isfinite(o->atol) || o->atol <= 0.0 ||
         !isfinite(o->max_step) || o->max_step < 0.0 || o->max_steps <= 0 ||
         (o->free_flight != 0 && o->free_flight != 1) ||
         (o->contact_basis != 0 && o->contact_basis != 1) ||
@@ -447,7 +449,10 @@ void gs_record_kink(gs_recorder_t *rec, double t, double x)
 gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec)
 {
     int stalled = 0;
-    long segments = 0;
+    /* max_steps bounds the work between two outputs, integrator steps and
+     * closed-form segments together: alternating phases (impacts) would
+     * otherwise restart the integrator's own count at every kink. */
+    long budget = s->options.max_steps;
     if (!(tout >= tr->t) || !isfinite(tout)) {
         s->last_flag = 0;
         s->fail_time = tr->t;
@@ -470,7 +475,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             /* Kinks without progress, or more segments than the step limit
              * allows between two outputs: the same guard the integrator has. */
             stalled = tr->t == t_before ? stalled + 1 : 0;
-            if (stalled > GS_MAX_STALLED_ROOTS || ++segments > s->options.max_steps) {
+            if (stalled > GS_MAX_STALLED_ROOTS || --budget < 0) {
                 s->last_flag = stalled > GS_MAX_STALLED_ROOTS ? 0 : CV_TOO_MUCH_WORK;
                 s->fail_time = tr->t;
                 return stalled > GS_MAX_STALLED_ROOTS ? GS_ERR_KINK : GS_ERR_SOLVER;
@@ -483,7 +488,16 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             continue;
         }
         double tret;
+        long steps_before, steps_after, evals;
+        gs_integ_counters(tr, &steps_before, &evals);
         int flag = gs_integ_evolve(tr, tout, &tret);
+        gs_integ_counters(tr, &steps_after, &evals);
+        budget -= steps_after - steps_before;
+        if (budget < 0 && (flag == CV_SUCCESS || flag == CV_ROOT_RETURN) && tret != tout) {
+            s->last_flag = CV_TOO_MUCH_WORK;
+            s->fail_time = tret;
+            return GS_ERR_SOLVER;
+        }
         stalled = (tret == tr->t) ? stalled + 1 : 0;
         tr->t = tret;
         if (flag == CV_SUCCESS) {

@@ -8,7 +8,11 @@ the distortion each approximation brings can be measured.
 
 from gearsun import reference
 from gearsun._core import SolverOptions
-from gearsun.analysis.attractors import (
+from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation, npsi
+from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension
+from gearsun.analysis.poincare import PoincareSection, compare_sections, poincare_section, time_histories
+from gearsun.analysis.spectra import Spectrogram, Spectrum, spectrogram, spectrum
+from gearsun.coexistence.attractors import (
     Attractor,
     AttractorSet,
     BasinMap,
@@ -19,19 +23,15 @@ from gearsun.analysis.attractors import (
     hysteresis,
     multistability,
 )
-from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation, npsi
-from gearsun.analysis.compare import Comparison, compare
-from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension
-from gearsun.analysis.optimise_a1 import A1Fit, fit_omega1, omega1, optimise_a1, optimize_a1
-from gearsun.analysis.poincare import PoincareSection, compare_sections, poincare_section, time_histories
-from gearsun.analysis.reproduce import reproduce
-from gearsun.analysis.spectra import Spectrogram, Spectrum, spectrogram, spectrum
 from gearsun.errors import GearsunError, InputError, SolverError, StoreError
 from gearsun.lyapunov import LyapunovResult, lyapunov
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.physical import PhysicalResponse, TwoDofSolution, physical_response, physical_sweep, two_dof
 from gearsun.simulate import Trajectory, simulate
+from gearsun.study.compare import Comparison, compare
+from gearsun.study.optimize_a1 import A1Fit, fit_omega1, omega1, optimise_a1, optimize_a1
+from gearsun.study.reproduce import reproduce
 
 __version__ = "0.1.0"
 

@@ -9,14 +9,16 @@ parallel.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gearsun import _validate
 from gearsun._gearsun_cffi import ffi, lib
 from gearsun.errors import InputError, SolverError
-from gearsun.params import Backlash, ModelParams
+
+if TYPE_CHECKING:  # the model classes call into this module, not the other way round
+    from gearsun.params import Backlash, ModelParams
 
 MODEL_CODES = {
     "deadzone": lib.GS_MODEL_DEADZONE,

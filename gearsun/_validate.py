@@ -15,8 +15,9 @@ from gearsun.errors import InputError
 #: Ranges the C library accepts (gearsun.h): the forcing frequency, so that
 #: every time of a run and every count derived from the period stay finite
 #: and representable; the log model's a1, below which its two softplus terms
-#: cancel to rounding (f would lose x); relative tolerances well below 1.
-RANGES = {"omega": (1e-6, 1e6), "a1 of the log model": (1e-3, math.inf), "rtol": (0.0, 1e-2)}
+#: cancel to rounding (f would lose x); relative tolerances well below 1 and
+#: above rounding (below it the steps shrink to nothing).
+RANGES = {"omega": (1e-6, 1e6), "a1 of the log model": (1e-3, math.inf), "rtol": (1e-14, 1e-2)}
 
 
 def within(name: str, value: float, key: str | None = None) -> float:

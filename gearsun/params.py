@@ -13,11 +13,11 @@ from typing import Any
 import numpy as np
 import tomllib
 
-from gearsun import _validate
+from gearsun import _validate, paper
 from gearsun.errors import InputError
 
 #: The dimensionless mesh frequency the paper's single-point figures use.
-PAPER_OMEGA = 1.05
+PAPER_OMEGA = paper.OMEGA
 
 
 @dataclass(frozen=True)

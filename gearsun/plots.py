@@ -287,7 +287,7 @@ def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
 
 def a1_fit_figure(fit: Any, path: str | Path | None = None) -> Any:
     """omega1(a1) points, the fitted eq. (12), its asymptote and the paper's curve."""
-    from gearsun.analysis.optimise_a1 import PAPER_EQ12
+    from gearsun.paper import EQ12 as PAPER_EQ12
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))

@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 from gearsun import Backlash, InputError, ModelParams
-from gearsun.analysis.attractors import (
+from gearsun.analysis.bifurcation import stroboscopic_period
+from gearsun.cli import main
+from gearsun.coexistence.attractors import (
     UNSTABLE,
     BasinMap,
     attractors,
@@ -13,8 +15,6 @@ from gearsun.analysis.attractors import (
     hysteresis,
     multistability,
 )
-from gearsun.analysis.bifurcation import stroboscopic_period
-from gearsun.cli import main
 
 PAPER = ModelParams.paper()
 # an unforced double well f = -x + x^3: two stable equilibria x = +-1, a saddle at 0

@@ -14,9 +14,9 @@ MODULES = [
     "gearsun.analysis.spectra",
     "gearsun.analysis.corrdim",
     "gearsun.analysis.poincare",
-    "gearsun.analysis.compare",
-    "gearsun.analysis.optimise_a1",
-    "gearsun.analysis.attractors",
+    "gearsun.study.compare",
+    "gearsun.study.optimize_a1",
+    "gearsun.coexistence.attractors",
 ]
 
 

@@ -12,13 +12,14 @@ from hypothesis import strategies as st
 from gearsun import Backlash, InputError, ModelParams, SolverError, lyapunov, lyapunov_map, simulate
 from gearsun.cli import main
 
-# Fixed examples in CI (derandomize), random ones on a developer's machine.
-PROFILE = settings(
-    max_examples=200,
-    deadline=None,
-    derandomize=bool(os.environ.get("CI")),
-    suppress_health_check=[HealthCheck.too_slow],
+# Fixed examples in CI (derandomize), random ones on a developer's machine;
+# HYPOTHESIS_PROFILE=long for a longer hunt.
+settings.register_profile(
+    "default", max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
+settings.register_profile("ci", settings.get_profile("default"), derandomize=True, database=None)
+settings.register_profile("long", settings.get_profile("default"), max_examples=2000)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "default"))
 SECONDS = 30.0  # far above any bounded run here; a hang would exceed it
 
 reals = st.one_of(
@@ -51,7 +52,6 @@ def _bounded(call):
         assert time.perf_counter() - t0 < SECONDS
 
 
-@PROFILE
 @given(reals, reals, reals, reals, reals, backlashes, counts, counts, reals, reals, reals)
 def test_simulate_any_input(h, alpha, f_av, f_e, omega, backlash, periods, transient, x0, v0, rtol):
     def call():
@@ -68,7 +68,6 @@ def test_simulate_any_input(h, alpha, f_av, f_e, omega, backlash, periods, trans
     _bounded(call)
 
 
-@PROFILE
 @given(
     reals,
     reals,
@@ -92,7 +91,7 @@ def test_lyapunov_any_input(f_e, omega, alpha, backlash, transient, average, eps
     _bounded(call)
 
 
-@settings(PROFILE, max_examples=20)
+@settings(max_examples=20)
 @given(st.lists(reals, min_size=1, max_size=3), st.lists(reals, min_size=1, max_size=2), backlashes)
 def test_lyapunov_map_any_grid(omega, f_e, backlash):
     def call():
@@ -105,7 +104,7 @@ def test_lyapunov_map_any_grid(omega, f_e, backlash):
     _bounded(call)
 
 
-@settings(PROFILE, max_examples=25)
+@settings(max_examples=25)
 @given(
     st.sampled_from(["simulate", "lle"]),
     st.lists(

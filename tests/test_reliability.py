@@ -191,3 +191,22 @@ def test_cli_errors_are_one_line_and_exit_2(args, words):
     assert "Traceback" not in out.stderr and words in out.stderr
     assert len(out.stderr.strip().splitlines()) <= 3  # argparse adds its usage line
     assert time.perf_counter() - t0 < 60  # refused before computing
+
+
+@pytest.mark.parametrize("mode", MODES[1:])
+def test_impacts_over_a_long_output_interval_are_bounded_by_max_steps(mode):
+    # Undamped, the gear bounces between the flanks forever: about 10^4 short
+    # contact phases in one output interval of 62,832 time units, each under
+    # the integrator's own step limit, which restarts at every kink. max_steps
+    # now bounds the work between two outputs, as documented.
+    p = PAPER.replace(omega=1e-4, h=0.0, f_e=0.0, f_av=0.0)
+    with pytest.raises(SolverError, match="CV_TOO_MUCH_WORK"):
+        simulate(p, DZ, periods=1, samples_per_period=1, v0=3.0, **mode)
+    # the same work with room for it
+    traj = simulate(p, DZ, periods=1, samples_per_period=1, v0=3.0, max_steps=10**7, **mode)
+    assert traj.stats["kinks"] > 5000
+
+
+def test_rtol_below_rounding_is_refused():
+    with pytest.raises(InputError, match="rtol"):
+        simulate(PAPER, DZ, periods=1, rtol=6.4e-98)

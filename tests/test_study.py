@@ -6,16 +6,16 @@ import pytest
 
 from gearsun import Backlash, InputError
 from gearsun.analysis.bifurcation import stroboscopic_period
-from gearsun.analysis.compare import extrema_distance, map_metrics, zones
-from gearsun.analysis.optimise_a1 import (
+from gearsun.cli import main
+from gearsun.study.compare import extrema_distance, map_metrics, zones
+from gearsun.study.optimize_a1 import (
     PAPER_EQ12,
     detect_boundary,
     fit_omega1,
     omega1,
     paper_eq12_error,
 )
-from gearsun.analysis.reproduce import Resolution, reproduce
-from gearsun.cli import main
+from gearsun.study.reproduce import Resolution, reproduce
 
 
 def test_map_metrics_known_answers():
@@ -116,7 +116,7 @@ def test_optimize_a1_cli(capsys, tmp_path):
 
 
 def test_reproduce_announces_its_steps_with_an_estimate(capsys):
-    from gearsun.analysis.reproduce import _Steps
+    from gearsun.study.reproduce import _Steps
 
     steps = _Steps([("first", 0.0), ("second", 1.0), ("third", 3.0)], enabled=True)
     for _ in range(3):

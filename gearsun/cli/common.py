@@ -1,8 +1,5 @@
-"""gearsun: event-exact dynamics of a spur gear pair with backlash, and what smooth backlash models distort.
-
-Bad input exits with status 2 and one line on stderr; a solver failure exits
-with status 1; no traceback is shown for either.
-"""
+"""Shared helpers of the command line: the parser class, ranges, model and
+tolerance options, output options and printing. Imports no command module."""
 
 from __future__ import annotations
 
@@ -10,7 +7,6 @@ import argparse
 import json
 import math
 import re
-import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -18,8 +14,12 @@ from typing import Any, NoReturn
 import numpy as np
 
 from gearsun import _validate
-from gearsun.errors import GearsunError, InputError, SolverError
+from gearsun._core import DEAD_ZONE_MODES
+from gearsun.errors import InputError
 from gearsun.params import MODELS, Backlash, GearPair, ModelParams
+
+#: A subcommand's function: parsed arguments in, exit status out.
+Command = Callable[[argparse.Namespace], int]
 
 
 class _HelpFormatter(argparse.HelpFormatter):
@@ -172,146 +172,33 @@ def tolerances(args: argparse.Namespace, rtol: float, atol: float) -> dict[str, 
     }
 
 
-def cmd_params(args: argparse.Namespace) -> int:
-    gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
-    dimless = gear.dimensionless()
-    derived = {
-        "R1": gear.R1,
-        "R2": gear.R2,
-        "m_red": gear.m_red,
-        "omega0": gear.omega0,
-        "L_Z": gear.L_Z,
-        "M_N": gear.M_N,
-        "delta": gear.delta,
-        "omega_operating": gear.omega_operating,
-    }
-    data = {"physical": gear.to_dict(), "derived": derived, "dimensionless": dimless.to_dict()}
-    if args.json:
-        print_json(data)
-        return 0
-    from gearsun.params import UNITS
-
-    for title, table in data.items():
-        print(f"{title}:")
-        for k, v in table.items():
-            print(f"  {k:16s} {v:<12.6g} {UNITS.get(k, '')}".rstrip())
-    return 0
-
-
-def cmd_simulate(args: argparse.Namespace) -> int:
-    from gearsun._core import DEAD_ZONE_MODES
-    from gearsun.simulate import simulate
-
-    params, backlash = model_from_args(args, args.omega)
-    traj = simulate(
-        params,
-        backlash,
-        periods=args.periods,
-        transient=args.transient,
-        samples_per_period=args.samples,
-        x0=args.x0,
-        v0=args.v0,
-        **DEAD_ZONE_MODES[args.dead_zone],
-        **tolerances(args, 1e-9, 1e-11),
-    )
-    if args.out:
-        traj.save(args.out)
-    if args.plot:
-        traj.plot(args.plot)
-    if args.json:
-        print_json(
-            {
-                "params": params.to_dict(),
-                "backlash": backlash.to_dict(),
-                "settings": traj.settings,
-                "stats": traj.stats,
-                "n_samples": int(traj.t.size),
-                "n_extrema": int(traj.extrema_t.size),
-                "n_kinks": int(traj.kink_times.size),
-                "poincare": traj.poincare,
-                "x_range": [float(traj.x.min()), float(traj.x.max())] if traj.x.size else None,
-            }
-        )
-    else:
-        print(
-            f"{backlash.name} omega={params.omega:g} F_e={params.f_e:g}: {traj.t.size} samples, "
-            f"{traj.extrema_t.size} extrema, {traj.kink_times.size} kinks, "
-            f"{traj.stats['steps']} steps"
-        )
-        for what, where in (("data", args.out), ("plot", args.plot)):
-            if where:
-                print(f"{what} written to {where}")
-    return 0
-
-
-Command = Callable[[argparse.Namespace], int]
-
-
-def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
-    """The argument parser and the function of each subcommand."""
-    parser = _Parser(prog="gearsun", description=__doc__.splitlines()[0] if __doc__ else None)
-    from gearsun import __version__
-
-    parser.add_argument("--version", action="version", version=f"gearsun {__version__}")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
-    commands: dict[str, Command] = {}
-
-    p = sub.add_parser("params", help="physical and dimensionless parameters of a gear")
-    p.add_argument("--toml", type=Path, help="gear description (default: the paper's gear)")
-    p.add_argument("--json", action="store_true", help="print JSON")
-    commands["params"] = cmd_params
-
-    from gearsun import cli_analysis, cli_attractors, cli_lyapunov, cli_physical, cli_study
-
-    p = sub.add_parser("simulate", help="integrate one trajectory; time history and phase portrait")
-    add_model_args(p)
-    p.add_argument("--omega", type=float, default=1.05, help="dimensionless mesh frequency (1.05)")
-    p.add_argument("--periods", type=int, default=50, help="forcing periods recorded (50)")
-    p.add_argument("--transient", type=int, default=200, help="forcing periods discarded (200)")
-    p.add_argument("--samples", type=int, default=64, help="samples per period (64)")
-    cli_lyapunov.add_dead_zone_arg(p)
-    p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
-    p.add_argument("--v0", type=float, default=0.0, help="initial x' (0)")
-    p.add_argument("--out", type=Path, help="write the trajectory (.npz)")
+def add_output_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", type=Path, help="write the result (.npz)")
     p.add_argument("--plot", type=_validate.figure_path, help="write the figure (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
-    commands["simulate"] = cmd_simulate
-
-    commands.update(cli_lyapunov.register(sub))
-    commands.update(cli_analysis.register(sub))
-    commands.update(cli_study.register(sub))
-    commands.update(cli_attractors.register(sub))
-    commands.update(cli_physical.register(sub))
-    # Each subcommand's --help opens with its one-line description.
-    for action in sub._choices_actions:
-        sub.choices[action.dest].description = action.help
-    return parser, commands
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    parser, commands = build_parser()
-    args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
-    if args.command is None:
-        parser.print_help()
-        return 2
-    try:
-        return commands[args.command](args)
-    except InputError as exc:
-        print(f"gearsun {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except SolverError as exc:
-        print(f"gearsun {args.command}: solver failed: {exc}", file=sys.stderr)
-        return 1
-    except GearsunError as exc:
-        print(f"gearsun {args.command}: error: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"gearsun {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except MemoryError:
-        print(f"gearsun {args.command}: error: not enough memory for this request", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"gearsun {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
+    """Save, draw and print (text or ``--json``) what the command was asked for."""
+    if args.out:
+        result.save(args.out)
+    if args.plot:
+        figure(args.plot)
+    if args.json:
+        print_json(summary)
+    else:
+        print_text(summary)
+        for what, where in (("data", args.out), ("figure", args.plot)):
+            if where:
+                print(f"{what} written to {where}")
+
+
+def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
+    """``--dead-zone basis|flight|integrate``: which regions are evaluated rather than integrated."""
+    p.add_argument(
+        "--dead-zone",
+        choices=tuple(DEAD_ZONE_MODES),
+        default="basis",
+        help="dead zone: flight in closed form and contact from its Floquet basis (default), "
+        "closed-form flight with integrated contact, or integrated throughout",
+    )

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from gearsun import _validate
+from gearsun import _validate, paper
 from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation
 from gearsun.analysis.corrdim import relative_error
 from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
@@ -18,9 +18,9 @@ from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, ModelParams
 
 #: The paper's map compute times (section 3.1), seconds.
-PAPER_SECONDS = {"deadzone": 41000.0, "cubic": 5000.0, "modcubic": 5000.0, "log": 10000.0}
+PAPER_SECONDS = paper.SECONDS
 #: The paper's chaotic zones of the dead zone at F_e = 0.1.
-PAPER_ZONES = {"map": [(0.9, 1.1), (1.2, 1.6)], "bifurcation": [(0.9, 1.15), (1.25, 1.645)]}
+PAPER_ZONES = paper.ZONES
 
 
 def map_metrics(reference: np.ndarray, values: np.ndarray, threshold: float = 0.0) -> dict[str, float]:

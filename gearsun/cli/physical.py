@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from gearsun.cli.common import add_model_args, add_output_args, parse_range, print_json
+
 
 def cmd_physical(args: argparse.Namespace) -> int:
-    from gearsun.cli import parse_range, print_json
     from gearsun.params import Backlash, GearPair
     from gearsun.physical import physical_response
 
@@ -41,8 +42,6 @@ def cmd_physical(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> dict[str, Any]:
     """Add ``physical`` to ``sub``; returns its function."""
-    from gearsun.cli import add_model_args
-    from gearsun.cli_analysis import add_output_args
 
     ph = sub.add_parser("physical", help="mesh force, dynamic factor, contact loss, impacts (SI units)")
     add_model_args(ph)

@@ -7,36 +7,20 @@ from pathlib import Path
 from typing import Any
 
 from gearsun import _validate
+from gearsun.cli.common import (
+    add_model_args,
+    add_output_args,
+    model_from_args,
+    parse_range,
+    tolerances,
+    write_outputs,
+)
 from gearsun.errors import InputError
 from gearsun.params import Backlash
 
 
-def add_output_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", type=Path, help="write the result (.npz)")
-    p.add_argument("--plot", type=_validate.figure_path, help="write the figure (.png, .pdf, .svg)")
-    p.add_argument("--json", action="store_true", help="print a JSON summary")
-
-
-def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
-    """Save, draw and print (text or ``--json``) what the command was asked for."""
-    from gearsun.cli import print_json, print_text
-
-    if args.out:
-        result.save(args.out)
-    if args.plot:
-        figure(args.plot)
-    if args.json:
-        print_json(summary)
-    else:
-        print_text(summary)
-        for what, where in (("data", args.out), ("figure", args.plot)):
-            if where:
-                print(f"{what} written to {where}")
-
-
 def cmd_bifurcation(args: argparse.Namespace) -> int:
     from gearsun.analysis.bifurcation import bifurcation
-    from gearsun.cli import model_from_args, parse_range, tolerances
 
     values = parse_range(args.values if args.values else args.omega, "values" if args.values else "omega")
     if args.parameter != "omega" and not args.values:
@@ -60,7 +44,6 @@ def cmd_bifurcation(args: argparse.Namespace) -> int:
 
 
 def _models(args: argparse.Namespace) -> tuple[Any, list[Backlash]]:
-    from gearsun.cli import model_from_args
 
     params, backlash = model_from_args(args, args.omega)
     models = [backlash]
@@ -73,7 +56,6 @@ def cmd_spectrum(args: argparse.Namespace) -> int:
     from gearsun import plots
     from gearsun.analysis.poincare import time_histories
     from gearsun.analysis.spectra import spectrum
-    from gearsun.cli import tolerances
 
     _validate.count("--peaks", args.peaks, minimum=1)  # before the computation, not after
     params, models = _models(args)
@@ -97,7 +79,6 @@ def cmd_spectrum(args: argparse.Namespace) -> int:
 
 def cmd_wavelet(args: argparse.Namespace) -> int:
     from gearsun.analysis.spectra import spectrogram
-    from gearsun.cli import model_from_args, tolerances
 
     params, backlash = model_from_args(args, args.omega)
     sg = spectrogram(
@@ -124,7 +105,6 @@ def cmd_poincare(args: argparse.Namespace) -> int:
     from gearsun import plots
     from gearsun.analysis.corrdim import relative_error
     from gearsun.analysis.poincare import poincare_section
-    from gearsun.cli import tolerances
 
     params, models = _models(args)
     tol = tolerances(args, 1e-9, 1e-11)
@@ -147,7 +127,6 @@ def cmd_poincare(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> dict[str, Any]:
     """Add the analysis subcommands to ``sub``; returns their functions."""
-    from gearsun.cli import add_model_args
 
     b = sub.add_parser("bifurcation", help="bifurcation and NPSI diagram (paper Fig. 4)")
     add_model_args(b)

@@ -7,12 +7,12 @@ from pathlib import Path
 from typing import Any
 
 from gearsun import _validate
+from gearsun.cli.common import print_json
 
 
 def cmd_optimize_a1(args: argparse.Namespace) -> int:
     from gearsun import plots
-    from gearsun.analysis.optimise_a1 import optimize_a1
-    from gearsun.cli import print_json
+    from gearsun.study.optimize_a1 import optimize_a1
 
     values = _a1_values(args.a1)
     fit, points = optimize_a1(values, omega_range=(args.omega_min, args.omega_max), n_scan=args.scan)
@@ -54,7 +54,7 @@ def _a1_values(text: str) -> list[float]:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from gearsun.analysis.reproduce import reproduce
+    from gearsun.study.reproduce import reproduce
 
     path = reproduce(args.out, quick=args.quick, progress=not args.quiet, workers=args.workers)
     print(f"report written to {path}")

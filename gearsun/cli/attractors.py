@@ -6,11 +6,18 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gearsun.cli.common import (
+    add_model_args,
+    add_output_args,
+    model_from_args,
+    parse_range,
+    tolerances,
+    write_outputs,
+)
+
 
 def cmd_basins(args: argparse.Namespace) -> int:
-    from gearsun.analysis.attractors import basins
-    from gearsun.cli import model_from_args, parse_range, tolerances
-    from gearsun.cli_analysis import write_outputs
+    from gearsun.coexistence.attractors import basins
 
     params, backlash = model_from_args(args, args.omega)
     b = basins(
@@ -45,9 +52,7 @@ def cmd_basins(args: argparse.Namespace) -> int:
 
 
 def cmd_hysteresis(args: argparse.Namespace) -> int:
-    from gearsun.analysis.attractors import hysteresis
-    from gearsun.cli import model_from_args, parse_range, tolerances
-    from gearsun.cli_analysis import write_outputs
+    from gearsun.coexistence.attractors import hysteresis
 
     base, backlash = model_from_args(args, 1.05)
     h = hysteresis(
@@ -64,9 +69,7 @@ def cmd_hysteresis(args: argparse.Namespace) -> int:
 
 
 def cmd_multistability(args: argparse.Namespace) -> int:
-    from gearsun.analysis.attractors import multistability
-    from gearsun.cli import model_from_args, parse_range, tolerances
-    from gearsun.cli_analysis import write_outputs
+    from gearsun.coexistence.attractors import multistability
 
     base, backlash = model_from_args(args, 1.0, f_e=0.0)
     m = multistability(
@@ -100,8 +103,6 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 
 def register(sub: Any) -> dict[str, Any]:
     """Add the coexisting-attractor subcommands to ``sub``; returns their functions."""
-    from gearsun.cli import add_model_args
-    from gearsun.cli_analysis import add_output_args
 
     b = sub.add_parser("basins", help="basins of attraction over a grid of initial states")
     add_model_args(b)

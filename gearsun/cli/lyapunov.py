@@ -9,18 +9,15 @@ from typing import Any
 
 from gearsun import _validate
 from gearsun._core import DEAD_ZONE_MODES
+from gearsun.cli.common import (
+    add_dead_zone_arg,
+    add_model_args,
+    model_from_args,
+    parse_range,
+    print_json,
+    tolerances,
+)
 from gearsun.errors import InputError
-
-
-def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
-    """``--dead-zone basis|flight|integrate``: which regions are evaluated rather than integrated."""
-    p.add_argument(
-        "--dead-zone",
-        choices=tuple(DEAD_ZONE_MODES),
-        default="basis",
-        help="dead zone: flight in closed form and contact from its Floquet basis (default), "
-        "closed-form flight with integrated contact, or integrated throughout",
-    )
 
 
 def _lyapunov_args(p: argparse.ArgumentParser) -> None:
@@ -67,7 +64,6 @@ def _options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_lle(args: argparse.Namespace) -> int:
-    from gearsun.cli import model_from_args, print_json, tolerances
     from gearsun.lyapunov import lyapunov
 
     params, backlash = model_from_args(args, args.omega)
@@ -86,7 +82,6 @@ def cmd_lle(args: argparse.Namespace) -> int:
 
 
 def cmd_map(args: argparse.Namespace) -> int:
-    from gearsun.cli import model_from_args, parse_range, print_json, tolerances
     from gearsun.maps import lyapunov_map
 
     omega = parse_range(args.omega, "omega")
@@ -153,7 +148,6 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> dict[str, Any]:
     """Add the Lyapunov subcommands to ``sub``; returns their functions."""
-    from gearsun.cli import add_model_args
 
     p = sub.add_parser("lle", help="Lyapunov exponents at one point")
     add_model_args(p)

@@ -22,14 +22,14 @@ from typing import Any
 import numpy as np
 from scipy.optimize import curve_fit
 
-from gearsun import _validate
+from gearsun import _validate, paper
 from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.simulate import simulate
 
 #: eq. (12) of the paper
-PAPER_EQ12 = {"p": 0.17, "q": 0.364, "r": 5.451, "asymptote": 0.467, "a1_1pct": 685.0, "a1_01pct": 6980.0}
+PAPER_EQ12 = paper.EQ12
 
 
 def _state(params: ModelParams, backlash: Backlash, settings: dict[str, Any]) -> tuple[int, float]:

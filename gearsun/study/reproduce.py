@@ -17,11 +17,11 @@ import numpy as np
 
 from gearsun import plots
 from gearsun.analysis.bifurcation import bifurcation
-from gearsun.analysis.compare import PAPER_SECONDS, PAPER_ZONES, compare
-from gearsun.analysis.optimise_a1 import PAPER_EQ12, optimize_a1
 from gearsun.analysis.poincare import poincare_section, time_histories
 from gearsun.analysis.spectra import spectrogram, spectrum
 from gearsun.params import Backlash, GearPair, ModelParams
+from gearsun.study.compare import PAPER_SECONDS, PAPER_ZONES, compare
+from gearsun.study.optimize_a1 import PAPER_EQ12, optimize_a1
 
 
 @dataclass(frozen=True)
@@ -350,7 +350,7 @@ def _report(
         "",
         f"Detection rule: {points[0]['rule']} for "
         f"{sum(p['rule'] == points[0]['rule'] for p in points)} of {len(points)} values of a1 "
-        "(see `gearsun.analysis.optimise_a1`); the boundary is refined by bisection to 2e-5 in omega.",
+        "(see `gearsun.study.optimize_a1`); the boundary is refined by bisection to 2e-5 in omega.",
         "",
         "| quantity | gearsun | paper |",
         "|---|---|---|",
