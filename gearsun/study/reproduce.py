@@ -120,21 +120,25 @@ def reproduce(
     gear = GearPair.paper()
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
-    # Weights: trajectories x periods (200 + 300 for a map point, 400 for a
-    # diagram's point), as the step's share of the work.
+    # Weights: each step's seconds per unit of work (map point, diagram point,
+    # Poincare point, a1 scan point) as measured on the quick run on 2 cores,
+    # 2026-12-15; the estimate then scales with how fast this machine runs.
     steps = _Steps(
         [
             ("Fig. 2, the backlash characteristics", 0.0),
             (
                 "Figs. 3-4 and the comparison: maps and bifurcation diagrams of five models",
-                5 * (res.map_omega * res.map_fe * 1000 + res.bif_omega * 400),
+                5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega),
             ),
-            ("Fig. 5, time histories, spectra and Poincare sections at omega = 1.05", 4 * res.corrdim_points),
-            ("Fig. 6, wavelet spectrograms", 4 * 600),
-            ("Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980", 4 * res.fig7_omega * 400),
-            ("the a1 optimisation (eq. 12)", len(res.a1_values) * res.a1_scan * 400 * 2),
-            ("Fig. 8, Poincare sections and correlation dimensions", 4 * res.corrdim_points),
-            ("Fig. 9, time histories", 6 * 440),
+            (
+                "Fig. 5, time histories, spectra and Poincare sections at omega = 1.05",
+                0.0027 * res.corrdim_points,
+            ),
+            ("Fig. 6, wavelet spectrograms", 4.0),
+            ("Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980", 0.45 * res.fig7_omega),
+            ("the a1 optimisation (eq. 12)", 0.26 * len(res.a1_values) * res.a1_scan),
+            ("Fig. 8, Poincare sections and correlation dimensions", 0.0013 * res.corrdim_points),
+            ("Fig. 9, time histories", 3.0),
             ("report.md", 0.0),
         ],
         progress,
