@@ -42,6 +42,7 @@ def resolved_method(method: str, backlash: Backlash) -> str:
         return method
     return "adams" if backlash.model == "deadzone" else "erk"
 
+
 LYAP_CODES = {"benettin": lib.GS_LYAP_BENETTIN, "tangent": lib.GS_LYAP_TANGENT}
 
 #: Status codes (for the per-point status arrays of sweeps).

@@ -197,7 +197,11 @@ def test_every_solver_is_independent_of_chunking_and_neighbours(solver, backlash
     _same(rows1, rows3)
     for i, j in [(0, 0), (2, 1)]:
         one = lyapunov(
-            ModelParams.paper().replace(f_e=fe[i], omega=omega[j]), backlash, transient=10, average=10,
-            solver=solver, method=method,
+            ModelParams.paper().replace(f_e=fe[i], omega=omega[j]),
+            backlash,
+            transient=10,
+            average=10,
+            solver=solver,
+            method=method,
         )
         assert rows3.values[i, j] == one.value
