@@ -31,12 +31,18 @@ def test_matches_scipy_over_ten_periods_at_chaotic_point():
     assert np.max(np.abs(traj.v - ref[1])) <= 1e-6
 
 
-def test_smooth_model_matches_scipy():
+@pytest.mark.parametrize("method", ["auto", "adams", "erk"])
+@pytest.mark.parametrize(
+    "b",
+    [Backlash.cubic(), Backlash.modcubic(), Backlash.log(60.0), Backlash.log(685.0), Backlash.log(6980.0)],
+)
+def test_smooth_model_matches_scipy(b, method):
+    # scipy's DOP853 at rtol 1e-12 as the independent reference for every smooth model
     p = PAPER.replace(omega=0.8)
-    b = Backlash.log(60.0)
-    traj = simulate(p, b, periods=5, samples_per_period=8, rtol=1e-11, atol=1e-13)
-    _, ref = reference.integrate(p, b, (0.0, 0.0), 0.0, traj.t[-1], t_eval=traj.t)
+    traj = simulate(p, b, periods=5, samples_per_period=8, rtol=1e-11, atol=1e-13, method=method)
+    _, ref = reference.integrate(p, b, (0.0, 0.0), 0.0, traj.t[-1], t_eval=traj.t, rtol=1e-12, atol=1e-14)
     assert np.max(np.abs(traj.x - ref[0])) <= 1e-6
+    assert np.max(np.abs(traj.v - ref[1])) <= 1e-6
 
 
 def _xddot(p, backlash, t, x, v):
