@@ -31,7 +31,9 @@ typedef struct {
     const struct gs_solver *owner;
     int n_tangent;
     int partner;         /* smooth models: y[2..3] is a second trajectory (Benettin in one integrator) */
-    int region;          /* -1: x < -1, 0: |x| <= 1, +1: x > 1 (dead zone only) */
+    int kinks;           /* the model's kinks are root-located and region holds the branch (gs_has_kinks) */
+    int region2;         /* the partner trajectory's region (partner and kinks) */
+    int region;          /* -1: u < -1, 0: |u| <= 1, +1: u > 1, u = gs_kink_u(x) (models with kinks) */
     int want_extrema;
     int n_roots;         /* root functions currently registered */
     int extremum_root;   /* index of the x' root, or -1 */
@@ -140,6 +142,14 @@ void gs_record_kink(gs_recorder_t *rec, double t, double x);
 
 double gs_backlash_f(const gs_backlash_t *b, double x);
 double gs_backlash_df(const gs_backlash_t *b, double x);
+/* Models whose f' jumps at |u| = 1, u = gs_kink_u(x): the dead zone (u = x)
+ * and the modified cubic (u = a2 x).  Their kinks are root-located and f is
+ * evaluated on the stored region's branch, extended past it, so no step
+ * straddles a kink. */
+int gs_has_kinks(const gs_backlash_t *b);
+double gs_kink_u(const gs_backlash_t *b, double x);
+double gs_backlash_f_region(const gs_backlash_t *b, double x, int region);
+double gs_backlash_df_region(const gs_backlash_t *b, double x, int region);
 
 int gs_region_at(const struct gs_solver *s, double t, double x, double v);
 gs_status gs_region_check(struct gs_solver *s, const gs_track_t *tr);

@@ -170,8 +170,9 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     const int tangent = r->method == GS_LYAP_TANGENT;
     const int deadzone = s->backlash.model == GS_MODEL_DEADZONE;
     /* A smooth model's two Benettin trajectories share one integrator, so
-     * they share its steps and a renormalisation costs one restart; the dead
-     * zone's keep their own, since each changes region at its own kinks. */
+     * they share its steps and a renormalisation costs one restart (the
+     * modified cubic's kinks are root-located for each of the two); the dead
+     * zone's keep their own, for their closed-form segments. */
     const int paired = !tangent && !deadzone;
     gs_track_t *ref = tangent ? &s->track[2] : &s->track[0];
     gs_track_t *pert = (tangent || paired) ? NULL : &s->track[1];
@@ -287,6 +288,9 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
             yp[0] = y[0] + r->eps0 * dx / d;
             yp[1] = y[1] + r->eps0 * dv / d;
             if (paired) {
+                if (ref->kinks) {
+                    ref->region2 = gs_region_at(s, t, yp[0], yp[1]);
+                }
                 st = gs_track_restart(s, ref);
             } else {
                 pert->region = gs_region_at(s, t, yp[0], yp[1]);

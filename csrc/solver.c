@@ -161,16 +161,20 @@ int gs_region_at(const gs_solver_t *s, double t, double x, double v)
      * to, or with v = 0 the side its acceleration points to (f vanishes on
      * both sides there).  A wrong choice would be permanent: the integrator
      * does not report a root at its starting point. */
-    if (x == 1.0 || x == -1.0) {
+    const gs_backlash_t *b = &s->backlash;
+    double u = gs_kink_u(b, x);
+    if (u == 1.0 || u == -1.0) {
         const gs_params_t *p = &s->params;
-        double a = p->f_av + p->f_e * p->omega * p->omega * cos(p->omega * t) - 2.0 * p->h * v;
-        double dir = v != 0.0 ? v : a;
-        if (x == 1.0) {
+        double c = cos(p->omega * t);
+        double a = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * v -
+                   (1.0 + p->alpha * c) * gs_backlash_f(b, x); /* f is continuous at the kink */
+        double dir = gs_kink_u(b, v != 0.0 ? v : a);
+        if (u == 1.0) {
             return dir > 0.0 ? 1 : 0;
         }
         return dir < 0.0 ? -1 : 0;
     }
-    return x > 1.0 ? 1 : (x < -1.0 ? -1 : 0);
+    return u > 1.0 ? 1 : (u < -1.0 ? -1 : 0);
 }
 
 static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
@@ -188,11 +192,11 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
     double c = cos(p->omega * t);
     double k = 1.0 + p->alpha * c;
     double f, df;
-    if (s->backlash.model == GS_MODEL_DEADZONE) {
+    if (tr->kinks) {
         /* The stored region, never the sign of x: inside a step CVODE may
          * probe x just across a boundary it has not yet located. */
-        f = tr->region == 0 ? 0.0 : x - (double)tr->region;
-        df = tr->region == 0 ? 0.0 : 1.0;
+        f = gs_backlash_f_region(&s->backlash, x, tr->region);
+        df = gs_backlash_df_region(&s->backlash, x, tr->region);
     } else {
         f = gs_backlash_f(&s->backlash, x);
         df = tr->n_tangent > 0 ? gs_backlash_df(&s->backlash, x) : 0.0;
@@ -201,9 +205,10 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
     yd[1] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * v - k * f;
     if (tr->partner) {
         double xp = y[2], vp = y[3];
+        double fp = tr->kinks ? gs_backlash_f_region(&s->backlash, xp, tr->region2)
+                              : gs_backlash_f(&s->backlash, xp);
         yd[2] = vp;
-        yd[3] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * vp -
-                k * gs_backlash_f(&s->backlash, xp);
+        yd[3] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * vp - k * fp;
     }
     for (int j = 0; j < tr->n_tangent; j++) {
         double dx = y[2 + 2 * j], dv = y[3 + 2 * j];
@@ -219,9 +224,15 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
     const gs_track_t *tr = user_data;
     const sunrealtype *y = N_VGetArrayPointer(yv);
     int i = 0;
-    if (tr->owner->backlash.model == GS_MODEL_DEADZONE) {
-        g[i++] = y[0] - 1.0;
-        g[i++] = y[0] + 1.0;
+    if (tr->kinks) {
+        double u = gs_kink_u(&tr->owner->backlash, y[0]);
+        g[i++] = u - 1.0;
+        g[i++] = u + 1.0;
+        if (tr->partner) {
+            double up = gs_kink_u(&tr->owner->backlash, y[2]);
+            g[i++] = up - 1.0;
+            g[i++] = up + 1.0;
+        }
     }
     if (tr->want_extrema) {
         g[i] = y[1];
@@ -236,9 +247,8 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
  * along the same solution, so the steps the state needs serve it as well;
  * weighing it too shortened every step near |x| = 1, where f' changes
  * fastest.  The state's weights are scaled so that the WRMS norm over the
- * whole vector equals the norm over the state alone.  Not for the modified
- * cubic: its f' jumps at |a2 x| = 1 inside a step, and only the tangent
- * vectors' own error test sees that jump.  Explicit steps only: the implicit
+ * whole vector equals the norm over the state alone (every kink of f' is
+ * root-located, so none lies inside a step).  Explicit steps only: the implicit
  * methods' nonlinear iterations test their convergence in the same norm, and
  * the tangent vectors must converge too. */
 static int state_weights(N_Vector yv, N_Vector wv, void *user_data)
@@ -294,8 +304,7 @@ static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int
     if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
         goto fail;
     }
-    if (n_tangent > 0 && o->method == GS_METHOD_ERK && s->backlash.model != GS_MODEL_MODCUBIC &&
-        gs_integ_weights(tr, state_weights) != 0) {
+    if (n_tangent > 0 && o->method == GS_METHOD_ERK && gs_integ_weights(tr, state_weights) != 0) {
         goto fail;
     }
     tr->ready = 1;
@@ -348,7 +357,9 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
     for (int i = 0; i < 2 + 2 * (n_tangent + partner); i++) {
         y[i] = y0[i];
     }
-    tr->region = s->backlash.model == GS_MODEL_DEADZONE ? gs_region_at(s, t0, y[0], y[1]) : 0;
+    tr->kinks = gs_has_kinks(&s->backlash);
+    tr->region = tr->kinks ? gs_region_at(s, t0, y[0], y[1]) : 0;
+    tr->region2 = tr->kinks && partner ? gs_region_at(s, t0, y[2], y[3]) : 0;
     tr->t = t0;
     tr->escaped = 0;
     tr->exact_outputs = 0;
@@ -357,7 +368,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
         return GS_ERR_SOLVER;
     }
     tr->want_extrema = want_extrema;
-    int n_kink_roots = s->backlash.model == GS_MODEL_DEADZONE ? 2 : 0;
+    int n_kink_roots = tr->kinks ? (partner ? 4 : 2) : 0;
     int n_roots = n_kink_roots + (want_extrema ? 1 : 0);
     tr->extremum_root = want_extrema ? n_kink_roots : -1;
     if (n_roots != tr->n_roots) {
@@ -393,16 +404,21 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
  * GS_REGION_TOL, the accuracy a located kink leaves).  A violated one means a
  * kink was missed or misplaced, and every later step would integrate the
  * wrong equation: the run stops instead. */
+static int region_holds(double u, int region)
+{
+    return region == 0  ? fabs(u) <= 1.0 + GS_REGION_TOL
+           : region > 0 ? u >= 1.0 - GS_REGION_TOL
+                        : u <= -1.0 + GS_REGION_TOL;
+}
+
 gs_status gs_region_check(gs_solver_t *s, const gs_track_t *tr)
 {
-    if (s->backlash.model != GS_MODEL_DEADZONE) {
+    if (!tr->kinks) {
         return GS_OK;
     }
-    double x = N_VGetArrayPointer(tr->y)[0];
-    int ok = tr->region == 0   ? fabs(x) <= 1.0 + GS_REGION_TOL
-             : tr->region > 0 ? x >= 1.0 - GS_REGION_TOL
-                              : x <= -1.0 + GS_REGION_TOL;
-    if (ok) {
+    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    if (region_holds(gs_kink_u(&s->backlash, y[0]), tr->region) &&
+        (!tr->partner || region_holds(gs_kink_u(&s->backlash, y[2]), tr->region2))) {
         return GS_OK;
     }
     s->last_flag = 0;
@@ -517,7 +533,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             }
             return GS_ERR_SOLVER;
         }
-        int found[3] = {0, 0, 0};
+        int found[5] = {0, 0, 0, 0, 0};
         if (gs_integ_root_info(tr, found) != CV_SUCCESS) {
             return GS_ERR_SOLVER;
         }
@@ -525,26 +541,32 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (tr->extremum_root >= 0 && found[tr->extremum_root] != 0 && rec != NULL) {
             gs_record_extremum(rec, tret, y[0], y[1], found[tr->extremum_root] < 0);
         }
-        if (s->backlash.model != GS_MODEL_DEADZONE) {
+        if (!tr->kinks) {
             continue;
         }
-        if (found[0] != 0 && found[1] != 0) {
+        if ((found[0] != 0 && found[1] != 0) || (tr->partner && found[2] != 0 && found[3] != 0)) {
             /* Both flanks at one instant: the whole band crossed inside the root tolerance. */
             s->last_flag = 0;
             s->fail_time = tret;
             return GS_ERR_KINK;
         }
-        int region = tr->region;
+        int region = tr->region, region2 = tr->region2;
         for (int i = 0; i < 2; i++) {
             if (found[i] != 0) {
                 region = region_after(i, found[i]);
             }
+            if (tr->partner && found[2 + i] != 0) {
+                region2 = region_after(i, found[2 + i]);
+            }
         }
-        if (region == tr->region) {
+        if (region == tr->region && region2 == tr->region2) {
             continue;
         }
+        if (region != tr->region) {
+            tr->stats.kinks++;
+        }
         tr->region = region;
-        tr->stats.kinks++;
+        tr->region2 = region2;
         gs_status inv = gs_region_check(s, tr);
         if (inv != GS_OK) {
             return inv;
@@ -655,6 +677,7 @@ gs_status gs_track_linear_contact(gs_solver_t *s, long n, double H, double *out)
         y[i] = y0[i];
     }
     /* Region +1 throughout, with no root functions: the equation stays linear. */
+    tr->kinks = 1;
     tr->region = 1;
     tr->t = 0.0;
     tr->escaped = 0;

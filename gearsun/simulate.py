@@ -38,7 +38,8 @@ class Trajectory:
     is (periods, 2) with the state at ``t = (transient + n + phase) T``;
     ``extrema_*`` are the local extrema of x in the window, located as roots
     of x' = 0 (``extrema_v`` is x' there, zero to the root tolerance);
-    ``kink_times`` the times at which |x| crossed 1 (dead zone), ``kink_x`` x there.
+    ``kink_times`` the times at which |x| crossed 1 (dead zone) or |a2 x| crossed 1
+    (modified cubic), ``kink_x`` x there.
     ``stats``: integrator steps, right-hand-side evaluations, kinks and
     restarts along the trajectory (the dead zone's contact basis is built
     once per parameter point and not counted).

@@ -212,3 +212,22 @@ def test_smooth_benettin_in_one_integrator_against_scipy(backlash, omega, solver
     ours = lyapunov(p, backlash, transient=20, average=20, rtol=1e-10, atol=1e-12, solver=solver)
     assert ours.value == pytest.approx(ref, abs=1e-5)
     assert ours.stats["reinits"] == 39  # one restart per renormalisation: one integrator, not two
+
+
+def test_modified_cubic_kinks_are_located_for_both_trajectories():
+    # |a2 x| = 1 is root-located for the reference and the paired partner, so
+    # no step straddles a jump of f'; the exponent matches scipy's, which
+    # integrates the two trajectories apart through the kinks at rtol 1e-11.
+    from gearsun import reference
+
+    b = Backlash.modcubic()
+    p = PAPER.replace(omega=0.7)
+    ref = reference.lyapunov_benettin(p, b, transient=20, average=20, rtol=1e-11, atol=1e-13)
+    ours = lyapunov(p, b, transient=20, average=20, rtol=1e-10, atol=1e-12)
+    assert ours.value == pytest.approx(ref, abs=1e-5)
+    assert ours.stats["kinks"] > 0
+    # the tangent vectors need no error test of their own at the kinks any more:
+    # the spectrum keeps its invariant with the state-only weights
+    spec = lyapunov(p, b, transient=20, average=20, spectrum=True)
+    assert sum(spec.spectrum) == pytest.approx(-2 * H, abs=1e-6)
+    assert spec.stats["kinks"] > 0

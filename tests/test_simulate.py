@@ -93,9 +93,14 @@ def test_one_periodic_orbit_repeats():
 
 
 def test_every_model_runs():
-    for b in (Backlash.cubic(), Backlash.modcubic(), Backlash.log(6980.0), Backlash.linear()):
+    for b in (Backlash.cubic(), Backlash.log(6980.0), Backlash.linear()):
         traj = simulate(PAPER, b, periods=3)
         assert np.all(np.isfinite(traj.x)) and traj.kink_times.size == 0
+    # the modified cubic's kinks |a2 x| = 1 are root-located like the dead zone's
+    b = Backlash.modcubic()
+    traj = simulate(PAPER, b, periods=3)
+    assert traj.kink_times.size > 0
+    np.testing.assert_allclose(np.abs(b.a2 * traj.kink_x), 1.0, atol=1e-9)
 
 
 @pytest.mark.parametrize("method", ["bdf", "erk"])
