@@ -60,9 +60,9 @@ enum gs_status_code {
     GS_ERR_MEMORY = -6,        /* allocation failed */
     GS_ERR_SOLVER = -7,        /* CVODE failed; see gs_solver_error() */
     GS_ERR_DIVERGED = -8,      /* the state became non-finite or left the representable range */
-    GS_ERR_KINK = -9           /* dead zone: a kink |x| = 1 could not be located (the motion crosses
-                                  the backlash faster than the root-finding resolves), or the
-                                  time loop stopped progressing */
+    GS_ERR_KINK = -9           /* a kink (|x| = 1, or |a2 x| = 1 for the modified cubic) could not be
+                                  located (the motion crosses it faster than the root-finding
+                                  resolves), or the time loop stopped progressing */
 };
 
 enum gs_model {
@@ -111,7 +111,7 @@ typedef struct {
 typedef struct {
     long steps;                /* integrator steps along the trajectories (not those building the contact basis) */
     long rhs_evals;            /* right-hand-side evaluations */
-    long kinks;                /* region changes |x| = 1 (dead zone only) */
+    long kinks;                /* region changes: |x| = 1 (dead zone), |a2 x| = 1 (modified cubic) */
     long reinits;              /* integrator restarts */
 } gs_stats_t;
 

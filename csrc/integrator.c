@@ -59,9 +59,9 @@ int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhs
             GS_ARK(SStolerances)(tr->mem, o->rtol, o->atol) != ARK_SUCCESS ||
             GS_ARK(SetUserData)(tr->mem, tr) != ARK_SUCCESS ||
             GS_ARK(SetMaxNumSteps)(tr->mem, o->max_steps) != ARK_SUCCESS ||
-            /* The modified cubic's |a2 x -/+ 1| kinks are not root-located; an
-             * explicit method steps across them by shrinking the step, which
-             * can take more error-test failures than the default 7. */
+            /* A margin over ARKODE's default of 7 error-test failures in one
+             * step, for steps that must shrink by much at once (a steep f,
+             * as the log model's near |x| = 1 at large a1). */
             GS_ARK(SetMaxErrTestFails)(tr->mem, GS_MAX_ERR_TEST_FAILS) != ARK_SUCCESS) {
             return -1;
         }
@@ -139,14 +139,13 @@ int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t)
     return CVodeReInit(tr->mem, t, tr->y);
 }
 
-int gs_integ_restart(gs_track_t *tr, CVRhsFn rhs, double t)
+int gs_integ_restart(gs_track_t *tr, double t)
 {
     if (tr->erk) {
         /* The same trajectory after a kink or a renormalisation: a one-step
          * method needs no start-up, so the reset keeps the step size, the
          * controller's history and the counters, and drops only the stale
          * first stage. */
-        (void)rhs;
         return GS_ARK(Reset)(tr->mem, t, tr->y);
     }
     return CVodeReInit(tr->mem, t, tr->y);

@@ -63,8 +63,9 @@ const char *gs_status_message(gs_status status)
     case GS_ERR_SOLVER: return "the CVODE integrator failed";
     case GS_ERR_DIVERGED: return "the solution diverged (state non-finite or beyond 1e100)";
     case GS_ERR_KINK:
-        return "the dead zone's region could not be kept: a kink |x| = 1 was not located (the motion "
-               "crosses the backlash faster than the root-finding resolves) or time stopped advancing";
+        return "the backlash region could not be kept: a kink (|x| = 1, or |a2 x| = 1 for the modified "
+               "cubic) was not located (the motion crosses it faster than the root-finding resolves) "
+               "or time stopped advancing";
     default: return "unknown status";
     }
 }
@@ -158,8 +159,8 @@ gs_status gs_options_check(const gs_options_t *o)
 int gs_region_at(const gs_solver_t *s, double t, double x, double v)
 {
     /* Exactly on a boundary the motion enters the side its velocity points
-     * to, or with v = 0 the side its acceleration points to (f vanishes on
-     * both sides there).  A wrong choice would be permanent: the integrator
+     * to, or with v = 0 the side its acceleration points to (f is continuous
+     * there, so either branch gives it).  A wrong choice would be permanent: the integrator
      * does not report a root at its starting point. */
     const gs_backlash_t *b = &s->backlash;
     double u = gs_kink_u(b, x);
@@ -391,7 +392,7 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
         track_fold_counters(tr); /* CVodeReInit zeroes the counters; ARKODE's reset keeps them */
     }
     tr->stats.reinits++;
-    int flag = gs_integ_restart(tr, rhs, tr->t);
+    int flag = gs_integ_restart(tr, tr->t);
     if (flag != CV_SUCCESS) {
         s->last_flag = flag;
         s->fail_time = tr->t;
@@ -400,7 +401,7 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
     return GS_OK;
 }
 
-/* The dead zone's invariant: the stored region agrees with x (to
+/* The invariant of a model with kinks: the stored region agrees with u(x) (to
  * GS_REGION_TOL, the accuracy a located kink leaves).  A violated one means a
  * kink was missed or misplaced, and every later step would integrate the
  * wrong equation: the run stops instead. */
@@ -426,8 +427,8 @@ gs_status gs_region_check(gs_solver_t *s, const gs_track_t *tr)
     return GS_ERR_KINK;
 }
 
-/* A root of x -/+ 1 changes the region by the crossing direction CVODE
- * reports (x sits on the boundary at the root, so its sign cannot tell). */
+/* A root of u -/+ 1 changes the region by the crossing direction CVODE
+ * reports (u sits on the boundary at the root, so its sign cannot tell). */
 static int region_after(int root, int direction)
 {
     if (root == 0) {
@@ -509,7 +510,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         int flag = gs_integ_evolve(tr, tout, &tret);
         gs_integ_counters(tr, &steps_after, &evals);
         budget -= steps_after - steps_before;
-        if (budget < 0 && (flag == CV_SUCCESS || flag == CV_ROOT_RETURN) && tret != tout) {
+        if (budget < 0 && flag == CV_ROOT_RETURN) {
             s->last_flag = CV_TOO_MUCH_WORK;
             s->fail_time = tret;
             return GS_ERR_SOLVER;

@@ -114,8 +114,6 @@ class SolverOptions:
     contact_basis: bool = True
 
     def __post_init__(self) -> None:
-        from gearsun import _validate
-
         _validate.within("rtol", _validate.real("rtol", self.rtol))
         _validate.real("atol", self.atol, minimum=0.0, strict=True)
         _validate.real("max_step", self.max_step, minimum=0.0)

@@ -21,10 +21,10 @@ RANGES = {"omega": (1e-6, 1e6), "a1 of the log model": (1e-3, math.inf), "rtol":
 
 
 def within(name: str, value: float, key: str | None = None) -> float:
-    """Return ``value`` if it lies in ``RANGES[key or name]`` (the lower end
-    excluded when it is 0), or raise InputError naming ``name`` and the range."""
+    """Return ``value`` if it lies in ``RANGES[key or name]`` (ends included),
+    or raise InputError naming ``name`` and the range."""
     lo, hi = RANGES[key or name]
-    if not ((value > lo if lo == 0.0 else value >= lo) and value <= hi):
+    if not lo <= value <= hi:
         raise InputError(f"{name} must be in [{lo:g}, {hi:g}], got {value:g}")
     return value
 

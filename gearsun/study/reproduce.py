@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import platform
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,8 +88,6 @@ class _Steps:
         self.k += 1
         if not self.enabled:
             return
-        import sys
-
         elapsed = time.perf_counter() - self.t0
         left = ""
         if self.done > 0:
