@@ -30,13 +30,22 @@ from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.physical import PhysicalResponse, TwoDofSolution, physical_response, physical_sweep, two_dof
 from gearsun.simulate import Trajectory, simulate
 from gearsun.study.compare import Comparison, compare
-from gearsun.study.optimize_a1 import A1Fit, fit_omega1, omega1, optimise_a1, optimize_a1
+from gearsun.study.optimize_a1 import (
+    A1Fit,
+    A1Study,
+    fit_omega1,
+    omega1,
+    omega1_readings,
+    optimise_a1,
+    optimize_a1,
+)
 from gearsun.study.reproduce import reproduce
 
 __version__ = "0.1.0"
 
 __all__ = [
     "A1Fit",
+    "A1Study",
     "Attractor",
     "AttractorSet",
     "Backlash",
@@ -75,6 +84,7 @@ __all__ = [
     "multistability",
     "npsi",
     "omega1",
+    "omega1_readings",
     "optimise_a1",
     "optimize_a1",
     "physical_response",

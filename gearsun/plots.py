@@ -13,6 +13,20 @@ if TYPE_CHECKING:
 
 DEADZONE_COLOR = "#c0392b"  # red, as in the paper's time histories
 APPROX_COLOR = "navy"
+#: The approximations' colours in the order they are drawn, and their names
+#: (the report's captions are written from these, so text and figure agree).
+APPROX_COLORS = (APPROX_COLOR, "darkorange", "seagreen", "purple")
+COLOR_NAMES = {
+    DEADZONE_COLOR: "red",
+    "navy": "navy",
+    "darkorange": "orange",
+    "seagreen": "green",
+    "purple": "purple",
+}
+#: Axis labels with their units: the model is dimensionless, its time tau
+#: in units of 1/omega_0, so lambda is per unit of tau.
+LAMBDA_LABEL = r"$\lambda$ (per unit of $\tau$)"
+TIME_LABEL = r"$\tau / T$ (forcing periods)"
 
 
 def _pyplot() -> Any:
@@ -29,6 +43,38 @@ def _has_display() -> bool:
     import os
 
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _fig_ax(ax: Any, figsize: tuple[float, float]) -> tuple[Any, Any]:
+    """``ax`` and its figure, or a new figure of ``figsize`` with one axes."""
+    if ax is not None:
+        return ax.figure, ax
+    return _pyplot().subplots(figsize=figsize)
+
+
+def panel_letter(ax: Any, letter: str) -> None:
+    """The paper's bold panel letter at the top left, outside the axes."""
+    ax.text(-0.12, 1.04, letter, transform=ax.transAxes, fontsize=12, fontweight="bold", va="bottom")
+
+
+def model_colors(models: list[Any]) -> list[str]:
+    """The colour of each model as drawn: red for the dead zone, the
+    approximations in ``APPROX_COLORS`` order (the first navy)."""
+    out, k = [], 0
+    for m in models:
+        if m.model == "deadzone":
+            out.append(DEADZONE_COLOR)
+        else:
+            out.append(APPROX_COLORS[k % len(APPROX_COLORS)])
+            k += 1
+    return out
+
+
+def color_caption(models: list[Any]) -> str:
+    """``"dead zone (red), log a1=60 (navy)"``: the models with their colours, for captions."""
+    return ", ".join(
+        f"{m.name} ({COLOR_NAMES[c]})" for m, c in zip(models, model_colors(models), strict=True)
+    )
 
 
 def finish(fig: Any, path: str | Path | None) -> Any:
@@ -55,7 +101,7 @@ def trajectory_figure(traj: Trajectory, path: str | Path | None = None) -> Any:
         ax_t.axhline(edge, color="0.6", lw=0.6, ls="--")
         ax_p.axvline(edge, color="0.6", lw=0.6, ls="--")
     ax_p.plot(traj.poincare[:, 0], traj.poincare[:, 1], ".", color="k", ms=3, label="Poincaré points")
-    ax_t.set_xlabel(r"$\tau / T$")
+    ax_t.set_xlabel(TIME_LABEL)
     ax_t.set_ylabel("$x$")
     p = traj.params
     ax_t.set_title(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
@@ -66,21 +112,23 @@ def trajectory_figure(traj: Trajectory, path: str | Path | None = None) -> Any:
     return finish(fig, path)
 
 
-def backlash_figure(models: list[Any], path: str | Path | None = None, x_max: float = 3.0) -> Any:
+def backlash_figure(
+    models: list[Any], path: str | Path | None = None, x_max: float = 3.0, ax: Any = None
+) -> Any:
     """f(x) of several backlash models against the dead zone (paper Fig. 2)."""
     from gearsun.params import Backlash
 
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(5, 4))
+    own = ax is None
+    fig, ax = _fig_ax(ax, (5, 4))
     x = np.linspace(-x_max, x_max, 1201)
     ax.plot(x, Backlash.deadzone()(x), color=DEADZONE_COLOR, lw=2, label="dead zone")
-    for m in models:
-        ax.plot(x, m(x), lw=1.2, label=m.name)
+    for m, c in zip(models, model_colors(models), strict=True):
+        ax.plot(x, m(x), lw=1.2, color=c, label=m.name)
     ax.set_xlabel("$x$")
     ax.set_ylabel("$f(x)$")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return finish(fig, path)
+    return finish(fig, path) if own or path is not None else fig
 
 
 def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = None) -> Any:
@@ -94,92 +142,130 @@ def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = Non
     mesh = ax.pcolormesh(lmap.omega, lmap.f_e, values, cmap="rainbow", shading="nearest", rasterized=True)
     if values.count() and lmap.omega.size > 1 and lmap.f_e.size > 1 and values.min() < 0 < values.max():
         ax.contour(lmap.omega, lmap.f_e, values.filled(-1.0), levels=[0.0], colors="k", linewidths=0.6)
-    fig.colorbar(mesh, ax=ax, label=r"largest Lyapunov exponent $\lambda$")
+    fig.colorbar(mesh, ax=ax, label="largest exponent " + LAMBDA_LABEL)
     ax.set_xlabel(r"$\omega$")
     ax.set_ylabel(r"$F_e$")
     ax.set_title(f"{lmap.backlash.name}, zero initial conditions")
     return finish(fig, path)
 
 
-def _model_color(backlash: Any, i: int) -> str:
-    if backlash.model == "deadzone":
-        return DEADZONE_COLOR
-    return (APPROX_COLOR, "darkorange", "seagreen", "purple")[i % 4]
+#: NPSI above this is drawn at the top of its panel, labelled "irregular".
+NPSI_TOP = 16
 
 
-def bifurcation_figure(diagram: Any, path: str | Path | None = None) -> Any:
-    """Maxima (navy) and minima (red) of x over the parameter, NPSI below (Fig. 4)."""
+def npsi_axis(ax: Any, values: Any, counts: Any, log_x: bool = False) -> None:
+    """NPSI as steps on a base-2 axis with ticks 1, 2, 4, 8 and ">= 16" (irregular)."""
+    shown = np.clip(np.asarray(counts, dtype=float), 1, NPSI_TOP)
+    ax.step(values, shown, where="mid", color="k", lw=0.8)
+    ax.set_yscale("log", base=2)
+    ticks = [1, 2, 4, 8, NPSI_TOP]
+    ax.set_yticks(ticks, [str(t) for t in ticks[:-1]] + [f"$\\geq${NPSI_TOP}"])
+    ax.minorticks_off()
+    ax.set_ylim(0.8, NPSI_TOP * 1.25)
+    ax.set_ylabel("NPSI")
+    if log_x:
+        ax.set_xscale("log")
+
+
+def bifurcation_figure(diagram: Any, path: str | Path | None = None, axes: Any = None) -> Any:
+    """Maxima (navy) and minima (red) of x over the parameter, NPSI below (Fig. 4);
+    ``axes``: the (extrema, NPSI) pair to draw into."""
     plt = _pyplot()
-    fig, (ax, ax_n) = plt.subplots(
-        2, 1, figsize=(7.5, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1.2]}
-    )
+    if axes is None:
+        fig, (ax, ax_n) = plt.subplots(
+            2, 1, figsize=(7.5, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1.2]}
+        )
+    else:
+        ax, ax_n = axes
+        fig = ax.figure
     for v, mx, mn in zip(diagram.values, diagram.maxima, diagram.minima, strict=True):
-        ax.plot(np.full(mx.size, v), mx, ".", ms=1.0, color="navy", alpha=0.6)
+        ax.plot(np.full(mx.size, v), mx, ".", ms=1.0, color=APPROX_COLOR, alpha=0.6)
         ax.plot(np.full(mn.size, v), mn, ".", ms=1.0, color=DEADZONE_COLOR, alpha=0.6)
-    ax.plot([], [], "s", color="navy", ms=4, label="maxima")
+    ax.plot([], [], "s", color=APPROX_COLOR, ms=4, label="maxima")
     ax.plot([], [], "s", color=DEADZONE_COLOR, ms=4, label="minima")
-    ax.legend(loc="upper right", fontsize=8)
+    # above the data: the extrema fill the panel's whole height
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7, frameon=False)
     ax.set_ylabel("$x$")
-    ax.set_title(f"{diagram.backlash.name}: steady-state extrema, zero initial conditions")
-    ax_n.semilogy(diagram.values, np.maximum(diagram.npsi, 1), drawstyle="steps-mid", color="k", lw=0.8)
-    ax_n.set_ylabel("NPSI")
+    ax.set_title(diagram.backlash.name, loc="right", fontsize=9)
+    log_x = diagram.parameter == "a1"
+    if log_x:
+        ax.set_xscale("log")
+    npsi_axis(ax_n, diagram.values, diagram.npsi, log_x=log_x)
     label = {"omega": r"$\omega$", "f_e": "$F_e$", "a1": "$a_1$"}[diagram.parameter]
     ax_n.set_xlabel(label)
-    return finish(fig, path)
+    return finish(fig, path) if axes is None or path is not None else fig
 
 
-def time_history_figure(trajectories: list[Any], path: str | Path | None = None) -> Any:
-    """x(t/T) of several models over the same window (red: dead zone)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 3.2))
-    for i, tr in enumerate(trajectories):
-        ax.plot(tr.t / tr.period, tr.x, color=_model_color(tr.backlash, i), lw=0.9, label=tr.backlash.name)
-    ax.set_xlabel(r"$\tau / T$")
+def _legend_above(ax: Any, **kw: Any) -> None:
+    """A legend in a row above the axes, where it cannot cover data."""
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, fontsize=7, frameon=False, **kw)
+
+
+def time_history_figure(
+    trajectories: list[Any], path: str | Path | None = None, ax: Any = None, mark: float | None = None
+) -> Any:
+    """x(t/T) of several models over the same window (red: dead zone);
+    ``mark``: a time (in periods) drawn as a dotted line, e.g. a separation time."""
+    own = ax is None
+    fig, ax = _fig_ax(ax, (9, 3.2))
+    colors = model_colors([tr.backlash for tr in trajectories])
+    for tr, c in zip(trajectories, colors, strict=True):
+        ax.plot(tr.t / tr.period, tr.x, color=c, lw=0.9, label=tr.backlash.name)
+    if mark is not None and np.isfinite(mark):
+        ax.axvline(mark, color="0.4", ls=":", lw=0.9, label=f"separated by 0.05 at {mark:.1f} T")
+    ax.set_xlabel(TIME_LABEL)
     ax.set_ylabel("$x$")
     p = trajectories[0].params
-    ax.set_title(rf"$\omega$={p.omega:g}, $F_e$={p.f_e:g}")
-    ax.legend(fontsize=8, loc="upper right")
-    return finish(fig, path)
+    ax.set_title(rf"$\omega$={p.omega:g}, $F_e$={p.f_e:g}", loc="right", fontsize=9)
+    _legend_above(ax)
+    return finish(fig, path) if own or path is not None else fig
 
 
-def spectrum_figure(spectra: list[Any], path: str | Path | None = None, f_max: float = 3.0) -> Any:
+def spectrum_figure(
+    spectra: list[Any], path: str | Path | None = None, f_max: float = 3.0, ax: Any = None
+) -> Any:
     """Amplitude spectra of several models (Fig. 5b), frequency in units of omega."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    for i, s in enumerate(spectra):
+    own = ax is None
+    fig, ax = _fig_ax(ax, (7, 3.5))
+    colors = model_colors([s.backlash for s in spectra])
+    for s, c in zip(spectra, colors, strict=True):
         keep = s.frequency <= f_max
         ax.semilogy(
-            s.frequency[keep],
-            np.maximum(s.amplitude[keep], 1e-12),
-            color=_model_color(s.backlash, i),
-            lw=0.8,
-            label=s.backlash.name,
+            s.frequency[keep], np.maximum(s.amplitude[keep], 1e-12), color=c, lw=0.8, label=s.backlash.name
         )
     ax.set_xlabel(r"frequency / $\omega$")
     ax.set_ylabel("amplitude of $x$")
-    ax.set_title(f"{spectra[0].settings['window']}-period window, {spectra[0].settings['window_fn']}")
-    ax.legend(fontsize=8)
-    return finish(fig, path)
+    ax.set_title(
+        f"{spectra[0].settings['window']}-period window, {spectra[0].settings['window_fn']}",
+        loc="right",
+        fontsize=9,
+    )
+    _legend_above(ax)
+    return finish(fig, path) if own or path is not None else fig
 
 
 def poincare_figure(
-    sections: list[Any], path: str | Path | None = None, dimensions: list[Any] | None = None
+    sections: list[Any],
+    path: str | Path | None = None,
+    dimensions: list[Any] | None = None,
+    ax: Any = None,
 ) -> Any:
     """Poincaré sections of several models overlaid (Figs. 5c, 8)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    for i, s in enumerate(sections):
+    own = ax is None
+    fig, ax = _fig_ax(ax, (5.5, 4.8))
+    colors = model_colors([s.backlash for s in sections])
+    for i, (s, c) in enumerate(zip(sections, colors, strict=True)):
         label = s.backlash.name
         if dimensions is not None:
             d = dimensions[i]
-            label += f"  $D_2$ = {d.value:.3f} ± {d.uncertainty:.3f}"
-        ax.plot(s.points[:, 0], s.points[:, 1], ".", ms=1.2, color=_model_color(s.backlash, i), label=label)
+            label += f", $D_2$ = {d.value:.3f} ± {d.uncertainty:.3f}"
+        ax.plot(s.points[:, 0], s.points[:, 1], ".", ms=1.2, color=c, label=label)
     ax.set_xlabel("$x$")
     ax.set_ylabel(r"$\dot x$")
     p = sections[0].params
-    ax.set_title(rf"Poincaré section, $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
-    ax.legend(fontsize=7, markerscale=6)
-    return finish(fig, path)
+    ax.set_title(rf"$\omega$={p.omega:g}, $F_e$={p.f_e:g}", loc="right", fontsize=9)
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.14), fontsize=7, markerscale=6, frameon=False)
+    return finish(fig, path) if own or path is not None else fig
 
 
 def corrdim_figure(dim: Any, ax: Any = None, path: str | Path | None = None) -> Any:
@@ -210,15 +296,12 @@ def corrdim_figure(dim: Any, ax: Any = None, path: str | Path | None = None) -> 
     return finish(fig, path)
 
 
-def spectrogram_figure(sg: Any, path: str | Path | None = None) -> Any:
-    """Wavelet power map (left) and STFT magnitude (right), frequency in units of omega (Fig. 6)."""
-    plt = _pyplot()
+def _cwt_panel(sg: Any, ax: Any) -> Any:
     from matplotlib.colors import LogNorm
 
-    fig, (ax_w, ax_s) = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
     T = sg.params.period
     power = np.maximum(sg.power, sg.power.max() * 1e-6)
-    mesh = ax_w.pcolormesh(
+    mesh = ax.pcolormesh(
         sg.t / T,
         sg.frequency,
         power,
@@ -227,11 +310,27 @@ def spectrogram_figure(sg: Any, path: str | Path | None = None) -> Any:
         norm=LogNorm(vmin=power.max() * 1e-4, vmax=power.max()),
         rasterized=True,
     )
+    ax.set_yscale("log")
+    ax.set_xlabel(TIME_LABEL)
+    ax.set_ylabel(r"frequency / $\omega$")
+    ax.set_title(f"{sg.backlash.name}, CWT ({sg.settings['wavelet']})", loc="right", fontsize=9)
+    return mesh
+
+
+def spectrogram_figure(sg: Any, path: str | Path | None = None, ax: Any = None) -> Any:
+    """Wavelet power map (left) and STFT magnitude (right), frequency in units of
+    omega (Fig. 6); with ``ax``, the wavelet map alone in it."""
+    plt = _pyplot()
+    from matplotlib.colors import LogNorm
+
+    if ax is not None:
+        mesh = _cwt_panel(sg, ax)
+        ax.figure.colorbar(mesh, ax=ax, label="wavelet power")
+        return finish(ax.figure, path) if path is not None else ax.figure
+    fig, (ax_w, ax_s) = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    T = sg.params.period
+    mesh = _cwt_panel(sg, ax_w)
     fig.colorbar(mesh, ax=ax_w, label="wavelet power")
-    ax_w.set_yscale("log")
-    ax_w.set_xlabel(r"$\tau / T$")
-    ax_w.set_ylabel(r"frequency / $\omega$")
-    ax_w.set_title(f"{sg.backlash.name}: CWT ({sg.settings['wavelet']}), n = {sg.settings['n']}")
     keep = sg.stft_frequency > 0
     mag = np.maximum(sg.stft_magnitude[keep], sg.stft_magnitude.max() * 1e-6)
     mesh2 = ax_s.pcolormesh(
@@ -244,15 +343,16 @@ def spectrogram_figure(sg: Any, path: str | Path | None = None) -> Any:
         rasterized=True,
     )
     fig.colorbar(mesh2, ax=ax_s, label="STFT magnitude")
-    ax_s.set_xlabel(r"$\tau / T$")
-    ax_s.set_title("STFT (Hann)")
+    ax_s.set_xlabel(TIME_LABEL)
+    ax_s.set_title("STFT (Hann)", loc="right", fontsize=9)
     ax_s.set_ylim(sg.frequency.min(), sg.frequency.max())
     ax_s.set_xlim(sg.t[0] / T, sg.t[-1] / T)
     return finish(fig, path)
 
 
 def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
-    """Lyapunov maps of the reference and every model on one colour scale (Fig. 3 layout)."""
+    """Lyapunov maps of the reference and every model on one colour scale
+    (Fig. 3 layout), panels lettered a, b, ..."""
     plt = _pyplot()
     maps = list(comparison.maps.values())
     n = len(maps)
@@ -261,7 +361,7 @@ def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
     fig, axes = plt.subplots(rows, cols, figsize=(6.2 * cols, 4.6 * rows), squeeze=False)
     finite = np.concatenate([m.values[np.isfinite(m.values)] for m in maps])
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (-1.0, 1.0)
-    for ax, m in zip(axes.flat, maps, strict=False):
+    for k, (ax, m) in enumerate(zip(axes.flat, maps, strict=False)):
         mesh = ax.pcolormesh(
             m.omega,
             m.f_e,
@@ -276,37 +376,63 @@ def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
             ax.contour(
                 m.omega, m.f_e, np.nan_to_num(m.values, nan=-1.0), levels=[0.0], colors="k", linewidths=0.6
             )
-        ax.set_title(m.backlash.name)
+        ax.set_title(m.backlash.name, loc="right", fontsize=9)
         ax.set_xlabel(r"$\omega$")
         ax.set_ylabel("$F_e$")
-        fig.colorbar(mesh, ax=ax, label=r"$\lambda$")
+        panel_letter(ax, "abcdefgh"[k])
+        fig.colorbar(mesh, ax=ax, label=LAMBDA_LABEL)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     return finish(fig, path)
 
 
-def a1_fit_figure(fit: Any, path: str | Path | None = None) -> Any:
-    """omega1(a1) points, the fitted eq. (12), its asymptote and the paper's curve."""
-    from gearsun.paper import EQ12 as PAPER_EQ12
+def a1_fit_figure(study: Any, path: str | Path | None = None) -> Any:
+    """omega1(a1) by both readings (an ``A1Study``, or one ``A1Fit``), the fits
+    of eq. (12), the paper's curve, and the residuals of each fit below."""
+    from gearsun.study.optimize_a1 import paper_eq12
 
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    a = np.geomspace(max(fit.a1.min() / 2, 1.0), fit.a1.max() * 2, 300)
-    ax.semilogx(fit.a1, fit.omega1, "o", color="k", label=r"measured $\omega_1$")
-    ax.semilogx(
-        a,
-        fit.predict(a),
-        "-",
-        color=APPROX_COLOR,
-        label=f"fit: {fit.p:.4f} a1 / ({fit.q:.3f} a1 + {fit.r:.4f})",
+    fig, (ax, ax_r) = plt.subplots(
+        2, 1, figsize=(6.4, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]}
     )
-    p, q, r = PAPER_EQ12["p"], PAPER_EQ12["q"], PAPER_EQ12["r"]
-    ax.semilogx(a, p * a / (q * a + r), "--", color="0.5", label="paper eq. (12)")
-    ax.axhline(fit.asymptote, color=APPROX_COLOR, lw=0.6, ls=":")
-    ax.axhline(p / q, color="0.5", lw=0.6, ls=":")
-    ax.set_xlabel("$a_1$")
+    if hasattr(study, "jump_fit"):
+        fits = [
+            (study.zone_fit, "o", APPROX_COLOR),
+            (study.other_edge_fit, "^", "seagreen"),
+            (study.jump_fit, "s", DEADZONE_COLOR),
+        ]
+        closes = study.closes
+    else:
+        fits, closes = [(study, "o", APPROX_COLOR)], None
+    fits = [f for f in fits if f[0] is not None]
+    a_min = min(f.a1.min() for f, _, _ in fits)
+    a_max = max(f.a1.max() for f, _, _ in fits)
+    a = np.geomspace(max(a_min / 2, 1.0), a_max * 2, 300)
+    for fit, marker, color in fits:
+        ax.plot(
+            fit.a1, fit.omega1, marker, ms=4, color=color, mfc="none", label=f"{fit.reading or 'measured'}"
+        )
+        ax.plot(
+            a,
+            fit.predict(a),
+            "-",
+            color=color,
+            lw=1,
+            label=f"fit: asymptote {fit.asymptote:.4f} ± {fit.asymptote_err:.4f}, r/q = {fit.half:.2f} ± "
+            f"{fit.half_err:.2f}",
+        )
+        ax_r.plot(fit.a1, 1e3 * fit.residuals, marker, ms=4, color=color, mfc="none")
+    ax.plot(a, paper_eq12(a), "--", color="0.4", lw=1, label="paper eq. (12)")
+    if closes is not None:
+        ax.axvline(
+            closes["a1"], color="0.5", ls=":", lw=0.8, label=f"2T zone closes, a1 = {closes['a1']:.0f}"
+        )
+    ax.set_xscale("log")
     ax.set_ylabel(r"$\omega_1$")
-    ax.legend(fontsize=7)
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=6.5, frameon=False, ncol=1)
+    ax_r.axhline(0.0, color="0.5", lw=0.6)
+    ax_r.set_ylabel(r"residual ($10^{-3}$)")
+    ax_r.set_xlabel("$a_1$")
     return finish(fig, path)
 
 

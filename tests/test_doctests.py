@@ -16,6 +16,7 @@ MODULES = [
     "gearsun.analysis.poincare",
     "gearsun.study.compare",
     "gearsun.study.optimize_a1",
+    "gearsun.study.uncertainty",
     "gearsun.coexistence.attractors",
 ]
 

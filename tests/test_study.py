@@ -4,18 +4,24 @@ import re
 import numpy as np
 import pytest
 
-from gearsun import Backlash, InputError
-from gearsun.analysis.bifurcation import stroboscopic_period
+from gearsun import Backlash, InputError, ModelParams
 from gearsun.cli import main
+from gearsun.params import GearPair
 from gearsun.study.compare import extrema_distance, map_metrics, zones
 from gearsun.study.optimize_a1 import (
     PAPER_EQ12,
-    detect_boundary,
+    _state,
+    bisect,
+    detect_jump,
     fit_omega1,
+    in_zone,
     omega1,
+    optimize_a1,
     paper_eq12_error,
+    zone_runs,
 )
 from gearsun.study.reproduce import Resolution, reproduce
+from gearsun.study.uncertainty import compare_values, dimension_convergence, exponent_scatter
 
 
 def test_map_metrics_known_answers():
@@ -68,38 +74,137 @@ def test_paper_eq12_own_arithmetic():
     assert PAPER_EQ12["asymptote"] == pytest.approx(0.17 / 0.364, abs=5e-4)
 
 
-def test_boundary_detection_on_a_synthetic_period_doubling_sequence():
-    omega = np.linspace(0.35, 0.5, 16)
-    periods = np.array([1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1])
-    i, rule = detect_boundary(omega, periods, np.zeros(16))
-    assert (i, rule) == (9, "end of the 2T-periodic zone")
-    amp = np.where(omega < 0.46, 1.05, 1.14)
-    i, rule = detect_boundary(omega, np.ones(16, int), amp)
-    assert rule == "jump of the periodic amplitude" and omega[i] < 0.46 < omega[i + 1]
-    pts = np.array([[0.1, 0.0], [0.2, 0.1]] * 5)
-    assert stroboscopic_period(pts) == 2
-    assert stroboscopic_period(np.array([[0.1, 0.0]] * 5)) == 1
+def test_zone_and_jump_detection_on_a_synthetic_sweep_with_known_edges():
+    omega = np.linspace(0.30, 0.50, 41)
+    edge_lo, edge_hi = 0.3712, 0.4433  # the synthetic zone
+    counts = np.where((omega > edge_lo) & (omega < edge_hi), 2, 1)
+    counts[3] = 2  # a one-point run elsewhere: not the zone
+    flags = in_zone(np.ones(41, int), counts)
+    runs = zone_runs(flags)
+    i, j = runs[0]
+    assert omega[i - 1] < edge_lo < omega[i] and omega[j] < edge_hi < omega[j + 1]
+    assert runs[1] == (3, 3)
+    assert not in_zone(2, 2) and not in_zone(1, 1) and in_zone(1, 2)
+    lo = bisect(lambda w: w > edge_lo, omega[i - 1], omega[i], 1e-6)
+    hi = bisect(lambda w: w < edge_hi, omega[j], omega[j + 1], 1e-6)
+    assert lo[0] <= edge_lo <= lo[1] and lo[1] - lo[0] <= 1e-6
+    assert hi[0] <= edge_hi <= hi[1]
+    amp = np.where(omega < 0.4671, 1.05, 1.14)
+    k = detect_jump(amp)
+    assert omega[k] < 0.4671 < omega[k + 1]
+    with pytest.raises(InputError):
+        detect_jump([1.0])
 
 
-def test_omega1_of_the_dead_zone_near_the_asymptote():
-    r = omega1(Backlash.deadzone(), n_scan=11)
-    assert 0.455 < r["omega1"] < 0.48
-    assert r["bracket"][1] - r["bracket"][0] <= 2e-5
-    low = omega1(Backlash.log(20.0), n_scan=11)
-    assert low["omega1"] < r["omega1"]  # a smoother backlash moves the boundary down
+def test_the_paper_2t_zone_is_npsi_two_with_stroboscopic_period_one():
+    base = GearPair.paper().dimensionless()
+    settings = {"transient": 300, "record": 100, "rtol": 1e-9, "atol": 1e-11, "npsi_tol": 1e-5}
+    period, count, _ = _state(0.40, 60.0, base, settings)
+    assert (period, count) == (1, 2)  # T-periodic, two minima per period: the paper's "2T"
+    period, count, _ = _state(0.40, None, base, settings)
+    assert (period, count) == (1, 1)  # the dead zone has no such zone
+    period, count, _ = _state(0.40, 6980.0, base, settings)
+    assert (period, count) == (1, 1)  # nor the log model once a1 is large
+
+
+def test_omega1_readings_of_the_log_model_and_the_dead_zone():
+    r = omega1(Backlash.deadzone(), n_scan=21)
+    assert 0.455 < r["jump"] < 0.48 and not r["has_zone"]
+    assert r["jump_bracket"][1] - r["jump_bracket"][0] <= 2e-5
+    z = omega1(Backlash.log(60.0), n_scan=41)
+    assert z["has_zone"] and 0.34 < z["zone_lower"] < 0.37 and 0.43 < z["zone_upper"] < 0.46
+    lo, hi = z["zone_lower_bracket"]
+    assert hi - lo <= 2e-5
+    base = ModelParams.paper()
+    assert (
+        _state(
+            hi + 1e-4,
+            60.0,
+            base,
+            {"transient": 300, "record": 100, "rtol": 1e-9, "atol": 1e-11, "npsi_tol": 1e-5},
+        )[1]
+        == 2
+    )
+    with pytest.raises(InputError):
+        omega1(Backlash.cubic())
+
+
+def test_optimize_a1_finds_the_zone_edge_of_eq12_and_where_the_zone_closes():
+    study = optimize_a1((60, 150, 300, 450, 685), n_scan=41, progress=False, workers=2)
+    assert study.zone_edge == "lower"  # the lower edge rises with a1 like eq. (12)
+    assert study.zone_fit is not None and study.zone_fit.a1.size == 3
+    assert 380 < study.closes["a1"] < 450  # the paper: "around 450"
+    assert study.closes["bracket"][1] / study.closes["bracket"][0] <= 1.0021
+    d = study.to_dict()
+    assert {"zone", "jump", "zone_closes", "omega1_points", "other_edge"} <= set(d)
+    assert d["jump"]["asymptote"] == pytest.approx(0.47, abs=0.01)
+
+
+def test_uncertainties_of_exponents_and_dimensions():
+    base = GearPair.paper().dimensionless()
+    periodic = exponent_scatter(
+        base.replace(omega=0.5), Backlash.deadzone(), starts=3, method="tangent", early_stop=True
+    )
+    assert periodic["std"] < 1e-6 and periodic["mean"] < 0  # one attractor: one Floquet exponent
+    chaotic = exponent_scatter(base.replace(omega=1.05), Backlash.deadzone(), starts=4)
+    assert 1e-4 < chaotic["std"] < 0.02 and chaotic["mean"] > 0.03
+    t = np.random.default_rng(5).uniform(0, 2 * np.pi, 3000)
+    c = dimension_convergence(np.c_[np.cos(t), np.sin(t)])
+    assert [b["n"] for b in c["by_points"]] == [750, 1500, 3000]
+    assert abs(c["value"] - 1.0) < 3 * c["uncertainty"] + 0.01
+    assert c["uncertainty"] >= c["fit_uncertainty"]
+    assert compare_values(1.3, 0.01, 1.25, 0.01)["significant"]
+    assert not compare_values(1.3, 0.03, 1.25, 0.03)["significant"]
+
+
+def test_map_metrics_margin_sets_aside_undecidable_points():
+    ref = np.array([[-0.1, 0.002], [0.1, 0.1]])
+    other = np.array([[-0.1, -0.003], [0.1, 0.1]])
+    m = map_metrics(ref, other, margin=0.005)
+    assert m["accuracy"] == pytest.approx(0.75)
+    assert m["marginal"] == pytest.approx(0.25) and m["decided_accuracy"] == 1.0
+
+
+def test_harmonic_band_leaves_out_the_forcing_line():
+    from gearsun.analysis.spectra import Spectrogram
+
+    base = GearPair.paper().dimensionless()
+    f = np.geomspace(0.01, 2.56, 120)
+    t = np.linspace(0, 400 * base.period, 800)
+    # a strong forcing line at 1, harmonics between 0.2 and 0.5
+    mean = np.where((f > 0.2) & (f < 0.5), 1.0, 1e-3) + 5.0 * np.exp(-(((f - 1.0) / 0.15) ** 2))
+    power = np.repeat(mean[:, None], t.size, axis=1)
+    sg = Spectrogram(
+        base,
+        Backlash.deadzone(),
+        t=t,
+        x=np.zeros(t.size),
+        frequency=f,
+        power=power,
+        stft_t=t,
+        stft_frequency=f,
+        stft_magnitude=power,
+        settings={"wavelet": "cmor1.5-1.0"},
+    )
+    lo, hi = sg.harmonic_band()
+    assert 0.19 < lo < 0.21 and 0.47 < hi < 0.5  # the grid steps by 4.8 %
+    assert sg.active_band()[1] > 1.0  # the 10 %-of-peak band reaches the line
 
 
 def test_reproduce_tiny_writes_every_linked_file(tmp_path):
-    res = Resolution(8, 4, 10, (20.0, 60.0, 685.0), 7, 600, 6, 512)
+    res = Resolution(8, 4, 10, (20.0, 60.0, 150.0, 300.0, 685.0), 21, 600, 6, 512)
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
     links = re.findall(r"\]\(([^)]+)\)", text)
-    assert len(links) >= 25
+    assert len(links) == 10  # one file per paper figure, the 2T zone and the fit
     missing = [link for link in links if not (tmp_path / link).exists()]
     assert not missing
-    assert "| a1 for 1 % below the asymptote |" in text and "685" in text
+    assert text.index("## Methods") < text.index("## Fig. 2")
+    assert "| a1 for 1 % below the asymptote |" in text and "## Where we differ from the paper" in text
+    assert "log(a1=60) (navy)" in text and "deadzone (red)" in text  # captions name the colours drawn
     numbers = json.loads((tmp_path / "numbers.json").read_text())
-    assert numbers["a1_fit"]["asymptote"] > 0.4
+    assert numbers["a1_study"]["jump"]["asymptote"] > 0.4
+    assert numbers["a1_study"]["zone_edge"] == "lower"
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     assert again.exists()
@@ -107,9 +212,11 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
 
 def test_optimize_a1_cli(capsys, tmp_path):
     plot = tmp_path / "fit.png"
-    assert main(["optimize-a1", "--a1", "20,60,685", "--scan", "7", "--json", "--plot", str(plot)]) == 0
+    args = ["optimize-a1", "--a1", "20,60,685", "--scan", "11", "--no-closing", "--json", "--plot", str(plot)]
+    assert main(args) == 0
     data = json.loads(capsys.readouterr().out)
-    assert {"p", "q", "r", "asymptote", "a1_1pct", "a1_01pct", "omega1_points"} <= set(data)
+    assert {"p", "q", "r", "asymptote", "a1_1pct", "a1_01pct", "rms_residual"} <= set(data["jump"])
+    assert "zone" in data and "zone_rule" in data and data["zone_closes"] is None
     assert len(data["omega1_points"]) == 3 and plot.exists()
     assert main(["optimize-a1", "--a1", "x,y"]) == 2
     assert main(["optimize-a1", "--a1", "0:10:3"]) == 2

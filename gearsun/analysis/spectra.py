@@ -50,6 +50,25 @@ def amplitude_spectrum(
     return freq, amp
 
 
+def wavelet_bandwidth(wavelet: str) -> float:
+    """Relative standard deviation in frequency of a PyWavelets complex Morlet
+    ``cmorB-C`` (its Fourier transform is a Gaussian exp(-pi^2 B (f - C)^2)):
+    1 / (pi C sqrt(2 B)); 0.15 for other wavelets.
+
+    Examples
+    --------
+    >>> round(wavelet_bandwidth("cmor1.5-1.0"), 4)
+    0.1838
+    """
+    if wavelet.startswith("cmor") and "-" in wavelet:
+        try:
+            b, c = (float(v) for v in wavelet[4:].split("-"))
+            return 1.0 / (math.pi * c * math.sqrt(2.0 * b))
+        except ValueError:
+            pass
+    return 0.15
+
+
 def cwt_spectrogram(
     x: np.ndarray, dt: float, omega: float, freqs: np.ndarray, wavelet: str = "cmor1.5-1.0"
 ) -> np.ndarray:
@@ -152,6 +171,44 @@ class Spectrogram:
                 mean[i] = self.power[i, inside].mean()
         on = self.frequency[mean >= fraction * np.nanmax(mean)]
         return float(on.min()), float(on.max())
+
+    def mean_power(self) -> np.ndarray:
+        """Time-averaged wavelet power at each frequency, inside the cone of
+        influence (times more than one period of the frequency from the ends)."""
+        T = self.params.period
+        mean = np.full(self.frequency.size, np.nan)
+        for i, f in enumerate(self.frequency):
+            edge = T / f
+            inside = (self.t - self.t[0] > edge) & (self.t[-1] - self.t > edge)
+            if inside.any():
+                mean[i] = self.power[i, inside].mean()
+        return mean
+
+    def harmonic_band(
+        self, fraction: float = 0.25, line_width: float | None = None, edge_octaves: float = 0.5
+    ) -> tuple[float, float]:
+        """The band (units of omega) where the response's own harmonics are
+        active, as the paper's text reads Fig. 6: the time-averaged power with
+        the forcing line and its multiples (within ``line_width`` k of k omega;
+        default: twice the wavelet's relative bandwidth, how far a pure line
+        spreads in the transform)
+        and ``edge_octaves`` at each end of the frequency grid left out, the
+        band runs from the lowest to the highest frequency below the forcing
+        line whose power is above ``fraction`` of the largest that remains
+        (0.25: half the largest amplitude, the power being its square)."""
+        f = self.frequency
+        mean = self.mean_power()
+        if line_width is None:
+            line_width = 2.0 * wavelet_bandwidth(self.settings["wavelet"])
+        # the nearest multiple of omega (the forcing line and its harmonics)
+        k = np.maximum(np.round(f), 1.0)
+        near_line = np.abs(f - k) <= line_width * k
+        lo_edge, hi_edge = f.min() * 2**edge_octaves, f.max() / 2**edge_octaves
+        keep = ~near_line & (f >= lo_edge) & (f <= hi_edge) & (f < 1.0 - line_width) & np.isfinite(mean)
+        if not keep.any():
+            return (math.nan, math.nan)
+        on = keep & (mean >= fraction * np.nanmax(np.where(keep, mean, np.nan)))
+        return float(f[on].min()), float(f[on].max())
 
     def save(self, path: str | Path) -> Path:
         """Write to an ``.npz`` file with the parameters that made it."""

@@ -15,22 +15,43 @@ def cmd_optimize_a1(args: argparse.Namespace) -> int:
     from gearsun.study.optimize_a1 import optimize_a1
 
     values = _a1_values(args.a1)
-    fit, points = optimize_a1(values, omega_range=(args.omega_min, args.omega_max), n_scan=args.scan)
+    study = optimize_a1(
+        values,
+        omega_range=(args.omega_min, args.omega_max),
+        n_scan=args.scan,
+        workers=args.workers,
+        progress=not args.json,
+        closing=not args.no_closing,
+    )
     if args.plot:
-        plots.a1_fit_figure(fit, args.plot)
-    data = fit.to_dict()
-    data["omega1_points"] = [{k: p[k] for k in ("a1", "omega1", "bracket", "rule")} for p in points]
+        plots.a1_fit_figure(study, args.plot)
+    data = study.to_dict()
     if args.json:
         print_json(data)
-    else:
+        return 0
+    for key, title in (
+        ("zone", f"2T zone, {data['zone_edge']} edge (the paper's reading)"),
+        ("jump", "amplitude jump"),
+    ):
+        f = data[key]
+        if f is None:
+            print(f"{title}: fewer than three a1 with a 2T zone, no fit")
+            continue
         print(
-            f"omega1(a1) = {data['p']:.4f} a1 / ({data['q']:.3f} a1 + {data['r']:.4f}); "
-            f"asymptote {data['asymptote']:.4f} ± {data['asymptote_err']:.4f}"
+            f"{title}: omega1(a1) = {f['p']:.4f} a1 / ({f['q']:.3f} a1 + {f['r']:.4f}); "
+            f"asymptote {f['asymptote']:.4f} ± {f['asymptote_err']:.4f}; a1 for 1 %: "
+            f"{f['a1_1pct']:.0f} ± {f['a1_1pct_err']:.0f}, for 0.1 %: {f['a1_01pct']:.0f} ± "
+            f"{f['a1_01pct_err']:.0f}; RMS residual {f['rms_residual']:.2g}"
         )
+    if data["zone_closes"] is not None:
+        lo, hi = data["zone_closes"]["bracket"]
         print(
-            f"a1 for 1 % error: {data['a1_1pct']:.0f}; for 0.1 %: {data['a1_01pct']:.0f} "
-            f"(paper: 685 and 6980)"
+            f"the 2T zone disappears at a1 = {data['zone_closes']['a1']:.1f} (between {lo:.1f} and {hi:.1f})"
         )
+    print(
+        "paper: 0.17 a1 / (0.364 a1 + 5.451), asymptote 0.467, a1 = 685 for 1 % and 6980 for 0.1 %; "
+        "zone gone near 450"
+    )
     return 0
 
 
@@ -66,14 +87,20 @@ def register(sub: Any) -> dict[str, Any]:
     o = sub.add_parser("optimize-a1", help="fit eq. (12), omega1(a1) of the log model (paper section 3.3)")
     o.add_argument(
         "--a1",
-        default="20,40,60,100,150,250,420,685,1200,2500,6980",
+        default="20,25,30,40,50,60,80,100,125,150,200,250,300,350,400,420,450,685,1200,6980",
         help="comma-separated a1 values, or START:STOP:N (log-spaced)",
     )
-    o.add_argument("--omega-min", type=float, default=0.35, help="lower end of the omega1 search (0.35)")
+    o.add_argument("--omega-min", type=float, default=0.25, help="lower end of the omega1 search (0.25)")
     o.add_argument("--omega-max", type=float, default=0.5, help="upper end of the omega1 search (0.5)")
-    o.add_argument("--scan", type=int, default=31, help="scan points before bisection (31)")
+    o.add_argument("--scan", type=int, default=101, help="scan points per a1 before bisection (101)")
+    o.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    o.add_argument("--no-closing", action="store_true", help="skip locating the a1 where the 2T zone closes")
     o.add_argument("--plot", type=_validate.figure_path, help="figure of the fit (.png, .pdf, .svg)")
-    o.add_argument("--json", action="store_true", help="print JSON: p, q, r, asymptote, a1_1pct, a1_01pct")
+    o.add_argument(
+        "--json",
+        action="store_true",
+        help="print JSON: both readings' fits, the zone's closing and every point",
+    )
 
     r = sub.add_parser("reproduce", help="Figs. 2-9 of the paper and report.md with its numbers beside ours")
     r.add_argument(

@@ -11,11 +11,11 @@ import numpy as np
 
 from gearsun import _validate, paper
 from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation
-from gearsun.analysis.corrdim import relative_error
 from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
 from gearsun.errors import InputError
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, ModelParams
+from gearsun.study.uncertainty import SIGNIFICANCE, compare_values, dimension_convergence, exponent_scatter
 
 #: The paper's map compute times (section 3.1), seconds.
 PAPER_SECONDS = paper.SECONDS
@@ -23,13 +23,19 @@ PAPER_SECONDS = paper.SECONDS
 PAPER_ZONES = paper.ZONES
 
 
-def map_metrics(reference: np.ndarray, values: np.ndarray, threshold: float = 0.0) -> dict[str, float]:
+def map_metrics(
+    reference: np.ndarray, values: np.ndarray, threshold: float = 0.0, margin: float = 0.0
+) -> dict[str, float]:
     """Agreement of two exponent maps on the same grid.
 
     ``accuracy``: fraction of points classified alike (chaotic: lambda >
     threshold); ``iou``: intersection over union of the chaotic sets;
     ``correlation`` (Pearson) and ``rms`` of lambda; points where either map
-    is NaN are left out and counted in ``excluded``.
+    is NaN are left out and counted in ``excluded``.  ``margin`` is the
+    uncertainty of one finite-time exponent: points where either map is
+    within it of the threshold cannot be classified, and are counted in
+    ``marginal`` (a fraction); ``decided_accuracy`` is the accuracy over the
+    others.
 
     Examples
     --------
@@ -45,6 +51,7 @@ def map_metrics(reference: np.ndarray, values: np.ndarray, threshold: float = 0.
     r, v = ref[ok], val[ok]
     cr, cv = r > threshold, v > threshold
     union = np.count_nonzero(cr | cv)
+    unsure = (np.abs(r - threshold) <= margin) | (np.abs(v - threshold) <= margin)
     corr = float(np.corrcoef(r, v)[0, 1]) if r.size > 1 and r.std() > 0 and v.std() > 0 else math.nan
     return {
         "accuracy": float(np.mean(cr == cv)) if r.size else math.nan,
@@ -52,6 +59,9 @@ def map_metrics(reference: np.ndarray, values: np.ndarray, threshold: float = 0.
         "correlation": corr,
         "rms": float(np.sqrt(np.mean((r - v) ** 2))) if r.size else math.nan,
         "excluded": int(np.count_nonzero(~ok)),
+        "margin": float(margin),
+        "marginal": float(np.mean(unsure)) if r.size else math.nan,
+        "decided_accuracy": float(np.mean(cr[~unsure] == cv[~unsure])) if np.any(~unsure) else math.nan,
     }
 
 
@@ -111,23 +121,30 @@ class Comparison:
     settings: dict[str, Any] = field(default_factory=dict)
 
     def table(self) -> str:
-        """A markdown table of the metrics, with the paper's compute times beside ours."""
+        """A markdown table of the metrics, with the paper's compute times beside ours.
+
+        The map accuracy is given over all points and over the points whose
+        exponents are farther than the margin (twice the scatter of one
+        finite-time exponent) from zero; a dimension error is marked * where
+        it is significant (more than twice its combined uncertainty)."""
         head = (
-            "| model | map accuracy | chaotic IoU | corr. of lambda | RMS of lambda | zones at F_e=0.1 "
-            "(map) | extrema distance | NPSI agreement | corr. dim. error 1.05 / 1.4 | separation "
-            "time chaotic / periodic | map CPU s, this grid (paper, 500 x 500) |"
+            "| model | map accuracy: all / decided (marginal points) | chaotic IoU | corr. of lambda | "
+            "RMS of lambda | zones at F_e=0.1 (map) | extrema distance | NPSI agreement | corr. dim. "
+            "error 1.05 / 1.4 (± uncertainty) | separation time, chaotic / periodic (forcing periods) | "
+            "map CPU s, this grid (paper, 500 x 500) |"
         )
         lines = [head, "|" + "---|" * (head.count("|") - 1)]
         for r in self.rows:
             z = ", ".join(f"({a:.3g}, {b:.3g})" for a, b in r["zones_map"]) or "none"
-            ce = r.get("corrdim_error", {})
-            ce_s = " / ".join(_pct(ce.get(k)) for k in ("1.05", "1.4"))
-            st = r.get("separation_time", {})
+            ce_s = " / ".join(_dim_error(r, k) for k in ("1.05", "1.4"))
+            st = r.get("separation_periods", {})
             st_s = " / ".join(_fmt_time(st.get(k)) for k in ("chaotic", "periodic"))
             paper = PAPER_SECONDS.get(r["family"])
+            m = r["map"]
+            acc = f"{_pct(m.get('accuracy'))} / {_pct(m.get('decided_accuracy'))} ({_pct(m.get('marginal'))})"
             lines.append(
-                f"| {r['model']} | {_pct(r['map'].get('accuracy'))} | {_num(r['map'].get('iou'))} | "
-                f"{_num(r['map'].get('correlation'))} | {_num(r['map'].get('rms'))} | {z} | "
+                f"| {r['model']} | {acc} | {_num(m.get('iou'))} | "
+                f"{_num(m.get('correlation'))} | {_num(m.get('rms'))} | {z} | "
                 f"{_num(r.get('extrema_distance'))} | {_pct(r.get('npsi_agreement'))} | {ce_s} | {st_s} | "
                 f"{r['cpu_seconds']:.1f} ({'-' if paper is None else f'{paper:,.0f}'}) |"
             )
@@ -152,10 +169,18 @@ def _pct(v: Any) -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{100 * v:.1f} %"
 
 
+def _dim_error(row: dict[str, Any], key: str) -> str:
+    c = row.get("corrdim", {}).get(key)
+    if c is None:
+        return _pct(row.get("corrdim_error", {}).get(key))
+    star = "*" if c["significant"] else ""
+    return f"{100 * abs(c['relative']):.2f} ± {100 * c['relative_sigma']:.2f} %{star}"
+
+
 def _fmt_time(v: Any) -> str:
     if v is None:
         return "-"
-    return "never" if math.isinf(v) else f"{v:.0f}"
+    return "never" if math.isinf(v) else f"{v:.1f}"
 
 
 def compare(
@@ -242,9 +267,17 @@ def compare(
         # a periodic section is a handful of points: it has no scaling region (None)
         section = poincare_section(base.replace(omega=w), model, n_points=corrdim_points)
         try:
-            return section.correlation_dimension()
+            return dimension_convergence(section.points)
         except InputError:
             return None
+
+    # the scatter of a map point's exponent at the chaotic frequencies, from
+    # perturbed starts computed as the map computes a point
+    scatter = {
+        m.name: {f"{w:g}": exponent_scatter(base.replace(omega=w), m, **lopts) for w in corrdim_omegas}
+        for m in everything
+    }
+    margin = SIGNIFICANCE * max(s["std"] for s in scatter[reference.name].values())
 
     def history(model: Backlash, w: float) -> Any:
         return time_histories(base.replace(omega=w), [model], periods=200, transient=0)[0]
@@ -262,7 +295,8 @@ def compare(
             "model": m.name,
             "family": m.model,
             "backlash": m.to_dict(),
-            "map": map_metrics(ref_map.values, mp.values, threshold),
+            "map": map_metrics(ref_map.values, mp.values, threshold, margin),
+            "lambda": scatter[m.name],
             "zones_map": zones(omega, mp.values[row_i] > threshold),
             "zones_bifurcation": zones(bif_omega, bd.npsi > npsi_chaos),
             "extrema_distance": float(
@@ -280,23 +314,29 @@ def compare(
             "wall_seconds": mp.wall_seconds,
         }
         if m != reference:
-            row["corrdim_error"] = {}
+            row["corrdim_error"], row["corrdim"] = {}, {}
             for w in corrdim_omegas:
                 dim, ref_dim = dimension(m, w), ref_dims[w]
-                row["corrdim_error"][f"{w:g}"] = (
-                    math.nan if dim is None or ref_dim is None else relative_error(dim, ref_dim)
-                )
-            row["separation_time"] = {}
+                key = f"{w:g}"
+                if dim is None or ref_dim is None:
+                    row["corrdim_error"][key] = math.nan
+                    continue
+                c = compare_values(dim["value"], dim["uncertainty"], ref_dim["value"], ref_dim["uncertainty"])
+                row["corrdim_error"][key] = abs(c["relative"])
+                row["corrdim"][key] = {"model": dim, "reference": ref_dim, **c}
+            row["separation_time"], row["separation_periods"] = {}, {}
             for label, w in zip(("chaotic", "periodic"), separation_omegas, strict=True):
-                row["separation_time"][label] = separation_time(
-                    ref_histories[label], history(m, w), separation_tol
-                )
+                t = separation_time(ref_histories[label], history(m, w), separation_tol)
+                row["separation_time"][label] = t
+                row["separation_periods"][label] = t / base.replace(omega=w).period
         rows.append(row)
     settings = {
         "omega": omega.tolist(),
         "f_e": f_e.tolist(),
         "bifurcation_omega": bif_omega.tolist(),
         "threshold": threshold,
+        "margin": margin,
+        "significance": SIGNIFICANCE,
         "zone_fe": float(f_e[row_i]),
         "npsi_chaos": npsi_chaos,
         "lyapunov": lopts,

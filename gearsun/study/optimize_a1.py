@@ -1,133 +1,191 @@
-"""Optimisation of the log model's coefficient a1 (paper section 3.3, Figs. 7 and 9).
+"""Optimisation of the log model's coefficient a1 (paper section 3.3, Figs. 4, 7 and 9).
 
-omega1(a1) is the frequency in the range 0.35-0.5 that ends the log model's
-low-frequency regime as a1 varies; the paper takes the end of its 2T-periodic
-solution and fits eq. (12), omega1 = p a1 / (q a1 + r), whose asymptote
-p / q (0.467) is where the dead zone's periodic amplitude jumps.
+What the paper calls "2T-periodic" below omega = 0.5 is read from its NPSI
+diagrams (Fig. 4b): the number of phase-stream intersections, the crossings of
+x' = 0 from negative to positive per forcing period, is 2.  The motion there
+is T-periodic (its stroboscopic map has period 1): the orbit has two distinct
+minima per forcing period, a loop in the phase portrait, not a period
+doubling.  The dead zone has no such zone; the log model has one that narrows
+as a1 grows and closes near a1 = 450 (the paper's "around 450").
 
-Detection rule (stated, and recorded in every result): in a bifurcation
-sweep over the range, omega1 is the end of the 2T-periodic zone (the
-stroboscopic period changes from 2 to 1) when the sweep has one; otherwise it
-is the jump of the periodic amplitude (the largest rise of max x between
-neighbouring frequencies). Either boundary is then refined by bisection in
-omega to ``resolution``.
+Two readings of omega1(a1), both computed from one scan per a1:
+
+* **zone** (the paper's): the edges of the 2T zone, where NPSI = 2 with
+  stroboscopic period 1, on a scan over ``omega_range``; the widest run of such
+  points is the zone, and both of its edges are refined by bisection to
+  ``resolution``.  The edge that follows the paper's eq. (12) is its omega1.
+* **jump**: the largest rise of the periodic amplitude (max x) between
+  neighbouring frequencies, refined by bisection on the amplitude half-way
+  between the two sides; it exists for every a1 and for the dead zone.
+
+eq. (12), omega1 = p a1 / (q a1 + r), has two free parameters (the asymptote
+A = p / q and c = r / q); it is fitted by least squares to each reading.
 """
 
 from __future__ import annotations
 
 import math
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from scipy.optimize import curve_fit
 
 from gearsun import _validate, paper
-from gearsun.analysis.bifurcation import stroboscopic_period
+from gearsun.analysis.bifurcation import bifurcation, npsi, stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.simulate import simulate
+from gearsun.store import open_store
+from gearsun.sweep import run_chunks
 
 #: eq. (12) of the paper
 PAPER_EQ12 = paper.EQ12
 
+#: The rule that decides whether a frequency is in the paper's 2T zone.
+ZONE_RULE = "NPSI = 2 (two distinct minima per forcing period) with stroboscopic period 1"
+JUMP_RULE = "largest rise of the periodic amplitude max x between neighbouring frequencies"
 
-def _state(params: ModelParams, backlash: Backlash, settings: dict[str, Any]) -> tuple[int, float]:
-    """Stroboscopic period and max x of the steady state at ``params``."""
+#: The scan of every a1: it holds the zone from its opening (a1 between 25
+#: and 30) to its closing, and the dead zone's amplitude jump (0.470).
+OMEGA_RANGE = (0.25, 0.50)
+N_SCAN = 101
+
+_SETTINGS = {"transient": 300, "record": 100, "rtol": 1e-9, "atol": 1e-11, "npsi_tol": 1e-5}
+
+
+def _state(omega: float, a1: float | None, base: ModelParams, s: dict[str, Any]) -> tuple[int, int, float]:
+    """(stroboscopic period, NPSI, max x) of the steady state from zero initial
+    conditions; the settings are the bifurcation diagrams' (Fig. 4)."""
+    model = Backlash.deadzone() if a1 is None else Backlash.log(a1)
     traj = simulate(
-        params,
-        backlash,
-        periods=settings["record"],
+        base.replace(omega=omega),
+        model,
+        periods=s["record"],
         samples_per_period=0,
-        transient=settings["transient"],
-        rtol=settings["rtol"],
-        atol=settings["atol"],
+        transient=s["transient"],
+        rtol=s["rtol"],
+        atol=s["atol"],
         kinks=False,
     )
+    minima = traj.extrema_x[~traj.extrema_is_max]
     maxima = traj.extrema_x[traj.extrema_is_max]
-    return stroboscopic_period(traj.poincare), float(maxima.max()) if maxima.size else float("nan")
+    amp = float(maxima.max()) if maxima.size else math.nan
+    return stroboscopic_period(traj.poincare), npsi(minima, s["npsi_tol"]), amp
 
 
-def detect_boundary(omega: np.ndarray, periods: np.ndarray, amplitude: np.ndarray) -> tuple[int, str]:
-    """Index i such that the boundary lies in (omega[i], omega[i+1]), and the rule used.
+def in_zone(period: Any, count: Any) -> np.ndarray:
+    """True where a state belongs to the 2T zone: NPSI = 2 and stroboscopic period 1."""
+    return (np.asarray(count) == 2) & (np.asarray(period) == 1)
 
-    ``periods`` are stroboscopic periods (0: not periodic) and ``amplitude``
-    the steady maxima of x on the increasing grid ``omega``.
+
+def zone_runs(flags: Any) -> list[tuple[int, int]]:
+    """First and last index of every run of True in ``flags``, widest first.
 
     Examples
     --------
-    >>> detect_boundary(np.arange(6.0), np.array([1, 2, 2, 2, 1, 1]), np.zeros(6))
-    (3, 'end of the 2T-periodic zone')
+    >>> zone_runs([0, 1, 1, 0, 1, 1, 1, 0])
+    [(4, 6), (1, 2)]
     """
-    two = np.nonzero(periods == 2)[0]
-    if two.size:
-        last = int(two[-1])
-        if last + 1 < omega.size and periods[last + 1] == 1:
-            return last, "end of the 2T-periodic zone"
-    rise = np.diff(amplitude)
+    f = np.asarray(flags, dtype=bool)
+    runs, i = [], 0
+    while i < f.size:
+        if f[i]:
+            j = i
+            while j + 1 < f.size and f[j + 1]:
+                j += 1
+            runs.append((i, j))
+            i = j + 1
+        else:
+            i += 1
+    return sorted(runs, key=lambda r: (r[0] - r[1], r[0]))
+
+
+def detect_jump(amplitude: Any) -> int:
+    """Index i of the largest rise amplitude[i+1] - amplitude[i] (the jump reading).
+
+    Examples
+    --------
+    >>> detect_jump([1.0, 1.01, 1.02, 1.3, 1.31])
+    2
+    """
+    rise = np.diff(np.asarray(amplitude, dtype=float))
     if rise.size == 0 or not np.any(np.isfinite(rise)):
-        raise InputError("no boundary: the sweep is too short or every point failed")
-    return int(np.nanargmax(rise)), "jump of the periodic amplitude"
+        raise InputError("no amplitude jump: the sweep is too short or every point failed")
+    return int(np.nanargmax(rise))
 
 
-def omega1(
-    backlash: Backlash,
-    base: ModelParams | None = None,
-    omega_range: tuple[float, float] = (0.35, 0.5),
-    n_scan: int = 31,
-    resolution: float = 2e-5,
-    transient: int = 400,
-    record: int = 40,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
-) -> dict[str, Any]:
-    """omega1 for one backlash model: a scan over ``omega_range``, then bisection.
+def bisect(inside: Any, a: float, b: float, resolution: float) -> tuple[float, float]:
+    """Shrink [a, b] with ``inside(a) != inside(b)`` to ``resolution``; a point
+    whose integration fails ends the refinement where it stands.
 
-    Returns ``omega1``, the ``rule`` used, the bracket and the scan.
+    Examples
+    --------
+    >>> lo, hi = bisect(lambda w: w < 0.4321, 0.4, 0.5, 1e-6)
+    >>> round(0.5 * (lo + hi), 5)
+    0.4321
     """
-    base = base if base is not None else ModelParams.paper()
-    lo, hi = (_validate.real("omega_range", v, minimum=0.0, strict=True) for v in omega_range)
-    if not lo < hi:
-        raise InputError(f"omega_range must be increasing, got {omega_range}")
-    n_scan = _validate.count("n_scan", n_scan, minimum=3, maximum=10**4)
-    settings = {"transient": transient, "record": record, "rtol": rtol, "atol": atol}
-    grid = np.linspace(lo, hi, n_scan)
-    states = [_state(base.replace(omega=w), backlash, settings) for w in grid]
-    periods = np.array([s[0] for s in states])
-    amp = np.array([s[1] for s in states])
-    i, rule = detect_boundary(grid, periods, amp)
-    a, b = grid[i], grid[i + 1]
-    if rule.startswith("end"):
-
-        def left_side(w: float) -> bool:
-            return _state(base.replace(omega=w), backlash, settings)[0] == 2
-    else:
-        threshold = 0.5 * (amp[i] + amp[i + 1])
-
-        def left_side(w: float) -> bool:
-            return _state(base.replace(omega=w), backlash, settings)[1] < threshold
-
+    left = inside(a)
     while b - a > resolution:
         mid = 0.5 * (a + b)
         try:
-            on_left = left_side(mid)
+            side = inside(mid)
         except SolverError:
             break
-        a, b = (mid, b) if on_left else (a, mid)
-    return {
-        "model": backlash.name,
-        "a1": backlash.a1,
-        "omega1": 0.5 * (a + b),
-        "bracket": [a, b],
-        "rule": rule,
-        "scan_omega": grid.tolist(),
-        "scan_period": periods.tolist(),
-        "scan_max_x": amp.tolist(),
-    }
+        a, b = (mid, b) if side == left else (a, mid)
+    return a, b
+
+
+def _readings_task(
+    a1: float, base: dict[str, float], grid: np.ndarray, resolution: float, settings: dict[str, Any]
+) -> dict[str, np.ndarray]:
+    """Both readings for one a1 (NaN a1: the dead zone). Runs in a worker."""
+    p = ModelParams(**base)
+    model_a1 = None if math.isnan(a1) else float(a1)
+    states = []
+    for w in grid:
+        try:
+            states.append(_state(float(w), model_a1, p, settings))
+        except SolverError:
+            states.append((0, 0, math.nan))
+    period = np.array([s[0] for s in states])
+    count = np.array([s[1] for s in states])
+    amp = np.array([s[2] for s in states])
+    flags = in_zone(period, count)
+    runs = zone_runs(flags)
+    edges = np.full(4, np.nan)  # lower edge bracket, upper edge bracket
+    if runs:
+        i, j = runs[0]
+
+        def zone(w: float) -> bool:
+            per, n, _ = _state(w, model_a1, p, settings)
+            return bool(in_zone(per, n))
+
+        if i > 0:
+            edges[0:2] = bisect(zone, float(grid[i - 1]), float(grid[i]), resolution)
+        if j + 1 < grid.size:
+            edges[2:4] = bisect(zone, float(grid[j]), float(grid[j + 1]), resolution)
+    k = detect_jump(amp)
+    threshold = 0.5 * (amp[k] + amp[k + 1])
+
+    def below(w: float) -> bool:
+        return bool(_state(w, model_a1, p, settings)[2] < threshold)
+
+    jump = np.array(bisect(below, float(grid[k]), float(grid[k + 1]), resolution))
+    pieces = np.array([[grid[a], grid[b]] for a, b in runs], dtype=float).reshape(-1, 2)
+    return {"period": period, "npsi": count, "amplitude": amp, "edges": edges, "jump": jump, "pieces": pieces}
 
 
 def _eq12(a1: np.ndarray, asymptote: float, half: float) -> np.ndarray:
     return asymptote * a1 / (a1 + half)
+
+
+def paper_eq12(a1: Any) -> np.ndarray:
+    """The paper's eq. (12), 0.17 a1 / (0.364 a1 + 5.451)."""
+    a = np.asarray(a1, dtype=float)
+    return PAPER_EQ12["p"] * a / (PAPER_EQ12["q"] * a + PAPER_EQ12["r"])
 
 
 @dataclass(frozen=True)
@@ -146,6 +204,7 @@ class A1Fit:
     half: float
     half_err: float
     rules: list[str] = field(default_factory=list)
+    reading: str = ""
 
     @property
     def p(self) -> float:
@@ -162,6 +221,11 @@ class A1Fit:
         """r of eq. (12) with q = 0.364."""
         return self.half * PAPER_EQ12["q"]
 
+    @property
+    def residuals(self) -> np.ndarray:
+        """Measured minus fitted omega1 at every point."""
+        return self.omega1 - self.predict(self.a1)
+
     def a1_for_error(self, error: float) -> float:
         """The a1 at which omega1 is ``error`` (relative) below the asymptote: c (1 - e) / e."""
         return self.half * (1.0 - error) / error
@@ -171,8 +235,10 @@ class A1Fit:
         return _eq12(np.asarray(a1, dtype=float), self.asymptote, self.half)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``gearsun optimize-a1``."""
+        """The fit's JSON (one reading of ``gearsun optimize-a1 --json``)."""
+        res = self.residuals
         return {
+            "reading": self.reading,
             "p": self.p,
             "q": self.q,
             "r": self.r,
@@ -183,24 +249,25 @@ class A1Fit:
             "p_err": self.asymptote_err * self.q,
             "r_err": self.half_err * self.q,
             "a1_1pct": self.a1_for_error(0.01),
+            "a1_1pct_err": self.half_err * 99.0,
             "a1_01pct": self.a1_for_error(0.001),
+            "a1_01pct_err": self.half_err * 999.0,
+            "rms_residual": float(np.sqrt(np.mean(res**2))),
+            "max_residual": float(np.max(np.abs(res))),
             "points": [
-                {"a1": float(a), "omega1": float(w)} for a, w in zip(self.a1, self.omega1, strict=True)
+                {"a1": float(a), "omega1": float(w), "residual": float(e)}
+                for a, w, e in zip(self.a1, self.omega1, res, strict=True)
             ],
             "rules": self.rules,
-            "paper": PAPER_EQ12,
-            "paper_eq12_error_at_685": paper_eq12_error(685.0),
-            "paper_eq12_error_at_6980": paper_eq12_error(6980.0),
         }
 
 
 def paper_eq12_error(a1: float) -> float:
     """Relative distance of the paper's own eq. (12) from its asymptote at ``a1``."""
-    p, q, r = PAPER_EQ12["p"], PAPER_EQ12["q"], PAPER_EQ12["r"]
-    return 1.0 - (p * a1 / (q * a1 + r)) / (p / q)
+    return 1.0 - float(paper_eq12(a1)) / (PAPER_EQ12["p"] / PAPER_EQ12["q"])
 
 
-def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None) -> A1Fit:
+def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None, reading: str = "") -> A1Fit:
     """Least-squares fit of eq. (12) (scipy.optimize.curve_fit), with standard errors.
 
     Examples
@@ -228,19 +295,267 @@ def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None) -> A
         half=float(popt[1]),
         half_err=float(err[1]),
         rules=list(rules or []),
+        reading=reading,
     )
 
 
-def optimize_a1(
-    a1_values: Any = (20, 40, 60, 100, 150, 250, 420, 685, 1200, 2500, 6980),
+@dataclass(frozen=True)
+class A1Study:
+    """omega1(a1) by both readings, their eq. (12) fits and where the 2T zone closes.
+
+    ``points``: one dict per a1 (its zone's edges and pieces, the jump, the
+    scan); ``zone_fit``: eq. (12) fitted to the zone edge that follows the
+    paper's curve (``zone_edge``: "lower" or "upper"; None with fewer than
+    three a1 that have a zone); ``other_edge_fit``: the same for the other
+    edge; ``jump_fit``: the amplitude-jump reading; ``closes``: the a1
+    bracket in which the zone disappears (None if every a1 had one or none).
+    """
+
+    points: list[dict[str, Any]]
+    zone_fit: A1Fit | None
+    zone_edge: str
+    other_edge_fit: A1Fit | None
+    jump_fit: A1Fit
+    closes: dict[str, Any] | None
+    settings: dict[str, Any]
+
+    @property
+    def fit(self) -> A1Fit:
+        """The paper's reading when it can be fitted, else the jump reading."""
+        return self.zone_fit if self.zone_fit is not None else self.jump_fit
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of ``gearsun optimize-a1``: both readings, the zone's closing, the points."""
+        return {
+            "zone": None if self.zone_fit is None else self.zone_fit.to_dict(),
+            "zone_edge": self.zone_edge,
+            "zone_rule": ZONE_RULE,
+            "other_edge": None if self.other_edge_fit is None else self.other_edge_fit.to_dict(),
+            "jump": self.jump_fit.to_dict(),
+            "jump_rule": JUMP_RULE,
+            "zone_closes": self.closes,
+            "paper": PAPER_EQ12,
+            "paper_eq12_error_at_685": paper_eq12_error(685.0),
+            "paper_eq12_error_at_6980": paper_eq12_error(6980.0),
+            "omega1_points": [{k: v for k, v in p.items() if not k.startswith("scan")} for p in self.points],
+            "settings": self.settings,
+        }
+
+
+def _point(a1: float, res: dict[str, np.ndarray], grid: np.ndarray) -> dict[str, Any]:
+    e = res["edges"]
+    mid = [0.5 * (e[0] + e[1]), 0.5 * (e[2] + e[3])]
+    has_zone = bool(res["pieces"].size)
+    return {
+        "a1": float(a1),
+        "has_zone": has_zone,
+        "zone_lower": float(mid[0]) if has_zone else None,
+        "zone_upper": float(mid[1]) if has_zone else None,
+        "zone_lower_bracket": e[0:2].tolist() if has_zone else None,
+        "zone_upper_bracket": e[2:4].tolist() if has_zone else None,
+        "zone_pieces": res["pieces"].tolist(),
+        "jump": float(0.5 * (res["jump"][0] + res["jump"][1])),
+        "jump_bracket": res["jump"].tolist(),
+        "scan_omega": grid.tolist(),
+        "scan_npsi": res["npsi"].tolist(),
+        "scan_period": res["period"].tolist(),
+        "scan_max_x": res["amplitude"].tolist(),
+    }
+
+
+def _closing(
+    points: list[dict[str, Any]],
+    base: ModelParams,
+    settings: dict[str, Any],
+    executor: Executor | None,
+    workers: int | None,
+    n_local: int = 41,
+    ratio: float = 1.002,
+) -> dict[str, Any] | None:
+    """The a1 bracket (to a factor ``ratio``) in which the zone disappears:
+    bisection in log a1 between the last a1 with a zone and the next without,
+    each probe a scan of ``n_local`` frequencies around the zone's last place
+    (a zone narrower than that scan's step is not seen)."""
+    with_zone = [p for p in points if p["has_zone"]]
+    if not with_zone:
+        return None
+    last = max(with_zone, key=lambda p: p["a1"])
+    later = [p for p in points if p["a1"] > last["a1"] and not p["has_zone"]]
+    if not later:
+        return None
+    lo_a, hi_a = last["a1"], min(p["a1"] for p in later)
+    centre = [v for v in (last["zone_lower"], last["zone_upper"]) if v is not None and math.isfinite(v)]
+    w_lo, w_hi = (min(centre) - 0.01, max(centre) + 0.01) if centre else (0.3, 0.5)
+    local = np.linspace(w_lo, w_hi, n_local)
+
+    def has_zone(a1: float) -> bool:
+        d = bifurcation(
+            Backlash.log(a1),
+            omega=local,
+            base=base,
+            transient=settings["transient"],
+            record=settings["record"],
+            rtol=settings["rtol"],
+            atol=settings["atol"],
+            npsi_tol=settings["npsi_tol"],
+            executor=executor,
+            workers=workers,
+            progress=False,
+        )
+        per = np.array([stroboscopic_period(q) for q in d.poincare])
+        return bool(np.any(in_zone(per, d.npsi)))
+
+    while hi_a / lo_a > ratio:
+        mid = math.sqrt(lo_a * hi_a)
+        lo_a, hi_a = (mid, hi_a) if has_zone(mid) else (lo_a, mid)
+    return {
+        "a1": math.sqrt(lo_a * hi_a),
+        "bracket": [lo_a, hi_a],
+        "omega_scan": [float(w_lo), float(w_hi), n_local],
+        "omega_step": float(local[1] - local[0]),
+    }
+
+
+def omega1_readings(
+    a1_values: Any,
     base: ModelParams | None = None,
-    **omega1_options: Any,
-) -> tuple[A1Fit, list[dict[str, Any]]]:
-    """omega1 for each a1 of the log model, and the fit of eq. (12)."""
+    omega_range: tuple[float, float] = OMEGA_RANGE,
+    n_scan: int = N_SCAN,
+    resolution: float = 2e-5,
+    executor: Executor | None = None,
+    workers: int | None = None,
+    store: str | Path | None = None,
+    progress: bool = True,
+    **settings: Any,
+) -> list[dict[str, Any]]:
+    """Both readings of omega1 for each a1 (``math.nan`` in ``a1_values``: the dead zone).
+
+    One task per a1 on the sweep machinery (executor, store, progress): a
+    scan of ``n_scan`` frequencies, then bisection of the zone's two edges and
+    of the amplitude jump to ``resolution``. ``settings`` override the
+    bifurcation diagrams' transient, record, rtol, atol and npsi_tol.
+    """
+    base = base if base is not None else ModelParams.paper()
+    values = np.asarray(a1_values, dtype=float).ravel()
+    if values.size == 0 or np.any(values[np.isfinite(values)] <= 0) or np.any(np.isinf(values)):
+        raise InputError("a1 values must be positive (NaN for the dead zone)")
+    lo, hi = (_validate.real("omega_range", v, minimum=0.0, strict=True) for v in omega_range)
+    if not lo < hi:
+        raise InputError(f"omega_range must be increasing, got {omega_range}")
+    n_scan = _validate.count("n_scan", n_scan, minimum=3, maximum=10**4)
+    resolution = _validate.real("resolution", resolution, minimum=0.0, strict=True)
+    unknown = set(settings) - set(_SETTINGS)
+    if unknown:
+        raise InputError(f"unknown settings: {', '.join(sorted(unknown))}")
+    s = {**_SETTINGS, **settings}
+    grid = np.linspace(lo, hi, n_scan)
+    tasks = [(float(a), base.to_dict(), grid, resolution, s) for a in values]
+    chunk_store = open_store(
+        store,
+        {
+            "kind": "omega1",
+            "a1": [None if math.isnan(a) else float(a) for a in values],
+            "base": base.to_dict(),
+            "grid": grid.tolist(),
+            "resolution": resolution,
+            "settings": s,
+        },
+    )
+    results, failures = run_chunks(
+        _readings_task,
+        tasks,
+        executor=executor,
+        workers=workers,
+        store=chunk_store,
+        progress=progress,
+        desc="omega1(a1)",
+    )
+    if failures:
+        raise SolverError(f"omega1 failed for a1 = {values[failures[0].index]:g}: {failures[0].message}")
+    return [_point(a, r, grid) for a, r in zip(values, results, strict=True) if r is not None]
+
+
+def omega1(backlash: Backlash, base: ModelParams | None = None, **options: Any) -> dict[str, Any]:
+    """Both readings of omega1 for one model (the log model or the dead zone); see
+    :func:`omega1_readings` for the options."""
+    if backlash.model not in ("log", "deadzone"):
+        raise InputError(f"omega1 is defined for the log model and the dead zone, not {backlash.model}")
+    a1 = math.nan if backlash.model == "deadzone" else float(backlash.a1)
+    point = omega1_readings([a1], base=base, progress=False, **options)[0]
+    point["model"] = backlash.name
+    return point
+
+
+def optimize_a1(
+    a1_values: Any = (
+        20,
+        25,
+        30,
+        40,
+        50,
+        60,
+        80,
+        100,
+        125,
+        150,
+        200,
+        250,
+        300,
+        350,
+        400,
+        420,
+        450,
+        685,
+        1200,
+        6980,
+    ),
+    base: ModelParams | None = None,
+    executor: Executor | None = None,
+    workers: int | None = None,
+    store: str | Path | None = None,
+    progress: bool = True,
+    closing: bool = True,
+    **options: Any,
+) -> A1Study:
+    """omega1 for each a1 of the log model by both readings, the fits of eq. (12)
+    and (``closing``) the a1 at which the 2T zone disappears.
+
+    The zone edge that is the paper's omega1 is the one closer (RMS over the
+    a1 that have a zone) to the paper's own eq. (12).
+    """
     values = _validate.grid("a1_values", a1_values, positive=True)
-    points = [omega1(Backlash.log(float(a)), base=base, **omega1_options) for a in values]
-    fit = fit_omega1(values, [p["omega1"] for p in points], rules=[p["rule"] for p in points])
-    return fit, points
+    base = base if base is not None else ModelParams.paper()
+    points = omega1_readings(
+        values, base=base, executor=executor, workers=workers, store=store, progress=progress, **options
+    )
+    jump = fit_omega1(
+        values, [p["jump"] for p in points], rules=[JUMP_RULE] * len(points), reading="amplitude jump"
+    )
+    zoned = [p for p in points if p["has_zone"]]
+    fits: dict[str, A1Fit | None] = {}
+    distance: dict[str, float] = {}
+    for edge in ("lower", "upper"):
+        pts = [p for p in zoned if p[f"zone_{edge}"] is not None and math.isfinite(p[f"zone_{edge}"])]
+        a = np.array([p["a1"] for p in pts])
+        w = np.array([p[f"zone_{edge}"] for p in pts])
+        distance[edge] = float(np.sqrt(np.mean((w - paper_eq12(a)) ** 2))) if pts else math.inf
+        fits[edge] = (
+            fit_omega1(a, w, rules=[ZONE_RULE] * len(pts), reading=f"2T zone, {edge} edge")
+            if len(pts) >= 3
+            else None
+        )
+    edge = min(distance, key=lambda k: distance[k])
+    other = "upper" if edge == "lower" else "lower"
+    s = {**_SETTINGS, **{k: v for k, v in options.items() if k in _SETTINGS}}
+    settings = {
+        **s,
+        "omega_range": list(options.get("omega_range", OMEGA_RANGE)),
+        "n_scan": options.get("n_scan", N_SCAN),
+        "resolution": options.get("resolution", 2e-5),
+        "edge_rms_to_paper_eq12": distance,
+    }
+    closes = _closing(points, base, s, executor, workers) if closing else None
+    return A1Study(points, fits[edge], edge, fits[other], jump, closes, settings)
 
 
 #: The British spelling, kept as an alias: the CLI command is ``optimize-a1``.

@@ -16,13 +16,23 @@ from typing import Any
 
 import numpy as np
 
-from gearsun import plots
+from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
-from gearsun.analysis.poincare import poincare_section, time_histories
-from gearsun.analysis.spectra import spectrogram, spectrum
+from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
+from gearsun.analysis.spectra import spectrogram, spectrum, wavelet_bandwidth
 from gearsun.params import Backlash, GearPair, ModelParams
-from gearsun.study.compare import PAPER_SECONDS, PAPER_ZONES, compare
-from gearsun.study.optimize_a1 import PAPER_EQ12, optimize_a1
+from gearsun.study import figures as paper_figures
+from gearsun.study.compare import PAPER_ZONES, compare
+from gearsun.study.optimize_a1 import JUMP_RULE, PAPER_EQ12, ZONE_RULE, omega1, optimize_a1
+from gearsun.study.probes import PROBE_STARTS, paper_algorithm_cost, zone_probe
+from gearsun.study.uncertainty import SIGNIFICANCE, compare_values, dimension_convergence
+
+#: The a1 of the paper's Fig. 7 panels.
+FIG7_A1 = (60.0, 420.0, 685.0, 6980.0)
+#: A frequency inside log a1 = 60's 2T zone, for the figure of its motion.
+ZONE_OMEGA = 0.40
+#: Fig. 9's window from zero initial conditions, forcing periods.
+FIG9_PERIODS = 120
 
 
 @dataclass(frozen=True)
@@ -41,12 +51,13 @@ class Resolution:
     @classmethod
     def full(cls) -> Resolution:
         """The paper's resolution: 500 x 500 maps."""
-        return cls(500, 500, 500, (20, 30, 45, 60, 100, 150, 250, 420, 685, 1200, 2500, 6980), 41, 10000, 300)
+        a1 = (20, 25, 30, 40, 50, 60, 80, 100, 125, 150, 200, 250, 300, 350, 400, 420, 450, 685, 1200, 6980)
+        return cls(500, 500, 500, a1, 101, 10000, 300)
 
     @classmethod
     def quick(cls) -> Resolution:
         """Minutes on two cores."""
-        return cls(46, 21, 90, (20, 40, 60, 150, 685, 6980), 21, 3000, 60)
+        return cls(46, 21, 90, (20, 30, 60, 100, 150, 250, 350, 420, 450, 685, 6980), 51, 3000, 60)
 
 
 DEADZONE = Backlash.deadzone()
@@ -119,6 +130,7 @@ def reproduce(
     gear = GearPair.paper()
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
+    n_a1 = len(res.a1_values)
     # Weights: each step's seconds per unit of work (map point, diagram point,
     # Poincare point, a1 scan point) as measured on the quick run on 2 cores,
     # 2026-12-15; the estimate then scales with how fast this machine runs.
@@ -127,7 +139,7 @@ def reproduce(
             ("Fig. 2, the backlash characteristics", 0.0),
             (
                 "Figs. 3-4 and the comparison: maps and bifurcation diagrams of five models",
-                5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega),
+                5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega) + 60.0,
             ),
             (
                 "Fig. 5, time histories, spectra and Poincare sections at omega = 1.05",
@@ -135,18 +147,17 @@ def reproduce(
             ),
             ("Fig. 6, wavelet spectrograms", 4.0),
             ("Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980", 0.45 * res.fig7_omega),
-            ("the a1 optimisation (eq. 12)", 0.26 * len(res.a1_values) * res.a1_scan),
+            ("the a1 optimisation: the 2T zone and eq. (12)", 0.04 * n_a1 * (res.a1_scan + 36) + 40.0),
             ("Fig. 8, Poincare sections and correlation dimensions", 0.0013 * res.corrdim_points),
             ("Fig. 9, time histories", 3.0),
+            ("what explains the differences: probes of the chaotic zones and of the paper's algorithm", 30.0),
             ("report.md", 0.0),
         ],
         progress,
     )
 
-    # Fig. 2: the characteristics
     steps.next()
-    for tag, model in (("a", Backlash.cubic()), ("b", Backlash.modcubic()), ("c", Backlash.log(10.0))):
-        plots.backlash_figure([model], figs / f"fig2{tag}.png")
+    paper_figures.fig2(figs / "fig2.png")
 
     # Fig. 3 and 4, and the comparison: maps and bifurcation diagrams of every model
     steps.next()
@@ -163,14 +174,14 @@ def reproduce(
         progress=progress,
         workers=workers,
     )
-    cmp.plot(figs / "fig3-maps.png")
+    cmp.plot(figs / "fig3.png")
     for m in cmp.maps.values():
-        m.plot(path=figs / f"fig3-{m.backlash.slug}.png")
         m.save(out / f"map-{m.backlash.slug}.npz")
     for d in cmp.diagrams.values():
         d.save(out / f"bifurcation-{d.backlash.slug}.npz")
-        if d.backlash in (DEADZONE, LOG60, LOG685):
-            d.plot(figs / f"fig4-{d.backlash.slug}.png")
+    paper_figures.bifurcation_panels(
+        [cmp.diagrams[m.name] for m in (DEADZONE, LOG60, LOG685)], figs / "fig4.png", cols=3
+    )
     numbers["comparison"] = cmp.to_dict()
 
     sections: dict[tuple[float, Backlash], tuple[Any, Any]] = {}
@@ -178,32 +189,43 @@ def reproduce(
     def section(w: float, model: Backlash) -> tuple[Any, Any]:
         """Poincaré section and its dimension, computed once for Figs. 5 and 8."""
         if (w, model) not in sections:
-            s = poincare_section(base.replace(omega=w), model, n_points=res.corrdim_points)
-            sections[w, model] = (s, s.correlation_dimension())
-        return sections[w, model]
+            sec = poincare_section(base.replace(omega=w), model, n_points=res.corrdim_points)
+            conv = dimension_convergence(sec.points)
+            sections[w, model] = (sec, sec.correlation_dimension(), conv)
+        return sections[w, model][:2]
 
     # Fig. 5: time histories, spectra, Poincaré sections at omega = 1.05
     steps.next()
-    p105 = base.replace(omega=1.05)
-    plots.time_history_figure(time_histories(p105, [DEADZONE, LOG60], periods=20), figs / "fig5a.png")
-    plots.spectrum_figure([spectrum(p105, m, window=350) for m in (DEADZONE, LOG60)], figs / "fig5b.png")
-    secs, dims = zip(*(section(1.05, m) for m in (DEADZONE, LOG60)), strict=True)
-    plots.poincare_figure(list(secs), figs / "fig5c.png", list(dims))
-    err60 = abs(dims[1].value - dims[0].value) / dims[0].value
+    p105 = base.replace(omega=paper.OMEGA)
+    secs, dims = zip(*(section(paper.OMEGA, m) for m in (DEADZONE, LOG60)), strict=True)
+    paper_figures.fig5(
+        time_histories(p105, [DEADZONE, LOG60], periods=20),
+        [spectrum(p105, m, window=350) for m in (DEADZONE, LOG60)],
+        list(secs),
+        list(dims),
+        figs / "fig5.png",
+    )
+    c60 = [sections[paper.OMEGA, m][2] for m in (DEADZONE, LOG60)]
+    err60 = compare_values(c60[1]["value"], c60[1]["uncertainty"], c60[0]["value"], c60[0]["uncertainty"])
 
     # Fig. 6: wavelet spectrograms
     steps.next()
-    bands = {}
-    for tag, model in (("a", DEADZONE), ("b", LOG60), ("c", Backlash.log(370.0)), ("d", LOG685)):
+    bands, grams = {}, []
+    for model in (DEADZONE, LOG60, Backlash.log(370.0), LOG685):
         sg = spectrogram(p105, model, window=400, n=res.wavelet_n)
-        sg.plot(figs / f"fig6{tag}.png")
-        bands[model.name] = sg.active_band()
+        grams.append(sg)
+        bands[model.name] = {"harmonic": sg.harmonic_band(), "ten_percent": sg.active_band()}
+    paper_figures.fig6(grams, figs / "fig6.png")
     numbers["wavelet_bands"] = bands
+    numbers["wavelet"] = {
+        "wavelet": grams[0].settings["wavelet"],
+        "bandwidth": wavelet_bandwidth(grams[0].settings["wavelet"]),
+    }
 
     # Fig. 7: bifurcation diagrams over omega for a series of a1
     steps.next()
-    for a1 in (60.0, 420.0, 685.0, 6980.0):
-        d = bifurcation(
+    fig7 = [
+        bifurcation(
             Backlash.log(a1),
             omega=np.linspace(0.3, 0.6, res.fig7_omega),
             base=base,
@@ -211,39 +233,74 @@ def reproduce(
             progress=progress,
             workers=workers,
         )
-        d.plot(figs / f"fig7-a1-{a1:g}.png")
+        for a1 in FIG7_A1
+    ]
+    paper_figures.bifurcation_panels(fig7, figs / "fig7.png", cols=2)
 
-    # a1 optimisation (eq. 12)
+    # a1 optimisation: the 2T zone's edges, eq. (12), the zone's closing
     steps.next()
-    fit, points = optimize_a1(res.a1_values, base=base, n_scan=res.a1_scan)
-    plots.a1_fit_figure(fit, figs / "fig7-omega1-fit.png")
-    numbers["a1_fit"] = fit.to_dict()
-    numbers["omega1_points"] = points
+    study = optimize_a1(
+        res.a1_values,
+        base=base,
+        n_scan=res.a1_scan,
+        store=store / "omega1",
+        progress=progress,
+        workers=workers,
+    )
+    plots.a1_fit_figure(study, figs / "omega1-fit.png")
+    dz_scan = omega1(DEADZONE, base=base, n_scan=res.a1_scan, workers=workers)
+    log60_scan = next(p for p in study.points if p["a1"] == 60.0)
+    example = time_histories(base.replace(omega=ZONE_OMEGA), [DEADZONE, LOG60], periods=4, transient=300)
+    paper_figures.zone_figure(example, [dz_scan, log60_scan], [DEADZONE, LOG60], figs / "zone-2T.png")
+    numbers["a1_study"] = study.to_dict()
+    numbers["deadzone_omega1"] = {k: v for k, v in dz_scan.items() if not k.startswith("scan")}
 
     # Fig. 8: Poincaré sections and correlation dimensions at 1.05 and 1.4
     steps.next()
-    fig8 = {}
+    fig8, fig8_sections = {}, {}
     for w in (1.05, 1.4):
         s, d = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
-        plots.poincare_figure(list(s), figs / f"fig8-omega{w:g}.png", list(d))
-        fig8[w] = {m.name: dd.to_dict() for m, dd in zip((DEADZONE, LOG685, LOG6980), d, strict=True)}
-        fig8[w]["error_685"] = abs(d[1].value - d[0].value) / d[0].value
-        fig8[w]["error_6980"] = abs(d[2].value - d[0].value) / d[0].value
+        fig8_sections[w] = (list(s), list(d))
+        conv = [sections[w, m][2] for m in (DEADZONE, LOG685, LOG6980)]
+        fig8[w] = {m.name: c for m, c in zip((DEADZONE, LOG685, LOG6980), conv, strict=True)}
+        for key, c in (("685", conv[1]), ("6980", conv[2])):
+            fig8[w][f"vs_{key}"] = compare_values(
+                c["value"], c["uncertainty"], conv[0]["value"], conv[0]["uncertainty"]
+            )
+    paper_figures.fig8(fig8_sections, figs / "fig8.png")
     numbers["corrdim"] = {f"{k:g}": v for k, v in fig8.items()}
 
-    # Fig. 9: time histories, dead zone against log a1 = 685 and 6980
+    # Fig. 9: from zero initial conditions, where the curves still agree
     steps.next()
-    for a1, tag in ((685.0, "a"), (6980.0, "b")):
+    panels, seps = [], {}
+    for a1 in (685.0, 6980.0):
         for w in (1.05, 1.4, 0.7):
-            trajs = time_histories(
-                base.replace(omega=w), [DEADZONE, Backlash.log(a1)], periods=20, transient=200
-            )
-            plots.time_history_figure(trajs, figs / f"fig9{tag}-omega{w:g}.png")
+            p = base.replace(omega=w)
+            trajs = time_histories(p, [DEADZONE, Backlash.log(a1)], periods=FIG9_PERIODS, transient=0)
+            sep = separation_time(trajs[0], trajs[1], 0.05) / p.period
+            seps[f"{a1:g} at {w:g}"] = sep
+            panels.append((trajs, sep))
+    paper_figures.fig9(panels, figs / "fig9.png")
+    numbers["fig9_separation_periods"] = seps
+
+    # what explains the differences
+    steps.next()
+    margin = cmp.settings["margin"]
+    lopts = cmp.settings["lyapunov"]
+    probes = {
+        "upper_zone_edge": zone_probe(DEADZONE, base, np.arange(1.50, 1.661, 0.02), margin=margin, **lopts),
+        "third_zone": zone_probe(DEADZONE, base, np.arange(0.74, 0.821, 0.02), margin=margin, **lopts),
+        "paper_algorithm": {
+            m.name: paper_algorithm_cost(m, base, cmp.settings["omega"], cmp.settings["f_e"])
+            for m in (DEADZONE, LOG685)
+        },
+    }
+    numbers["probes"] = probes
 
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
     (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=_json))
-    report = _report(gear, base, cmp, fit, points, err60, dims, bands, fig8, res, numbers["seconds"], quick)
+    report = _report(gear, base, cmp, study, err60, c60, bands, fig8, seps, probes, numbers, res, quick)
     path = out / "report.md"
     path.write_text(report)
     return path
@@ -257,32 +314,112 @@ def _json(o: Any) -> Any:
     return str(o)
 
 
+def _pm(c: dict[str, Any], digits: int = 3) -> str:
+    return f"{c['value']:.{digits}f} ± {c['uncertainty']:.{digits}f}"
+
+
+def _rel(c: dict[str, Any]) -> str:
+    star = " (significant)" if c["significant"] else " (not significant)"
+    return f"{100 * abs(c['relative']):.2f} ± {100 * c['relative_sigma']:.2f} %{star}"
+
+
+def _probe_text(probe: list[dict[str, Any]]) -> tuple[str, str]:
+    """(omegas where zero initial conditions are chaotic, omegas where only another start is)."""
+    zero = [p["omega"] for p in probe if p["zero_start_chaotic"]]
+    other = [p["omega"] for p in probe if any(p["chaotic"][1:]) and not p["zero_start_chaotic"]]
+    return ", ".join(f"{w:.2f}" for w in zero) or "none", ", ".join(f"{w:.2f}" for w in other) or "none"
+
+
+def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> list[str]:
+    lo = cmp.settings["lyapunov"]
+    bo = cmp.settings["bifurcation"]
+    st = study.settings
+    wav = numbers["wavelet"]
+    return [
+        "## Methods",
+        "",
+        "- **Model**: eq. (5) with the parameters of Table 2 (below), zero initial conditions "
+        "x0 = 0, x0' = 0 everywhere, as in the paper. The dead zone (eq. 6) is integrated exactly, region by "
+        "region (every kink |x| = 1 root-located; free flight in closed form; contact phases from a Floquet "
+        "basis); the smooth models (eqs. 7-10) adaptively with SUNDIALS.",
+        f"- **Lyapunov exponents (Fig. 3, the comparison)**: the paper uses the two-trajectory method of eq. "
+        f"(11), renormalised every period. The maps here use the tangent method with early stop (`method="
+        f"{lo['method']}`, `early_stop={lo['early_stop']}`: once the stroboscopic point repeats with period "
+        f"k <= 16 to 1e-8, the exponent is the Floquet exponent of that orbit's monodromy matrix), "
+        f"`solver={lo['solver']}` (ARKODE Dormand-Prince 5(4) for the smooth models; the dead zone's exact "
+        f"path ignores it), rtol {lo['rtol']:g}, atol {lo['atol']:g}, 200 transient + 300 averaging periods. "
+        "On periodic points the two methods agree to 1e-5 (the package's tests); on chaotic points any two "
+        "correct computations differ by the finite-time scatter measured below. The cost comparison with the "
+        "paper's timings uses the paper's own algorithm (last section).",
+        f"- **Grids**: maps {res.map_omega} x {res.map_fe} over omega 0.2-2.0, F_e 0-0.4 (the paper: "
+        f"500 x 500); bifurcation diagrams {res.bif_omega} frequencies over 0.2-2.0 at F_e = 0.1; Fig. 7 "
+        f"{res.fig7_omega} frequencies over 0.3-0.6.",
+        f"- **Bifurcation and NPSI diagrams**: {bo['transient']} transient periods, then the extrema of x "
+        "over "
+        f"{bo['record']} periods as roots of x' = 0 located by the solver (rtol 1e-9). NPSI is the paper's "
+        "number of phase-stream intersections: the crossings of x' = 0 from negative to positive (the "
+        "minima), "
+        f"counted as distinct values within 1e-5 over the record window; NPSI > {cmp.settings['npsi_chaos']} "
+        "counts as irregular.",
+        f"- **Correlation dimension**: Grassberger-Procaccia sum (scipy cKDTree) of {res.corrdim_points} "
+        "stroboscopic points after 200 transient periods, 40 log-spaced radii, the fitted scaling region the "
+        "10 consecutive radii with C(r) in (1e-4, 0.1) whose local slopes vary least. Uncertainty: the "
+        "larger "
+        "of the fit's standard error and the local slopes' spread, combined in quadrature with the change "
+        "from the first half of the points.",
+        f"- **Wavelet (Fig. 6)**: PyWavelets' complex Morlet `{wav['wavelet']}`, a Gaussian-windowed complex "
+        "exponential. The paper says a Gaussian wavelet; the complex Morlet is that Gaussian window with a "
+        "carrier, whose modulus gives the power without the real wavelet's oscillation. n = 2^11 samples "
+        "over 400 forcing periods. Band of the harmonics: the time-averaged power inside the cone of "
+        f"influence, the forcing line and its multiples left out (within {2 * wav['bandwidth']:.2f} k of "
+        "k omega, twice the wavelet's relative bandwidth) and half an octave at each end of the frequency "
+        "grid; the band runs from the lowest to the highest frequency below the forcing line with at least a "
+        "quarter of the largest power left (half its amplitude).",
+        f"- **The 2T zone and omega1**: a frequency is in the paper's 2T zone when {ZONE_RULE}; per a1, a "
+        f"scan of {st['n_scan']} frequencies over {st['omega_range'][0]:g}-{st['omega_range'][1]:g}; the "
+        "widest run of such points is the zone, and both edges are refined by bisection to "
+        f"{st['resolution']:g}. The second reading is the {JUMP_RULE}, refined the same way. eq. (12) "
+        "is fitted by least squares (scipy curve_fit) with its two free parameters, the asymptote p/q and "
+        "r/q; p and r are quoted with q fixed at the paper's 0.364.",
+        "- **Detection rules and uncertainties**: a point is chaotic when lambda > 0. The scatter of one "
+        "finite-time exponent is the standard deviation over 6 starts x0 = 0, 1e-4, ..., 5e-4 computed as a "
+        f"map point is; the maps' decided accuracy leaves out points within {cmp.settings['margin']:.3g} "
+        f"(= {SIGNIFICANCE:g} x the dead zone's largest scatter) of zero. A difference is significant when "
+        "it "
+        f"exceeds {SIGNIFICANCE:g} combined standard uncertainties. Trajectories separate when |x_a - x_b| > "
+        f"{cmp.settings['separation_tol']:g}, from zero initial conditions; times in forcing periods T.",
+        "",
+    ]
+
+
 def _report(
     gear: GearPair,
     base: ModelParams,
     cmp: Any,
-    fit: Any,
-    points: list[dict[str, Any]],
-    err60: float,
-    dims: list[Any],
+    study: Any,
+    err60: dict[str, Any],
+    c60: list[dict[str, Any]],
     bands: dict[str, Any],
     fig8: dict[float, Any],
+    seps: dict[str, float],
+    probes: dict[str, Any],
+    numbers: dict[str, Any],
     res: Resolution,
-    seconds: float,
     quick: bool,
 ) -> str:
     rows = {r["model"]: r for r in cmp.rows}
     dz = rows[DEADZONE.name]
-    f = fit.to_dict()
+    zone = study.to_dict()
+    zf, jf = zone["zone"], zone["jump"]
+    seconds = numbers["seconds"]
     lines = [
         '# gearsun: reproduction of "Modelling of the gear backlash"',
         "",
         f"Made by `gearsun reproduce{' --quick' if quick else ''}` in {seconds:.0f} s on "
         f"{platform.node() or 'this machine'} ({platform.machine()}, Python {platform.python_version()}), "
-        f"{time.strftime('%Y-%m-%d %H:%M %Z')}. Maps {res.map_omega} x {res.map_fe} (omega x F_e), "
-        f"bifurcation diagrams {res.bif_omega} frequencies, {res.corrdim_points} Poincaré points. "
-        "Every number is ours unless the column says paper.",
+        f"{time.strftime('%Y-%m-%d %H:%M %Z')}. Every number is ours unless the column says paper.",
         "",
+        *_methods(cmp, study, res, numbers),
         "## Parameters (Table 2, section 2.1)",
         "",
         "| quantity | gearsun | paper |",
@@ -295,13 +432,37 @@ def _report(
         "",
         "## Fig. 2: the backlash characteristics",
         "",
-        "![cubic](figures/fig2a.png) ![modified cubic](figures/fig2b.png) ![log a1 = 10](figures/fig2c.png)",
+        "![Fig. 2](figures/fig2.png)",
+        "",
+        "*f(x) of the dead zone (red) against (a) the cubic, (b) the modified cubic, (c) the log model with "
+        "a1 = 10 (navy).*",
         "",
         "## Fig. 3: Lyapunov maps and the comparison of the models",
         "",
-        "![maps](figures/fig3-maps.png)",
+        "![Fig. 3](figures/fig3.png)",
+        "",
+        "*Largest exponent over (omega, F_e) from zero initial conditions, one colour scale, the zero "
+        "contour "
+        "in black: (a) dead zone, (b) cubic, (c) modified cubic, (d) log a1 = 60, (e) log a1 = 685. "
+        "Exponents by the tangent method with early stop and ERK for the smooth models (Methods), not the "
+        "paper's two-trajectory eq. (11); the same exponents on periodic points, within the scatter below on "
+        "chaotic ones.*",
         "",
         cmp.table(),
+        "",
+        "The scatter of one map point's exponent (6 starts, computed as the maps compute a point):",
+        "",
+        "| model | lambda at omega = 1.05 | lambda at omega = 1.4 |",
+        "|---|---|---|",
+    ]
+    for name, r in rows.items():
+        lam = r["lambda"]
+        cells = [f"{lam[k]['mean']:.4f} ± {lam[k]['std']:.4f}" for k in ("1.05", "1.4")]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    up_zero, up_other = _probe_text(probes["upper_zone_edge"])
+    third_zero, third_other = _probe_text(probes["third_zone"])
+    starts = ", ".join(f"{v:g}" for v in PROBE_STARTS[1:])
+    lines += [
         "",
         "| quantity | gearsun | paper |",
         "|---|---|---|",
@@ -309,93 +470,242 @@ def _report(
         f"{_zones(PAPER_ZONES['map'])} |",
         f"| same, from the bifurcation diagram (NPSI > {cmp.settings['npsi_chaos']}) | "
         f"{_zones(dz['zones_bifurcation'])} | {_zones(PAPER_ZONES['bifurcation'])} |",
-    ]
-    for name, r in rows.items():
-        paper_s = PAPER_SECONDS.get(r["family"])
-        lines.append(
-            f"| map CPU time, {name} ({res.map_omega} x {res.map_fe}) | {r['cpu_seconds']:.1f} s | "
-            f"{'-' if paper_s is None else f'{paper_s:,.0f} s (500 x 500)'} |"
-        )
-    ratio = rows[LOG685.name]["cpu_seconds"] / dz["cpu_seconds"]
-    lines += [
-        f'| log a1 = 685 time / dead zone time | {ratio:.2f} | about 1/4 ("nearly four times" faster) |',
+        "",
+        "Where the zones differ, probed with the dead zone at F_e = 0.1 from zero initial conditions and "
+        "from "
+        f"x0 = {starts} (v0 = 0): over omega = 1.50-1.66 (step 0.02) it is chaotic from zero at {up_zero}, "
+        "and "
+        f"chaotic only from another start at {up_other}; over 0.74-0.82 chaotic from zero at {third_zero}, "
+        f"and only from another start at {third_other}.",
         "",
         "## Fig. 4: bifurcation and NPSI diagrams (F_e = 0.1)",
         "",
-        f"![dead zone](figures/fig4-{DEADZONE.slug}.png) ![log 60](figures/fig4-{LOG60.slug}.png) "
-        f"![log 685](figures/fig4-{LOG685.slug}.png)",
+        "![Fig. 4](figures/fig4.png)",
         "",
-        "## Fig. 5: omega = 1.05, dead zone (red) and log a1 = 60 (navy)",
+        "*Steady-state maxima (navy) and minima (red) of x, NPSI below (ticks 1, 2, 4, 8; irregular motion "
+        "at "
+        "the top): (a) dead zone, (b) log a1 = 60, (c) log a1 = 685.*",
         "",
-        "![time histories](figures/fig5a.png) ![spectra](figures/fig5b.png) ![Poincaré](figures/fig5c.png)",
+        "## Fig. 5: omega = 1.05",
+        "",
+        "![Fig. 5](figures/fig5.png)",
+        "",
+        "*(a) Time histories over 20 periods after 200, (b) amplitude spectra over 350 periods, (c) Poincaré "
+        f"sections with their correlation dimensions: {plots.color_caption([DEADZONE, LOG60])}.*",
         "",
         "| quantity | gearsun | paper |",
         "|---|---|---|",
-        f"| correlation dimension, dead zone | {dims[0].value:.3f} ± {dims[0].uncertainty:.3f} | - |",
-        f"| relative error of the dimension, log a1 = 60 | {100 * err60:.1f} % | about 3.5 % |",
+        f"| correlation dimension, dead zone | {_pm(c60[0])} | - |",
+        f"| correlation dimension, log a1 = 60 | {_pm(c60[1])} | - |",
+        f"| relative difference of the dimension, log a1 = 60 | {_rel(err60)} | about 3.5 % |",
         "",
         "## Fig. 6: wavelet spectrograms at omega = 1.05",
         "",
-        "![a](figures/fig6a.png) ![b](figures/fig6b.png) ![c](figures/fig6c.png) ![d](figures/fig6d.png)",
+        "![Fig. 6](figures/fig6.png)",
         "",
-        "| model | band with time-averaged power >= 10 % of its peak (units of omega) | paper |",
-        "|---|---|---|",
-        f"| dead zone | ({bands[DEADZONE.name][0]:.3f}, {bands[DEADZONE.name][1]:.3f}) | (0.082, 0.657) |",
-        f"| log a1 = 60 | ({bands[LOG60.name][0]:.3f}, {bands[LOG60.name][1]:.3f}) | (0.167, 0.669) |",
-        f"| log a1 = 685 | ({bands[LOG685.name][0]:.3f}, {bands[LOG685.name][1]:.3f}) | (0.084, 0.669) |",
+        "*Wavelet power over time and frequency (units of omega): (a) dead zone, (b) log a1 = 60, (c) log "
+        "a1 = 370, (d) log a1 = 685.*",
         "",
-        "## Fig. 7 and section 3.3: the coefficient a1",
+        "| model | band of the harmonics (units of omega) | all power >= 10 % of the peak | paper |",
+        "|---|---|---|---|",
+    ]
+    paper_bands = {
+        DEADZONE.name: "(0.082, 0.657)",
+        LOG60.name: "(0.167, 0.669)",
+        LOG685.name: "(0.084, 0.669)",
+    }
+    for name, b in bands.items():
+        h, t = b["harmonic"], b["ten_percent"]
+        lines.append(
+            f"| {name} | ({h[0]:.3f}, {h[1]:.3f}) | ({t[0]:.3f}, {t[1]:.3f}) | {paper_bands.get(name, '-')} |"
+        )
+    lines += [
         "",
-        "![a1 60](figures/fig7-a1-60.png) ![a1 420](figures/fig7-a1-420.png) "
-        "![a1 685](figures/fig7-a1-685.png) ![a1 6980](figures/fig7-a1-6980.png)",
+        "The 10 %-of-peak band runs from the bottom of the frequency grid to past the forcing line for every "
+        "model (the chaotic response is broadband), so it cannot tell the models apart; the band of the "
+        "harmonics (Methods) can. Its ends are read from one 400-period window of a chaotic motion, itself a "
+        "finite-time sample.",
         "",
-        "![omega1 fit](figures/fig7-omega1-fit.png)",
+        "## Fig. 7: bifurcation diagrams over omega for a1 = 60, 420, 685, 6980",
         "",
-        f"Detection rule: {points[0]['rule']} for "
-        f"{sum(p['rule'] == points[0]['rule'] for p in points)} of {len(points)} values of a1 "
-        "(see `gearsun.study.optimize_a1`); the boundary is refined by bisection to 2e-5 in omega.",
+        "![Fig. 7](figures/fig7.png)",
         "",
-        "| quantity | gearsun | paper |",
-        "|---|---|---|",
-        f"| p (q fixed at 0.364) | {f['p']:.4f} ± {f['p_err']:.4f} | {PAPER_EQ12['p']} |",
-        f"| q | {f['q']} (fixed: the form has two free parameters) | {PAPER_EQ12['q']} |",
-        f"| r | {f['r']:.4f} ± {f['r_err']:.4f} | {PAPER_EQ12['r']} |",
-        f"| asymptote p/q | {f['asymptote']:.4f} ± {f['asymptote_err']:.4f} | {PAPER_EQ12['asymptote']} |",
-        f"| a1 for 1 % below the asymptote | {f['a1_1pct']:.0f} | {PAPER_EQ12['a1_1pct']:.0f} |",
-        f"| a1 for 0.1 % below the asymptote | {f['a1_01pct']:.0f} | {PAPER_EQ12['a1_01pct']:.0f} |",
-        f"| the paper's eq. (12) at a1 = 685, below its asymptote | - | "
-        f"{100 * f['paper_eq12_error_at_685']:.2f} % (not 1 %) |",
-        f"| the paper's eq. (12) at a1 = 6980, below its asymptote | - | "
-        f"{100 * f['paper_eq12_error_at_6980']:.2f} % (not 0.1 %) |",
+        "*Maxima (navy) and minima (red) of x with NPSI below, log model: (a) a1 = 60, (b) a1 = 420, (c) "
+        "a1 = 685, (d) a1 = 6980.*",
         "",
-        "| a1 | omega1 | rule |",
-        "|---|---|---|",
-        *[f"| {p['a1']:g} | {p['omega1']:.5f} | {p['rule']} |" for p in points],
+        "## Section 3.3: the 2T zone, omega1 and eq. (12)",
+        "",
+        "![the 2T zone](figures/zone-2T.png)",
+        "",
+        f"*What the paper calls 2T-periodic: (a) x over four forcing periods at omega = {ZONE_OMEGA:g} after "
+        "300, (b) the phase portraits with the stroboscopic points (circles) and the minima on x' = 0 "
+        "(crosses), (c) NPSI and (d) the stroboscopic period over omega: "
+        f"{plots.color_caption([DEADZONE, LOG60])}.*",
+        "",
+        "In the zone the log model's motion is T-periodic (one stroboscopic point, period 1) with two "
+        "distinct "
+        "minima per period, a loop in the phase portrait: NPSI = 2. It is not a period doubling of the "
+        "stroboscopic map, which is why a search for period 2 finds nothing; it is what the paper's NPSI "
+        "diagrams show as 2 and its text calls 2T-periodic. The dead zone has NPSI = 1 over the whole scan.",
+        "",
+        "| a1 | 2T zone: lower edge | upper edge | all runs on the scan | amplitude jump |",
+        "|---|---|---|---|---|",
+    ]
+    for p in zone["omega1_points"]:
+        runs = ", ".join(f"({a:.3f}, {b:.3f})" for a, b in p["zone_pieces"]) or "none"
+        lo_e = _fmt(p["zone_lower"], 5) if p["has_zone"] else "-"
+        hi_e = _fmt(p["zone_upper"], 5) if p["has_zone"] else "-"
+        lines.append(f"| {p['a1']:g} | {lo_e} | {hi_e} | {runs} | {p['jump']:.5f} |")
+    dist = zone["settings"]["edge_rms_to_paper_eq12"]
+    edge = zone["zone_edge"]
+    other = "upper" if edge == "lower" else "lower"
+    closes = zone["zone_closes"]
+    if closes:
+        closing = (
+            f"disappears at a1 = {closes['a1']:.1f} (bisection between {closes['bracket'][0]:.1f} and "
+            f"{closes['bracket'][1]:.1f}; a zone narrower than {closes['omega_step']:.1e} in omega is not "
+            'seen), against the paper\'s "around 450" (and 420, where it sees it vanish from 0.4-0.5).'
+        )
+    else:
+        closing = "does not close within the scanned a1."
+    lines += [
+        "",
+        f"The {edge} edge follows the paper's eq. (12) (RMS distance {dist[edge]:.4f}, against "
+        f"{dist[other]:.4f} for the {other} edge): it is the paper's omega1. The zone {closing}",
+        "",
+        "![omega1 fit](figures/omega1-fit.png)",
+        "",
+        "*omega1 against a1 (log axis) by each reading with its fit of eq. (12), the paper's eq. (12) "
+        "dashed, "
+        "the a1 where the zone closes dotted; residuals below.*",
+        "",
+        "| quantity | 2T zone (the paper's reading) | amplitude jump | paper |",
+        "|---|---|---|---|",
+    ]
+
+    def both(key: str, fmt: str, err: str | None = None) -> str:
+        out = []
+        for f in (zf, jf):
+            if f is None:
+                out.append("-")
+            elif err is None:
+                out.append(format(f[key], fmt))
+            else:
+                out.append(f"{format(f[key], fmt)} ± {format(f[err], fmt)}")
+        return " | ".join(out)
+
+    lines += [
+        f"| p (q fixed at 0.364) | {both('p', '.4f', 'p_err')} | {PAPER_EQ12['p']} |",
+        f"| r | {both('r', '.3f', 'r_err')} | {PAPER_EQ12['r']} |",
+        f"| asymptote p/q | {both('asymptote', '.4f', 'asymptote_err')} | {PAPER_EQ12['asymptote']} |",
+        f"| a1 for 1 % below the asymptote | {both('a1_1pct', '.0f', 'a1_1pct_err')} | "
+        f"{PAPER_EQ12['a1_1pct']:.0f} |",
+        f"| a1 for 0.1 % below the asymptote | {both('a1_01pct', '.0f', 'a1_01pct_err')} | "
+        f"{PAPER_EQ12['a1_01pct']:.0f} |",
+        f"| RMS residual | {both('rms_residual', '.4f')} | - |",
+        f"| largest residual | {both('max_residual', '.4f')} | - |",
+        f"| points fitted | {len(zf['points']) if zf else 0} | {len(jf['points'])} | - |",
+        f"| dead zone's amplitude jump | - | {numbers['deadzone_omega1']['jump']:.5f} | 0.467 (asymptote) |",
+        "",
+        f"The paper's own eq. (12) is {100 * zone['paper_eq12_error_at_685']:.2f} % below its asymptote at "
+        f"a1 = 685 and {100 * zone['paper_eq12_error_at_6980']:.2f} % at 6980, not 1 % and 0.1 %: by its "
+        "own form the 1 % point is 99 r/q = 1483, so the a1 for 1 % above compares with 1483 as much as "
+        "with 685.",
         "",
         "## Fig. 8: Poincaré sections and correlation dimensions",
         "",
-        "![1.05](figures/fig8-omega1.05.png) ![1.4](figures/fig8-omega1.4.png)",
+        "![Fig. 8](figures/fig8.png)",
         "",
-        "| quantity | gearsun | paper |",
-        "|---|---|---|",
-        f"| dimension error, log a1 = 685, omega = 1.05 | {100 * fig8[1.05]['error_685']:.2f} % | 0.4 % |",
-        f"| dimension error, log a1 = 685, omega = 1.4 | {100 * fig8[1.4]['error_685']:.2f} % | 0.9 % |",
-        f"| dimension, log a1 = 6980, omega = 1.05 | {fig8[1.05][LOG6980.name]['value']:.3f} | 1.237 |",
-        f"| dimension error, log a1 = 6980, omega = 1.05 | {100 * fig8[1.05]['error_6980']:.2f} % | 0.08 % |",
+        "*Poincaré sections at (a) omega = 1.05 and (b) omega = 1.4: "
+        f"{plots.color_caption([DEADZONE, LOG685, LOG6980])}.*",
         "",
-        "## Fig. 9: dead zone (red) against log a1 = 685 (a) and 6980 (b)",
-        "",
-        "![a 1.05](figures/fig9a-omega1.05.png) ![a 1.4](figures/fig9a-omega1.4.png) "
-        "![a 0.7](figures/fig9a-omega0.7.png)",
-        "![b 1.05](figures/fig9b-omega1.05.png) ![b 1.4](figures/fig9b-omega1.4.png) "
-        "![b 0.7](figures/fig9b-omega0.7.png)",
-        "",
+        "| omega | dead zone D2 | log a1 = 685 D2 | log a1 = 6980 D2 | difference 685 | difference 6980 | "
+        "paper |",
+        "|---|---|---|---|---|---|---|",
     ]
-    seps = {name: r.get("separation_time", {}) for name, r in rows.items() if name != DEADZONE.name}
+    paper_dims = {1.05: "0.4 % (685), 0.08 % (6980, D2 = 1.237)", 1.4: "0.9 % (685)"}
+    for w, f8 in fig8.items():
+        lines.append(
+            f"| {w:g} | {_pm(f8[DEADZONE.name])} | {_pm(f8[LOG685.name])} | {_pm(f8[LOG6980.name])} | "
+            f"{_rel(f8['vs_685'])} | {_rel(f8['vs_6980'])} | {paper_dims[w]} |"
+        )
+    counts = [b["n"] for b in fig8[1.05][DEADZONE.name]["by_points"]]
     lines += [
-        "| model | time to separate by 0.05 at omega = 1.05 (chaotic) | at omega = 0.5 (periodic) |",
-        "|---|---|---|",
+        "",
+        "Convergence of each dimension in the number of Poincaré points:",
+        "",
+        "| omega | model | " + " | ".join(f"N = {n}" for n in counts) + " |",
+        "|---|---|" + "---|" * len(counts),
     ]
-    for name, s in seps.items():
-        lines.append(f"| {name} | {_fmt(s.get('chaotic'))} | {_fmt(s.get('periodic'))} |")
+    for w, f8 in fig8.items():
+        for m in (DEADZONE, LOG685, LOG6980):
+            cells = [_fmt(b["value"], 4) for b in f8[m.name]["by_points"]]
+            lines.append(f"| {w:g} | {m.name} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "## Fig. 9: time histories from zero initial conditions",
+        "",
+        "![Fig. 9](figures/fig9.png)",
+        "",
+        f"*x over the first {FIG9_PERIODS} forcing periods from zero initial conditions, where the curves "
+        "still agree, with the time at which they separate by 0.05 dotted; dead zone (red) against log "
+        "a1 = 685 (navy) at (a) omega = 1.05, (b) 1.4, (c) 0.7, and against a1 = 6980 (navy) at (d) 1.05, "
+        "(e) 1.4, (f) 0.7.*",
+        "",
+        "| pair, omega | separation time (forcing periods) |",
+        "|---|---|",
+        *[f"| log a1 = {k} | {_fmt(v, 3)} |" for k, v in seps.items()],
+        "",
+        *_differences(rows, err60, fig8, bands, probes, res),
+    ]
     return "\n".join(lines) + "\n"
+
+
+def _differences(
+    rows: dict[str, Any],
+    err60: dict[str, Any],
+    fig8: dict[float, Any],
+    bands: dict[str, Any],
+    probes: dict[str, Any],
+    res: Resolution,
+) -> list[str]:
+    """One sentence of cause per disagreement with the paper, measured where it can be."""
+    dz, log = rows[DEADZONE.name], rows[LOG685.name]
+    cost = probes["paper_algorithm"]
+    ratio_ours = log["cpu_seconds"] / dz["cpu_seconds"]
+    pa_dz, pa_log = cost[DEADZONE.name], cost[LOG685.name]
+    d105, d14 = fig8[1.05]["vs_685"], fig8[1.4]["vs_685"]
+    h_dz, h_60 = bands[DEADZONE.name]["harmonic"], bands[LOG60.name]["harmonic"]
+    up_zero, up_other = _probe_text(probes["upper_zone_edge"])
+    third_zero, _ = _probe_text(probes["third_zone"])
+    return [
+        "## Where we differ from the paper, and why",
+        "",
+        f"- **Chaotic zones**: our dead zone's second zone ends at {_zones(dz['zones_map'][-1:])} on the "
+        "map's "
+        f"row F_e = 0.1, the paper's at 1.6-1.645. Probed above: from zero initial conditions it is chaotic "
+        f"at {up_zero} of 1.50-1.66, and chaotic only from other starts at {up_other}, so where a periodic "
+        "and "
+        "a chaotic attractor coexist the zone's end depends on which one a computation falls into. The third "
+        f"zone near 0.74-0.82 (chaotic from zero at {third_zero}) is narrower than the quick grid's step.",
+        f"- **Correlation dimensions**: log a1 = 685 against the dead zone differs by {_rel(d105)} at 1.05 "
+        "and "
+        f"{_rel(d14)} at 1.4, against the paper's 0.4 % and 0.9 %; with {res.corrdim_points} points a "
+        f"difference below about {100 * SIGNIFICANCE * d105['relative_sigma']:.1f} % cannot be told from the "
+        "dimensions' own uncertainty, and the paper gives neither its uncertainty nor its point count. "
+        f"For log a1 = 60 at 1.05: {_rel(err60)} against the paper's 3.5 %.",
+        f"- **Wavelet bands**: ours are ({h_dz[0]:.3f}, {h_dz[1]:.3f}) for the dead zone and ({h_60[0]:.3f}, "
+        f"{h_60[1]:.3f}) for log a1 = 60 against the paper's (0.082, 0.657) and (0.167, 0.669); the upper "
+        "ends stop where the forcing line's spread in the complex Morlet transform begins (the paper gives "
+        "neither its wavelet's width nor its threshold).",
+        "- **Cost**: with the paper's algorithm (two trajectories renormalised every period, rtol 1e-8) one "
+        f"point costs {1e3 * pa_dz['per_point']:.1f} ms for the dead zone and "
+        f"{1e3 * pa_log['per_point']:.1f} "
+        f"ms for log a1 = 685 (mean over {pa_dz['points']} random points of the map's grid), i.e. "
+        f"{pa_dz['map_500x500']:,.0f} s and {pa_log['map_500x500']:,.0f} s for a 500 x 500 map on one core, "
+        "against the paper's 41,000 s and 10,000 s. The paper's log model is about 4x faster than its dead "
+        f"zone; ours is {pa_log['per_point'] / pa_dz['per_point']:.0f}x slower (in the maps' configuration "
+        f"{ratio_ours:.0f}x), because our dead zone is evaluated in closed form between its kinks, while a "
+        "general-purpose integrator has to step through them.",
+        "",
+    ]

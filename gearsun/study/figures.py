@@ -1,0 +1,137 @@
+"""The paper's figures as the paper prints them: one file per figure, its
+panels lettered a, b, ... in the paper's order, drawn with the single-panel
+functions of :mod:`gearsun.plots`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearsun import plots
+from gearsun.params import Backlash
+
+
+def _grid(n: int, cols: int, size: tuple[float, float]) -> tuple[Any, list[Any]]:
+    plt = plots._pyplot()
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(size[0] * cols, size[1] * rows), squeeze=False)
+    flat = list(axes.flat)
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    for k, ax in enumerate(flat[:n]):
+        plots.panel_letter(ax, "abcdefghij"[k])
+    return fig, flat[:n]
+
+
+def fig2(path: str | Path) -> Any:
+    """Fig. 2: the cubic (a), modified cubic (b) and log a1 = 10 (c) against the dead zone."""
+    fig, axes = _grid(3, 3, (4.2, 3.6))
+    for ax, model in zip(axes, (Backlash.cubic(), Backlash.modcubic(), Backlash.log(10.0)), strict=True):
+        plots.backlash_figure([model], ax=ax)
+    return plots.finish(fig, path)
+
+
+def bifurcation_panels(diagrams: list[Any], path: str | Path, cols: int = 2) -> Any:
+    """Figs. 4 and 7: a bifurcation diagram with its NPSI strip per panel."""
+    plt = plots._pyplot()
+    n = len(diagrams)
+    rows = (n + cols - 1) // cols
+    fig = plt.figure(figsize=(6.2 * min(cols, n), 4.6 * rows))
+    outer = fig.add_gridspec(rows, min(cols, n), hspace=0.45, wspace=0.25)
+    for k, d in enumerate(diagrams):
+        inner = outer[k // cols, k % cols].subgridspec(2, 1, height_ratios=[3, 1.2], hspace=0.08)
+        ax = fig.add_subplot(inner[0])
+        ax_n = fig.add_subplot(inner[1], sharex=ax)
+        plots.bifurcation_figure(d, axes=(ax, ax_n))
+        ax.tick_params(labelbottom=False)
+        plots.panel_letter(ax, "abcdefgh"[k])
+    return _save(fig, path)
+
+
+def _save(fig: Any, path: str | Path | None) -> Any:
+    """Write a figure laid out by its own grid specification (tight_layout
+    cannot lay out nested grids): the bounding box is trimmed instead."""
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=150, bbox_inches="tight")
+        plots._pyplot().close(fig)
+    return fig
+
+
+def fig5(
+    trajectories: list[Any], spectra: list[Any], sections: list[Any], dims: list[Any], path: str | Path
+) -> Any:
+    """Fig. 5: time histories (a), amplitude spectra (b), Poincaré sections (c)."""
+    plt = plots._pyplot()
+    fig = plt.figure(figsize=(13, 7.2))
+    g = fig.add_gridspec(2, 2, width_ratios=[1.5, 1], hspace=0.55, wspace=0.25)
+    ax_a, ax_b, ax_c = fig.add_subplot(g[0, 0]), fig.add_subplot(g[1, 0]), fig.add_subplot(g[:, 1])
+    plots.time_history_figure(trajectories, ax=ax_a)
+    plots.spectrum_figure(spectra, ax=ax_b)
+    plots.poincare_figure(sections, dimensions=dims, ax=ax_c)
+    for ax, letter in ((ax_a, "a"), (ax_b, "b"), (ax_c, "c")):
+        plots.panel_letter(ax, letter)
+    return _save(fig, path)
+
+
+def fig6(spectrograms: list[Any], path: str | Path) -> Any:
+    """Fig. 6: wavelet power of each model, one panel each (a-d)."""
+    fig, axes = _grid(len(spectrograms), 2, (6.2, 3.8))
+    for ax, sg in zip(axes, spectrograms, strict=True):
+        plots.spectrogram_figure(sg, ax=ax)
+    return plots.finish(fig, path)
+
+
+def fig8(sections: dict[float, tuple[list[Any], list[Any]]], path: str | Path) -> Any:
+    """Fig. 8: Poincaré sections with their correlation dimensions, one panel per omega."""
+    fig, axes = _grid(len(sections), 2, (5.6, 5.4))
+    for ax, (secs, dims) in zip(axes, sections.values(), strict=True):
+        plots.poincare_figure(secs, dimensions=dims, ax=ax)
+    return plots.finish(fig, path)
+
+
+def fig9(histories: list[tuple[list[Any], float]], path: str | Path) -> Any:
+    """Fig. 9: time histories from zero initial conditions, one panel per
+    (model, omega), with the time at which the two separate marked."""
+    fig, axes = _grid(len(histories), 2, (6.2, 2.9))
+    for ax, (trajs, sep) in zip(axes, histories, strict=True):
+        plots.time_history_figure(trajs, ax=ax, mark=sep)
+    return plots.finish(fig, path)
+
+
+def zone_figure(
+    example: list[Any], scans: list[dict[str, Any]], labels: list[Backlash], path: str | Path
+) -> Any:
+    """What the paper's "2T-periodic" zone is: (a) x over four forcing periods of
+    a point in it and of the dead zone, (b) their phase portraits with the
+    stroboscopic points and the minima (the NPSI crossings), (c) NPSI and (d)
+    the stroboscopic period over omega from the a1 study's scans."""
+    fig, axes = _grid(4, 2, (6.2, 3.9))
+    ax_a, ax_b, ax_c, ax_d = axes
+    plots.time_history_figure(example, ax=ax_a)
+    colors = plots.model_colors([t.backlash for t in example])
+    for tr, c in zip(example, colors, strict=True):
+        ax_b.plot(tr.x, tr.v, color=c, lw=0.8, label=tr.backlash.name)
+        ax_b.plot(tr.poincare[:, 0], tr.poincare[:, 1], "o", color=c, ms=6, mfc="none")
+        mins = tr.extrema_x[~tr.extrema_is_max]
+        ax_b.plot(mins, np.zeros_like(mins), "x", color=c, ms=7)
+    ax_b.plot([], [], "o", color="k", mfc="none", label="stroboscopic points")
+    ax_b.plot([], [], "x", color="k", label=r"minima ($\dot x$ = 0, $-$ to $+$)")
+    ax_b.axhline(0.0, color="0.6", lw=0.5)
+    ax_b.set_xlabel("$x$")
+    ax_b.set_ylabel(r"$\dot x$")
+    ax_b.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7, frameon=False)
+    colors = plots.model_colors(labels)
+    for scan, model, c in zip(scans, labels, colors, strict=True):
+        w = np.asarray(scan["scan_omega"])
+        ax_c.step(w, scan["scan_npsi"], where="mid", color=c, lw=1, label=model.name)
+        ax_d.step(w, scan["scan_period"], where="mid", color=c, lw=1, label=model.name)
+    for ax, label in ((ax_c, "NPSI"), (ax_d, "stroboscopic period")):
+        ax.set_xlabel(r"$\omega$")
+        ax.set_ylabel(label)
+        ax.set_yticks([0, 1, 2, 3, 4])
+        ax.set_ylim(-0.2, 4.2)
+        ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, fontsize=7, frameon=False)
+    return plots.finish(fig, path)
