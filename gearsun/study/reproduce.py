@@ -661,6 +661,37 @@ def _report(
     return "\n".join(lines) + "\n"
 
 
+def _zone_cause(dz: dict[str, Any], up_zero: str, up_other: str, third_zero: str, third_other: str) -> str:
+    """The chaotic-zone sentence, worded by what the probes found."""
+    text = (
+        f"- **Chaotic zones**: our dead zone's last zone on the map's row F_e = 0.1 is "
+        f"{_zones(dz['zones_map'][-1:])}, the paper's ends at 1.6-1.645. Over 1.50-1.66 it is chaotic from "
+        f"zero initial conditions at {up_zero}"
+    )
+    if up_other != "none":
+        text += (
+            f" and chaotic only from another start at {up_other}: a chaotic attractor coexists with the "
+            "periodic one there, so the zone's end depends on the attractor a computation falls into."
+        )
+    else:
+        text += (
+            ", and no other start is chaotic where zero initial conditions are not: the earlier end is not "
+            "an effect of the initial state; it is where our exponents, whose periodic values the "
+            "two-trajectory method confirms, turn negative."
+        )
+    if third_zero != "none" or third_other != "none":
+        text += (
+            f" Near 0.74-0.82 the motion is chaotic from zero at {third_zero} (from another start only at "
+            f"{third_other}): a third, narrow zone, which a coarse grid steps over."
+        )
+    else:
+        text += (
+            " No start is chaotic over 0.74-0.82 on this row: the narrow zone seen there on finer maps lies "
+            "at other F_e."
+        )
+    return text
+
+
 def _differences(
     rows: dict[str, Any],
     err60: dict[str, Any],
@@ -677,17 +708,11 @@ def _differences(
     d105, d14 = fig8[1.05]["vs_685"], fig8[1.4]["vs_685"]
     h_dz, h_60 = bands[DEADZONE.name]["harmonic"], bands[LOG60.name]["harmonic"]
     up_zero, up_other = _probe_text(probes["upper_zone_edge"])
-    third_zero, _ = _probe_text(probes["third_zone"])
+    third_zero, third_other = _probe_text(probes["third_zone"])
     return [
         "## Where we differ from the paper, and why",
         "",
-        f"- **Chaotic zones**: our dead zone's second zone ends at {_zones(dz['zones_map'][-1:])} on the "
-        "map's "
-        f"row F_e = 0.1, the paper's at 1.6-1.645. Probed above: from zero initial conditions it is chaotic "
-        f"at {up_zero} of 1.50-1.66, and chaotic only from other starts at {up_other}, so where a periodic "
-        "and "
-        "a chaotic attractor coexist the zone's end depends on which one a computation falls into. The third "
-        f"zone near 0.74-0.82 (chaotic from zero at {third_zero}) is narrower than the quick grid's step.",
+        _zone_cause(dz, up_zero, up_other, third_zero, third_other),
         f"- **Correlation dimensions**: log a1 = 685 against the dead zone differs by {_rel(d105)} at 1.05 "
         "and "
         f"{_rel(d14)} at 1.4, against the paper's 0.4 % and 0.9 %; with {res.corrdim_points} points a "
