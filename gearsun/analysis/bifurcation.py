@@ -61,6 +61,28 @@ def _model_at(
     return base.replace(**{parameter: value}), backlash
 
 
+def steady_state(
+    params: ModelParams, backlash: Backlash, settings: dict[str, Any]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(maxima, minima, stroboscopic points) over ``settings["record"]`` periods
+    after ``settings["transient"]``, from ``settings``' x0, v0 (default 0), at
+    its rtol and atol: the extrema are roots of x' = 0 located by the solver."""
+    traj = simulate(
+        params,
+        backlash,
+        periods=settings["record"],
+        samples_per_period=0,
+        transient=settings["transient"],
+        x0=settings.get("x0", 0.0),
+        v0=settings.get("v0", 0.0),
+        rtol=settings["rtol"],
+        atol=settings["atol"],
+        kinks=False,
+    )
+    is_max = traj.extrema_is_max
+    return traj.extrema_x[is_max], traj.extrema_x[~is_max], traj.poincare
+
+
 def _bifurcation_chunk(
     values: np.ndarray,
     parameter: str,
@@ -74,27 +96,16 @@ def _bifurcation_chunk(
     for value in values:
         params, b = _model_at(base_p, model, parameter, float(value))
         try:
-            traj = simulate(
-                params,
-                b,
-                periods=settings["record"],
-                samples_per_period=0,
-                transient=settings["transient"],
-                x0=settings["x0"],
-                v0=settings["v0"],
-                rtol=settings["rtol"],
-                atol=settings["atol"],
-                kinks=False,
-            )
+            mx, mn, points = steady_state(params, b, settings)
         except SolverError:
             maxima.append(np.empty(0))
             minima.append(np.empty(0))
             strobe.append(np.empty((0, 2)))
             status.append(FAILED)
             continue
-        maxima.append(traj.extrema_x[traj.extrema_is_max])
-        minima.append(traj.extrema_x[~traj.extrema_is_max])
-        strobe.append(traj.poincare)
+        maxima.append(mx)
+        minima.append(mn)
+        strobe.append(points)
         status.append(0)
     return {
         "maxima": np.concatenate(maxima),

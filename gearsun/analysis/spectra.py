@@ -159,26 +159,20 @@ class Spectrogram:
         """The frequency range (units of omega) whose time-averaged power exceeds
         ``fraction`` of the largest (how the paper describes Fig. 6's activity).
 
-        At each frequency only the times more than one of its periods away
-        from the window's ends are averaged: nearer the ends the wavelet
-        reaches outside the data (its cone of influence)."""
-        T = self.params.period
-        mean = np.full(self.frequency.size, np.nan)
-        for i, f in enumerate(self.frequency):
-            edge = T / f  # one period of this frequency
-            inside = (self.t - self.t[0] > edge) & (self.t[-1] - self.t > edge)
-            if inside.any():
-                mean[i] = self.power[i, inside].mean()
+        The power is averaged over time inside the cone of influence
+        (:meth:`mean_power`)."""
+        mean = self.mean_power()
         on = self.frequency[mean >= fraction * np.nanmax(mean)]
         return float(on.min()), float(on.max())
 
     def mean_power(self) -> np.ndarray:
         """Time-averaged wavelet power at each frequency, inside the cone of
-        influence (times more than one period of the frequency from the ends)."""
+        influence: only the times more than one period of the frequency away
+        from the window's ends, where the wavelet reaches outside the data."""
         T = self.params.period
         mean = np.full(self.frequency.size, np.nan)
         for i, f in enumerate(self.frequency):
-            edge = T / f
+            edge = T / f  # one period of this frequency
             inside = (self.t - self.t[0] > edge) & (self.t[-1] - self.t > edge)
             if inside.any():
                 mean[i] = self.power[i, inside].mean()

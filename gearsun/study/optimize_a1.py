@@ -34,10 +34,9 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from gearsun import _validate, paper
-from gearsun.analysis.bifurcation import bifurcation, npsi, stroboscopic_period
+from gearsun.analysis.bifurcation import bifurcation, npsi, steady_state, stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
-from gearsun.simulate import simulate
 from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
@@ -60,20 +59,9 @@ def _state(omega: float, a1: float | None, base: ModelParams, s: dict[str, Any])
     """(stroboscopic period, NPSI, max x) of the steady state from zero initial
     conditions; the settings are the bifurcation diagrams' (Fig. 4)."""
     model = Backlash.deadzone() if a1 is None else Backlash.log(a1)
-    traj = simulate(
-        base.replace(omega=omega),
-        model,
-        periods=s["record"],
-        samples_per_period=0,
-        transient=s["transient"],
-        rtol=s["rtol"],
-        atol=s["atol"],
-        kinks=False,
-    )
-    minima = traj.extrema_x[~traj.extrema_is_max]
-    maxima = traj.extrema_x[traj.extrema_is_max]
+    maxima, minima, points = steady_state(base.replace(omega=omega), model, s)
     amp = float(maxima.max()) if maxima.size else math.nan
-    return stroboscopic_period(traj.poincare), npsi(minima, s["npsi_tol"]), amp
+    return stroboscopic_period(points), npsi(minima, s["npsi_tol"]), amp
 
 
 def in_zone(period: Any, count: Any) -> np.ndarray:

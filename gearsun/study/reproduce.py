@@ -190,8 +190,8 @@ def reproduce(
         """Poincaré section and its dimension, computed once for Figs. 5 and 8."""
         if (w, model) not in sections:
             sec = poincare_section(base.replace(omega=w), model, n_points=res.corrdim_points)
-            conv = dimension_convergence(sec.points)
-            sections[w, model] = (sec, sec.correlation_dimension(), conv)
+            dim = sec.correlation_dimension()
+            sections[w, model] = (sec, dim, dimension_convergence(sec.points, full=dim))
         return sections[w, model][:2]
 
     # Fig. 5: time histories, spectra, Poincaré sections at omega = 1.05

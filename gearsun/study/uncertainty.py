@@ -52,11 +52,14 @@ def exponent_scatter(
 
 
 def dimension_convergence(
-    points: np.ndarray, fractions: tuple[float, ...] = (0.25, 0.5, 1.0)
+    points: np.ndarray,
+    fractions: tuple[float, ...] = (0.25, 0.5, 1.0),
+    full: CorrelationDimension | None = None,
 ) -> dict[str, Any]:
     """The correlation dimension of the first ``fraction`` of ``points`` for each
     fraction, and the uncertainty of the full set's value: its fit's own
     uncertainty and the change from half the points, combined in quadrature.
+    ``full``: the full set's dimension when the caller has it already.
 
     Examples
     --------
@@ -69,6 +72,9 @@ def dimension_convergence(
     steps: list[tuple[int, CorrelationDimension | None]] = []
     for f in fractions:
         n = round(f * pts.shape[0])
+        if full is not None and n == pts.shape[0]:
+            steps.append((n, full))
+            continue
         try:
             steps.append((n, correlation_dimension(pts[:n])))
         except InputError:
