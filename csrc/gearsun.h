@@ -207,6 +207,15 @@ gs_status gs_lyapunov_batch(const gs_params_t *params, size_t n, const gs_backla
                             const gs_options_t *options, const gs_lyap_request_t *request,
                             double *lambda1, double *lambda2, gs_status *status,
                             long *periods_done, double *seconds);
+
+/* The stroboscopic map P^k and its Jacobian, for shooting: the state at
+ * t = periods * T from (x0, v0) at t = 0 into state[2] (x, v), and the
+ * monodromy matrix d(x, v)(kT) / d(x0, v0) row-major into jacobian[4] (may be
+ * NULL).  The tangent columns are integrated with the state (for the dead
+ * zone through its closed forms and contact basis; f is continuous, so no
+ * saltation term enters at the kinks).  stats may be NULL. */
+gs_status gs_flow(gs_solver_t *solver, double x0, double v0, long periods, double *state,
+                  double *jacobian, gs_stats_t *stats);
 /* GS_CDEF_END */
 
 #ifdef __cplusplus

@@ -26,6 +26,7 @@ from gearsun.coexistence.attractors import (
 from gearsun.errors import GearsunError, InputError, SolverError, StoreError
 from gearsun.lyapunov import LyapunovResult, lyapunov
 from gearsun.maps import LyapunovMap, lyapunov_map
+from gearsun.orbits import Branch, ConvergenceError, Orbit, SpecialPoint, continuation, periodic_orbit
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.physical import PhysicalResponse, TwoDofSolution, physical_response, physical_sweep, two_dof
 from gearsun.simulate import Trajectory, simulate
@@ -51,7 +52,9 @@ __all__ = [
     "Backlash",
     "BasinMap",
     "BifurcationDiagram",
+    "Branch",
     "Comparison",
+    "ConvergenceError",
     "CorrelationDimension",
     "GearPair",
     "GearsunError",
@@ -61,10 +64,12 @@ __all__ = [
     "LyapunovResult",
     "ModelParams",
     "MultistabilityMap",
+    "Orbit",
     "PhysicalResponse",
     "PoincareSection",
     "SolverError",
     "SolverOptions",
+    "SpecialPoint",
     "Spectrogram",
     "Spectrum",
     "StoreError",
@@ -76,6 +81,7 @@ __all__ = [
     "bifurcation",
     "compare",
     "compare_sections",
+    "continuation",
     "correlation_dimension",
     "fit_omega1",
     "hysteresis",
@@ -87,6 +93,7 @@ __all__ = [
     "omega1_readings",
     "optimise_a1",
     "optimize_a1",
+    "periodic_orbit",
     "physical_response",
     "physical_sweep",
     "poincare_section",

@@ -278,6 +278,17 @@ class Solver:
             "stats": _stats(res.stats),
         }
 
+    def flow(self, x0: float, v0: float, periods: int) -> tuple[np.ndarray, np.ndarray, dict[str, int]]:
+        """The stroboscopic map over ``periods`` forcing periods from (x0, v0) at
+        t = 0: the end state, its 2 x 2 Jacobian (the monodromy matrix) and the
+        integrator's statistics."""
+        state, jac = np.empty(2), np.empty(4)
+        stats = ffi.new("gs_stats_t *")
+        status = lib.gs_flow(self._handle, x0, v0, periods, _buffer(state), _buffer(jac), stats)
+        if status != lib.GS_OK:
+            self._raise(status)
+        return state, jac.reshape(2, 2), _stats(stats)
+
 
 def lyap_request(r: dict[str, Any]) -> Any:
     """A ``gs_lyap_request_t`` from a dict of already validated settings."""

@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from gearsun.errors import InputError
+
 if TYPE_CHECKING:
     from gearsun.simulate import Trajectory
 
@@ -543,3 +545,103 @@ def mesh_force_figure(resp: Any, path: str | Path | None = None, periods: int = 
     )
     ax.legend(fontsize=8)
     return finish(fig, path)
+
+
+#: How each special point of a continued branch is drawn: marker, colour, label.
+_SPECIAL_STYLE = {
+    "fold": ("o", "black", "fold (multiplier +1)"),
+    "period-doubling": ("D", "#8e44ad", "period doubling (multiplier -1)"),
+    "grazing": ("^", "#d35400", "grazing (impacts change)"),
+}
+_MEASURE_LABEL = {
+    "max_x": r"max $x$",
+    "min_x": r"min $x$",
+    "peak_to_peak": "peak-to-peak $x$",
+    "rms": "RMS of $x$",
+}
+_PERIOD_COLORS = ("#1f3a93", "#16a085", "#b7950b", "#7f8c8d")
+
+
+def response_curve_figure(
+    branch: Any,
+    path: str | Path | None = None,
+    measure: str = "max_x",
+    diagram: Any = None,
+    sweep: Any = None,
+    ax: Any = None,
+) -> Any:
+    """A continued branch (and those switched onto) as a response curve:
+    ``measure`` over the parameter, stable solid, unstable dashed, colour by
+    period, special points marked; the brute-force maxima of ``diagram``
+    (grey dots) and the hysteresis ``sweep`` (up and down maxima, small
+    markers) under it."""
+    if measure not in _MEASURE_LABEL:
+        raise InputError(f"measure must be one of {', '.join(_MEASURE_LABEL)}, got {measure!r}")
+    own = ax is None
+    fig, ax = _fig_ax(ax, (7.5, 4.6))
+    if diagram is not None:
+        for v, mx in zip(diagram.values, diagram.maxima, strict=True):
+            ax.plot(np.full(mx.size, v), mx, ".", ms=1.5, color="0.65", zorder=1)
+        ax.plot([], [], ".", color="0.65", label="brute force: maxima of $x$")
+    if sweep is not None:
+        for maxima, marker, label in ((sweep.up, "^", "sweep up"), (sweep.down, "v", "sweep down")):
+            top = [m.max() if m.size else np.nan for m in maxima]
+            ax.plot(sweep.values, top, marker, ms=3, mfc="none", color="0.35", lw=0, label=label, zorder=2)
+    periods_drawn: set[int] = set()
+    for br in branch.walk():
+        y = br.measures[measure]
+        color = _PERIOD_COLORS[min(int(np.log2(br.period)), len(_PERIOD_COLORS) - 1)]
+        # each segment takes the stability of its end that is not a special
+        # point (there a multiplier is on the unit circle); runs of equal
+        # stability are drawn as one line
+        special_at = {p.index for p in br.special}
+        seg_stable = [bool(br.stable[i + 1] if i in special_at else br.stable[i]) for i in range(len(br) - 1)]
+        start = 0
+        for i in range(1, len(seg_stable) + 1):
+            if i == len(seg_stable) or seg_stable[i] != seg_stable[start]:
+                seg = slice(start, i + 1)
+                ax.plot(
+                    br.values[seg],
+                    y[seg],
+                    color=color,
+                    lw=1.4,
+                    ls="-" if seg_stable[start] else "--",
+                    zorder=3,
+                )
+                start = i
+        if br.period not in periods_drawn:
+            periods_drawn.add(br.period)
+            ax.plot([], [], color=color, lw=1.4, label=f"period {br.period}T")
+    ax.plot([], [], color="0.2", ls="--", lw=1.0, label="unstable")
+    seen: set[str] = set()
+    for br in branch.walk():
+        for p in br.special:
+            if "rejoins" in p.note:
+                continue
+            marker, color, label = _SPECIAL_STYLE[p.kind]
+            ax.plot(
+                [p.value],
+                [p.measures[measure]],
+                marker,
+                color=color,
+                ms=5,
+                mfc="white",
+                mew=1.3,
+                zorder=4,
+                label=None if p.kind in seen else label,
+            )
+            seen.add(p.kind)
+    _legend_above(ax)
+    ax.set_xlabel(
+        {
+            "omega": r"$\omega$",
+            "f_e": "$F_e$",
+            "f_av": r"$F_{av}$",
+            "h": "$h$",
+            "alpha": r"$\alpha$",
+            "a1": "$a_1$",
+        }[branch.parameter]
+    )
+    ax.set_ylabel(_MEASURE_LABEL[measure])
+    ax.set_title(f"{branch.backlash.name}: periodic orbits by continuation", loc="right", fontsize=9)
+    return finish(fig, path) if own or path is not None else fig

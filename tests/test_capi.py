@@ -192,3 +192,25 @@ def test_handle_reuse_and_parallel_handles():
     assert list(pts[0]) == list(pts[1])
     lib.gs_solver_free(s1)
     lib.gs_solver_free(s2)
+
+
+def test_flow_refuses_bad_requests_and_matches_a_simulation():
+    p, b, o = _valid()
+    st, s = _new(p, b, o)
+    assert st == lib.GS_OK
+    state, jac = ffi.new("double[2]"), ffi.new("double[4]")
+    try:
+        assert lib.gs_flow(ffi.NULL, 0.0, 0.0, 1, state, jac, ffi.NULL) == lib.GS_ERR_NULL
+        assert lib.gs_flow(s, 0.0, 0.0, 1, ffi.NULL, jac, ffi.NULL) == lib.GS_ERR_NULL
+        for x0, periods in ((NAN, 1), (INF, 1), (0.0, 0), (0.0, -3), (0.0, 10**9)):
+            assert lib.gs_flow(s, x0, 0.0, periods, state, jac, ffi.NULL) == lib.GS_ERR_REQUEST
+        assert lib.gs_flow(s, 0.0, 0.0, 3, state, ffi.NULL, ffi.NULL) == lib.GS_OK
+        req = ffi.new("gs_sim_request_t *")
+        lib.gs_sim_request_default(req)
+        req.transient, req.periods, req.samples_per_period = 0, 3, 0
+        poincare = ffi.new("double[6]")
+        out = ffi.new("gs_sim_output_t *", {"poincare": poincare})
+        assert lib.gs_simulate(s, req, out) == lib.GS_OK
+        assert abs(state[0] - out.x_end) < 1e-12 and abs(state[1] - out.v_end) < 1e-12
+    finally:
+        lib.gs_solver_free(s)

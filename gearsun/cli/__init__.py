@@ -10,7 +10,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from gearsun.cli import analysis, attractors, lyapunov, physical, simulate, study
+from gearsun.cli import analysis, attractors, lyapunov, orbits, physical, simulate, study
 from gearsun.cli.common import Command, _join_negative_values, _Parser
 from gearsun.errors import GearsunError, InputError, SolverError
 
@@ -25,7 +25,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     parser.add_argument("--version", action="version", version=f"gearsun {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     commands: dict[str, Command] = {}
-    for group in (simulate, lyapunov, analysis, study, attractors, physical):
+    for group in (simulate, lyapunov, analysis, study, attractors, orbits, physical):
         commands.update(group.register(sub))
     # Each subcommand's --help opens with its one-line description.
     for action in sub._choices_actions:
