@@ -1,4 +1,5 @@
-"""Maps of the largest Lyapunov exponent over (omega, F_e) (paper Fig. 3)."""
+"""Maps of the largest Lyapunov exponent over (omega, F_e) (paper Fig. 3), or
+over any two of the parameters in :data:`gearsun.params.PARAMETERS`."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ import numpy as np
 from gearsun import _core, _validate
 from gearsun._core import SolverOptions
 from gearsun.lyapunov import _check_eps0, lyapunov_settings
-from gearsun.params import Backlash, ModelParams
+from gearsun.params import Backlash, ModelParams, map_axes, model_at
 from gearsun.results import load_npz, save_npz
 from gearsun.store import open_store, swept_base
 from gearsun.sweep import run_chunks
@@ -24,18 +25,42 @@ WORKER_FAILED = -100
 _ARRAYS = ("omega", "f_e", "values", "second", "status", "periods_done", "seconds")
 
 
+_FIELDS = ("lambda1", "lambda2", "status", "periods_done", "seconds")
+#: The axes of Fig. 3: columns omega, rows F_e.
+DEFAULT_AXES = ("omega", "f_e")
+
+
 def _lyap_chunk(
-    points: np.ndarray, backlash: dict[str, Any], options: dict[str, Any], settings: dict[str, Any]
+    points: np.ndarray,
+    backlash: dict[str, Any],
+    options: dict[str, Any],
+    settings: dict[str, Any],
+    a1: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """One C batch call: exponents at ``points`` (n, 5). Runs in a worker."""
-    out = _core.lyapunov_batch(points, Backlash.from_dict(backlash), SolverOptions(**options), settings)
-    return {k: out[k] for k in ("lambda1", "lambda2", "status", "periods_done", "seconds")}
+    """Exponents at ``points`` (n, 5), one C batch call per value of the
+    backlash's a1 when ``a1`` gives it point by point. Runs in a worker."""
+    model, opts = Backlash.from_dict(backlash), SolverOptions(**options)
+    if a1 is None:
+        out = _core.lyapunov_batch(points, model, opts, settings)
+        return {k: out[k] for k in _FIELDS}
+    res: dict[str, np.ndarray] = {}
+    for value in np.unique(a1):
+        sel = a1 == value
+        out = _core.lyapunov_batch(points[sel], dataclasses.replace(model, a1=float(value)), opts, settings)
+        for k in _FIELDS:
+            if k not in res:
+                res[k] = np.empty(points.shape[0], dtype=out[k].dtype)
+            res[k][sel] = out[k]
+    return res
 
 
 @dataclass(frozen=True)
 class LyapunovMap:
     """Largest exponent on a grid; 2-D arrays are indexed ``[f_e, omega]``.
 
+    ``axes`` names the parameters of the columns and the rows (omega and F_e
+    unless the map was made over others: then ``omega`` holds the column
+    grid and ``f_e`` the row grid, also reachable as ``x`` and ``y``).
     ``values`` is lambda1 (NaN where the solver failed, see ``status``),
     ``second`` lambda2 where known (spectrum or early stop), ``seconds`` the
     compute time of each point, ``wall_seconds`` the sweep's wall time.
@@ -53,12 +78,24 @@ class LyapunovMap:
     wall_seconds: float
     settings: dict[str, Any] = field(default_factory=dict)
     failures: tuple[str, ...] = ()
+    axes: tuple[str, str] = DEFAULT_AXES
+
+    @property
+    def x(self) -> np.ndarray:
+        """The grid of the columns' parameter, ``axes[0]``."""
+        return self.omega
+
+    @property
+    def y(self) -> np.ndarray:
+        """The grid of the rows' parameter, ``axes[1]``."""
+        return self.f_e
 
     def summary(self, threshold: float = 0.0) -> dict[str, Any]:
         """Counts, failures, the chaotic fraction (lambda > threshold) and times."""
         ok = self.status == _core.OK
         return {
             "model": self.backlash.name,
+            "axes": list(self.axes),
             "shape": list(self.values.shape),
             "points": int(self.values.size),
             "failed": int((~ok).sum()),
@@ -83,6 +120,7 @@ class LyapunovMap:
             "wall_seconds": self.wall_seconds,
             "settings": self.settings,
             "failures": list(self.failures),
+            "axes": list(self.axes),
         }
         return save_npz(path, "lyapunov_map", meta, {k: getattr(self, k) for k in _ARRAYS})
 
@@ -96,6 +134,7 @@ class LyapunovMap:
             wall_seconds=meta["wall_seconds"],
             settings=meta["settings"],
             failures=tuple(meta["failures"]),
+            axes=tuple(meta.get("axes", DEFAULT_AXES)),
             **arrays,
         )
 
@@ -122,16 +161,21 @@ def lyapunov_map(
     solver: str = "auto",
     free_flight: bool = True,
     contact_basis: bool = True,
+    axes: tuple[str, str] = DEFAULT_AXES,
     **lyapunov_options: Any,
 ) -> LyapunovMap:
-    """Largest Lyapunov exponent over the grid ``f_e`` x ``omega``.
+    """Largest Lyapunov exponent over the grid ``f_e`` x ``omega``, or over two
+    other parameters named by ``axes``.
 
     Parameters
     ----------
     backlash:
         The backlash model.
     omega, f_e:
-        1-D grids (omega > 0).
+        1-D grids (omega > 0): of the columns' and the rows' parameter.
+    axes:
+        The (columns, rows) parameters, two of omega, f_e, f_av, h, alpha, a1
+        (default omega, F_e, the paper's Fig. 3).
     base:
         The other parameters (default: the paper's gear).
     executor:
@@ -162,8 +206,9 @@ def lyapunov_map(
     True
     """
     base = base if base is not None else ModelParams.paper()
-    omega_arr = _validate.grid("omega", omega, positive=True)
-    fe_arr = _validate.grid("f_e", f_e)
+    x_name, y_name = map_axes(axes, backlash)
+    omega_arr = _validate.grid(x_name, omega, positive=x_name in ("omega", "a1"))
+    fe_arr = _validate.grid(y_name, f_e, positive=y_name in ("omega", "a1"))
     settings = lyapunov_settings(**lyapunov_options)
     _check_eps0(settings["eps0"])
     options = SolverOptions(
@@ -179,21 +224,21 @@ def lyapunov_map(
     rows = [list(range(r, min(r + chunk_rows, n_rows))) for r in range(0, n_rows, chunk_rows)]
     tasks = []
     for chunk in rows:
-        pts = np.array([[base.h, base.alpha, base.f_av, fe_arr[r], w] for r in chunk for w in omega_arr])
-        tasks.append((pts, backlash.to_dict(), opts, settings))
-    chunk_store = open_store(
-        store,
-        {
-            "kind": "lyapunov_map",
-            "backlash": backlash.to_dict(),
-            "base": swept_base(base),
-            "omega": omega_arr.tolist(),
-            "f_e": fe_arr.tolist(),
-            "settings": settings,
-            "options": opts,
-            "chunk_rows": chunk_rows,
-        },
-    )
+        pts, a1 = _points(base, backlash, (x_name, y_name), omega_arr, fe_arr[chunk])
+        tasks.append((pts, backlash.to_dict(), opts, settings, a1))
+    identity = {
+        "kind": "lyapunov_map",
+        "backlash": backlash.to_dict(),
+        "base": swept_base(base, (x_name, y_name)),
+        "omega": omega_arr.tolist(),
+        "f_e": fe_arr.tolist(),
+        "settings": settings,
+        "options": opts,
+        "chunk_rows": chunk_rows,
+    }
+    if (x_name, y_name) != DEFAULT_AXES:  # stores of Fig. 3 maps keep their identity
+        identity["axes"] = [x_name, y_name]
+    chunk_store = open_store(store, identity)
     t0 = time.perf_counter()
     results, failures = run_chunks(
         _lyap_chunk,
@@ -219,7 +264,8 @@ def lyapunov_map(
         status[chunk] = res["status"].reshape(shape)
         periods[chunk] = res["periods_done"].reshape(shape)
     messages = tuple(
-        f"chunk {f.index} (f_e rows {rows[f.index][0]}-{rows[f.index][-1]}): {f.message}" for f in failures
+        f"chunk {f.index} ({y_name} rows {rows[f.index][0]}-{rows[f.index][-1]}): {f.message}"
+        for f in failures
     )
     return LyapunovMap(
         backlash=backlash,
@@ -231,5 +277,20 @@ def lyapunov_map(
         wall_seconds=wall,
         settings={**settings, **opts, "chunk_rows": chunk_rows},
         failures=messages,
+        axes=(x_name, y_name),
         **out,
     )
+
+
+def _points(
+    base: ModelParams, backlash: Backlash, axes: tuple[str, str], xs: np.ndarray, ys: np.ndarray
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """The C point table (h, alpha, f_av, f_e, omega) of rows ``ys`` x columns
+    ``xs``, and a1 point by point when a1 is an axis (else None)."""
+    pts, a1 = [], []
+    for yv in ys:
+        for xv in xs:
+            p, b = model_at(*model_at(base, backlash, axes[1], float(yv)), axes[0], float(xv))
+            pts.append([p.h, p.alpha, p.f_av, p.f_e, p.omega])
+            a1.append(b.a1)
+    return np.array(pts, dtype=float).reshape(-1, 5), (np.array(a1) if "a1" in axes else None)

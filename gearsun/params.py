@@ -336,3 +336,44 @@ class Backlash:
     def from_dict(cls, data: dict[str, Any]) -> Backlash:
         """Inverse of :meth:`to_dict`."""
         return cls(data["model"], *(float(data.get(c, 0.0)) for c in ("a1", "a2", "a3")))
+
+
+#: What a sweep, a map or a continuation can vary: the five parameters of
+#: eq. (5) and the backlash's first coefficient.
+PARAMETERS = ("omega", "f_e", "f_av", "h", "alpha", "a1")
+
+
+def _check_parameter(name: str, backlash: Backlash) -> None:
+    if name not in PARAMETERS:
+        raise InputError(f"parameter must be one of {', '.join(PARAMETERS)}, got {name!r}")
+    if name == "a1" and "a1" not in backlash.coefficients:
+        raise InputError(f"the {backlash.model} model has no coefficient a1 to vary")
+
+
+def model_at(base: ModelParams, backlash: Backlash, name: str, value: float) -> tuple[ModelParams, Backlash]:
+    """``base`` and ``backlash`` with the parameter ``name`` (one of
+    :data:`PARAMETERS`) set to ``value``, validated."""
+    _check_parameter(name, backlash)
+    if name == "a1":
+        return base, dataclasses.replace(backlash, a1=float(value))
+    return base.replace(**{name: float(value)}), backlash
+
+
+def parameter_value(base: ModelParams, backlash: Backlash, name: str) -> float:
+    """The current value of the parameter ``name``."""
+    _check_parameter(name, backlash)
+    return float(backlash.a1 if name == "a1" else getattr(base, name))
+
+
+def map_axes(axes: Any, backlash: Backlash) -> tuple[str, str]:
+    """The (columns, rows) parameters of a map: two different names of
+    :data:`PARAMETERS` that the model has."""
+    try:
+        x_name, y_name = axes
+    except (TypeError, ValueError):
+        raise InputError(f"axes must be two parameter names, got {axes!r}") from None
+    if x_name == y_name:
+        raise InputError(f"the two axes must differ, got {x_name!r} twice")
+    for name in (x_name, y_name):
+        _check_parameter(name, backlash)
+    return x_name, y_name

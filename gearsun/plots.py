@@ -13,6 +13,15 @@ from gearsun.errors import InputError
 if TYPE_CHECKING:
     from gearsun.simulate import Trajectory
 
+#: Axis labels of the parameters a sweep, map or continuation varies.
+PARAMETER_LABEL = {
+    "omega": r"$\omega$",
+    "f_e": "$F_e$",
+    "f_av": r"$F_{av}$",
+    "h": "$h$",
+    "alpha": r"$\alpha$",
+    "a1": "$a_1$",
+}
 DEADZONE_COLOR = "#c0392b"  # red, as in the paper's time histories
 APPROX_COLOR = "navy"
 #: The approximations' colours in the order they are drawn, and their names
@@ -145,8 +154,9 @@ def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = Non
     if values.count() and lmap.omega.size > 1 and lmap.f_e.size > 1 and values.min() < 0 < values.max():
         ax.contour(lmap.omega, lmap.f_e, values.filled(-1.0), levels=[0.0], colors="k", linewidths=0.6)
     fig.colorbar(mesh, ax=ax, label="largest exponent " + LAMBDA_LABEL)
-    ax.set_xlabel(r"$\omega$")
-    ax.set_ylabel(r"$F_e$")
+    x_name, y_name = getattr(lmap, "axes", ("omega", "f_e"))
+    ax.set_xlabel(PARAMETER_LABEL[x_name])
+    ax.set_ylabel(PARAMETER_LABEL[y_name])
     ax.set_title(f"{lmap.backlash.name}, zero initial conditions")
     return finish(fig, path)
 
@@ -193,8 +203,7 @@ def bifurcation_figure(diagram: Any, path: str | Path | None = None, axes: Any =
     if log_x:
         ax.set_xscale("log")
     npsi_axis(ax_n, diagram.values, diagram.npsi, log_x=log_x)
-    label = {"omega": r"$\omega$", "f_e": "$F_e$", "a1": "$a_1$"}[diagram.parameter]
-    ax_n.set_xlabel(label)
+    ax_n.set_xlabel(PARAMETER_LABEL[diagram.parameter])
     return finish(fig, path) if axes is None or path is not None else fig
 
 
@@ -499,7 +508,7 @@ def hysteresis_figure(sweep: Any, path: str | Path | None = None) -> Any:
         label=f"down (jumps at {', '.join(f'{j:.3g}' for j in sweep.jumps_down)})",
     )
     ax.legend(fontsize=8)
-    ax.set_xlabel({"omega": r"$\omega$", "f_e": "$F_e$"}[sweep.parameter])
+    ax.set_xlabel(PARAMETER_LABEL[sweep.parameter])
     ax.set_ylabel("maxima of $x$")
     ax.set_title(f"{sweep.backlash.name}: continuation up and down")
     return finish(fig, path)
@@ -521,8 +530,8 @@ def multistability_figure(mmap: Any, path: str | Path | None = None) -> Any:
         rasterized=True,
     )
     fig.colorbar(mesh, ax=ax, label="attractors found", ticks=range(top + 1))
-    ax.set_xlabel(r"$\omega$")
-    ax.set_ylabel("$F_e$")
+    ax.set_xlabel(PARAMETER_LABEL[mmap.axes[0]])
+    ax.set_ylabel(PARAMETER_LABEL[mmap.axes[1]])
     ax.set_title(
         f"{mmap.backlash.name}: multistability, {len(mmap.settings['initial_conditions'])} initial states"
     )
@@ -632,16 +641,7 @@ def response_curve_figure(
             )
             seen.add(p.kind)
     _legend_above(ax)
-    ax.set_xlabel(
-        {
-            "omega": r"$\omega$",
-            "f_e": "$F_e$",
-            "f_av": r"$F_{av}$",
-            "h": "$h$",
-            "alpha": r"$\alpha$",
-            "a1": "$a_1$",
-        }[branch.parameter]
-    )
+    ax.set_xlabel(PARAMETER_LABEL[branch.parameter])
     ax.set_ylabel(_MEASURE_LABEL[measure])
     ax.set_title(f"{branch.backlash.name}: periodic orbits by continuation", loc="right", fontsize=9)
     return finish(fig, path) if own or path is not None else fig

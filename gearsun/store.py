@@ -26,10 +26,11 @@ from gearsun.results import honour_umask, load_npz, save_npz
 _CHUNK_NAME = re.compile(r"chunk_(\d{6})\.npz")
 
 
-def swept_base(base: Any) -> dict[str, float]:
-    """A map's base parameters without the two its grid sets (omega, f_e), so
-    that the store's identity does not depend on values no point uses."""
-    return {k: v for k, v in base.to_dict().items() if k not in ("omega", "f_e")}
+def swept_base(base: Any, swept: tuple[str, ...] = ("omega", "f_e")) -> dict[str, float]:
+    """A map's base parameters without those its grid sets (omega and F_e by
+    default), so that the store's identity does not depend on values no
+    point uses."""
+    return {k: v for k, v in base.to_dict().items() if k not in swept}
 
 
 def _canonical(meta: dict[str, Any]) -> dict[str, Any]:

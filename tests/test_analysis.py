@@ -83,7 +83,30 @@ def test_other_parameters_and_store(tmp_path):
     with pytest.raises(InputError, match="omega"):
         bifurcation(DZ, omega=[-1.0], progress=False)
     with pytest.raises(InputError, match="parameter"):
-        bifurcation(DZ, parameter="h", values=[0.1], progress=False)
+        bifurcation(DZ, parameter="mu", values=[0.1], progress=False)
+    # any parameter of eq. (5): a damping sweep equals the runs it is made of
+    hs = bifurcation(
+        DZ,
+        parameter="h",
+        values=[0.05, 0.12],
+        base=PAPER.replace(omega=0.5),
+        progress=False,
+        workers=1,
+        transient=100,
+        record=20,
+    )
+    for h, mx in zip(hs.values, hs.maxima, strict=True):
+        tr = simulate(
+            PAPER.replace(omega=0.5).replace(h=h),
+            DZ,
+            periods=20,
+            transient=100,
+            samples_per_period=0,
+            rtol=1e-9,
+            atol=1e-11,
+            kinks=False,
+        )
+        np.testing.assert_allclose(mx, tr.extrema_x[tr.extrema_is_max], rtol=0, atol=0)
     with pytest.raises(InputError, match="record"):
         bifurcation(DZ, omega=[0.5], record=0, progress=False)
 

@@ -79,7 +79,7 @@ def test_hysteresis_up_and_down_agree_away_from_the_jumps(tmp_path):
     h.plot(tmp_path / "h.png")
     h.save(tmp_path / "h.npz")
     with pytest.raises(InputError, match="parameter"):
-        hysteresis(Backlash.deadzone(), [0.5], parameter="h")
+        hysteresis(Backlash.deadzone(), [0.5], parameter="mu")
 
 
 def test_multistability_map_counts_attractors(tmp_path):

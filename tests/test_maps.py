@@ -205,3 +205,64 @@ def test_every_solver_is_independent_of_chunking_and_neighbours(solver, backlash
             method=method,
         )
         assert rows3.values[i, j] == one.value
+
+
+def test_maps_over_other_parameters(tmp_path):
+    base = ModelParams.paper()
+    # swapping the axes transposes the map, bit for bit
+    m = lyapunov_map(Backlash.deadzone(), OMEGA[:3], FE[:2], workers=1, **QUICK)
+    t = lyapunov_map(Backlash.deadzone(), FE[:2], OMEGA[:3], workers=1, axes=("f_e", "omega"), **QUICK)
+    np.testing.assert_array_equal(t.values, m.values.T)
+    assert t.axes == ("f_e", "omega") and t.x is t.omega
+    # a1 of the log model and the damping as axes: each point is the single-point exponent
+    a1 = lyapunov_map(Backlash.log(60.0), [0.5, 1.4], [60.0, 685.0], axes=("omega", "a1"), workers=1, **QUICK)
+    hf = lyapunov_map(
+        Backlash.deadzone(),
+        [0.05, 0.12],
+        [0.01, 0.03],
+        axes=("h", "f_av"),
+        base=base.replace(omega=0.8),
+        workers=1,
+        store=tmp_path / "s",
+        **QUICK,
+    )
+    for i, a in enumerate([60.0, 685.0]):
+        for j, w in enumerate([0.5, 1.4]):
+            r = lyapunov(base.replace(omega=w), Backlash.log(a), transient=40, average=40)
+            assert a1.values[i, j] == r.value
+    for i, fav in enumerate([0.01, 0.03]):
+        for j, h in enumerate([0.05, 0.12]):
+            r = lyapunov(
+                base.replace(omega=0.8, h=h, f_av=fav), Backlash.deadzone(), transient=40, average=40
+            )
+            assert hf.values[i, j] == r.value
+    back = LyapunovMap.load(hf.save(tmp_path / "hf.npz"))
+    assert back.axes == ("h", "f_av")
+    hf.plot(path=tmp_path / "hf.png")
+    # the store knows its axes: the same grids over other axes are refused
+    with pytest.raises(InputError):
+        lyapunov_map(
+            Backlash.deadzone(),
+            [0.05, 0.12],
+            [0.01, 0.03],
+            axes=("h", "alpha"),
+            base=base.replace(omega=0.8),
+            workers=1,
+            store=tmp_path / "s",
+            **QUICK,
+        )
+    for bad in (("omega", "omega"), ("omega", "mu"), ("omega",)):
+        with pytest.raises(InputError, match=r"axes|parameter"):
+            lyapunov_map(Backlash.deadzone(), [0.5], [0.1], axes=bad, **QUICK)
+    with pytest.raises(InputError, match="a1"):
+        lyapunov_map(Backlash.deadzone(), [0.5], [1.0], axes=("omega", "a1"), **QUICK)
+
+
+def test_multistability_over_other_parameters():
+    from gearsun import multistability
+
+    kw = {"transient": 60, "record": 16, "progress": False, "workers": 1}
+    m = multistability(Backlash.deadzone(), [0.45, 0.5], [0.05, 0.1], **kw)
+    t = multistability(Backlash.deadzone(), [0.05, 0.1], [0.45, 0.5], axes=("f_e", "omega"), **kw)
+    np.testing.assert_array_equal(t.counts, m.counts.T)
+    assert t.axes == ("f_e", "omega")

@@ -12,13 +12,12 @@ import numpy as np
 
 from gearsun import _validate
 from gearsun.errors import InputError, SolverError
-from gearsun.params import Backlash, ModelParams
+from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
 from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
-PARAMETERS = ("omega", "f_e", "a1")
 #: Status of a value whose integration failed (its extrema are empty).
 FAILED = -1
 
@@ -51,14 +50,6 @@ def stroboscopic_period(points: np.ndarray, tol: float = 1e-6, max_period: int =
         if np.max(np.abs(points[k:] - points[:-k])) <= tol:
             return k
     return 0
-
-
-def _model_at(
-    base: ModelParams, backlash: Backlash, parameter: str, value: float
-) -> tuple[ModelParams, Backlash]:
-    if parameter == "a1":
-        return base, Backlash(backlash.model, value, backlash.a2, backlash.a3)
-    return base.replace(**{parameter: value}), backlash
 
 
 def steady_state(
@@ -94,7 +85,7 @@ def _bifurcation_chunk(
     base_p, model = ModelParams(**base), Backlash.from_dict(backlash)
     maxima, minima, strobe, status = [], [], [], []
     for value in values:
-        params, b = _model_at(base_p, model, parameter, float(value))
+        params, b = model_at(base_p, model, parameter, float(value))
         try:
             mx, mn, points = steady_state(params, b, settings)
         except SolverError:
@@ -230,7 +221,8 @@ def bifurcation(
     chunk_size: int = 4,
     workers: int | None = None,
 ) -> BifurcationDiagram:
-    """Bifurcation diagram of x over ``omega`` (or ``parameter="f_e"`` / ``"a1"`` with ``values``).
+    """Bifurcation diagram of x over ``omega`` (or another of
+    :data:`gearsun.params.PARAMETERS` as ``parameter`` with ``values``).
 
     At every value the model is integrated from (x0, v0) for ``transient``
     periods, then over ``record`` periods the local maxima and minima of x
@@ -246,15 +238,12 @@ def bifurcation(
     >>> d.npsi.tolist()
     [1, 2]
     """
-    if parameter not in PARAMETERS:
-        raise InputError(f"parameter must be one of {', '.join(PARAMETERS)}, got {parameter!r}")
+    base = base if base is not None else ModelParams.paper()
+    parameter_value(base, backlash, parameter)  # a known parameter the model has
     grid_in = omega if parameter == "omega" else values
     if grid_in is None:
         raise InputError(f"give the values of {parameter} to sweep")
     grid = _validate.grid(parameter, grid_in, positive=parameter in ("omega", "a1"))
-    if parameter == "a1" and backlash.model not in ("log", "cubic", "modcubic"):
-        raise InputError(f"the {backlash.model} model has no coefficient a1 to sweep")
-    base = base if base is not None else ModelParams.paper()
     settings = {
         "transient": _validate.count("transient", transient, minimum=0),
         "record": _validate.count("record", record, minimum=1),

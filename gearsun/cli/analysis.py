@@ -16,7 +16,7 @@ from gearsun.cli.common import (
     write_outputs,
 )
 from gearsun.errors import InputError
-from gearsun.params import Backlash
+from gearsun.params import PARAMETERS, Backlash
 
 
 def cmd_bifurcation(args: argparse.Namespace) -> int:
@@ -131,7 +131,7 @@ def register(sub: Any) -> dict[str, Any]:
     b = sub.add_parser("bifurcation", help="bifurcation and NPSI diagram (paper Fig. 4)")
     add_model_args(b)
     b.add_argument("--omega", default="0.2:2.0:300", help="START:STOP:N of omega (0.2:2.0:300)")
-    b.add_argument("--parameter", choices=("omega", "f_e", "a1"), default="omega", help="swept parameter")
+    b.add_argument("--parameter", choices=PARAMETERS, default="omega", help="swept parameter")
     b.add_argument("--values", help="START:STOP:N of the swept parameter when it is not omega")
     b.add_argument("--at-omega", type=float, default=1.05, help="omega when sweeping another parameter")
     b.add_argument("--transient", type=int, default=300, help="periods discarded at each value (300)")

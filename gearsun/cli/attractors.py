@@ -7,13 +7,16 @@ from pathlib import Path
 from typing import Any
 
 from gearsun.cli.common import (
+    add_axes_args,
     add_model_args,
     add_output_args,
+    map_grids,
     model_from_args,
     parse_range,
     tolerances,
     write_outputs,
 )
+from gearsun.params import PARAMETERS
 
 
 def cmd_basins(args: argparse.Namespace) -> int:
@@ -72,11 +75,13 @@ def cmd_multistability(args: argparse.Namespace) -> int:
     from gearsun.coexistence.attractors import multistability
 
     base, backlash = model_from_args(args, 1.0, f_e=0.0)
+    axes, xs, ys = map_grids(args)
     m = multistability(
         backlash,
-        parse_range(args.omega, "omega"),
-        parse_range(args.fe, "fe"),
+        xs,
+        ys,
         base=base,
+        axes=axes,
         transient=args.transient,
         record=args.record,
         workers=args.workers,
@@ -85,6 +90,7 @@ def cmd_multistability(args: argparse.Namespace) -> int:
         **tolerances(args, 1e-9, 1e-11),
     )
     summary = {
+        "axes": list(m.axes),
         "omega": m.omega.tolist(),
         "f_e": m.f_e.tolist(),
         "counts": m.counts.tolist(),
@@ -118,7 +124,7 @@ def register(sub: Any) -> dict[str, Any]:
 
     h = sub.add_parser("hysteresis", help="continuation sweep up and down (jumps, coexisting branches)")
     add_model_args(h)
-    h.add_argument("--parameter", choices=("omega", "f_e"), default="omega", help="swept parameter")
+    h.add_argument("--parameter", choices=PARAMETERS, default="omega", help="swept parameter")
     h.add_argument("--values", default="0.40:0.55:31", help="START:STOP:N (0.40:0.55:31)")
     h.add_argument("--transient", type=int, default=200, help="periods per value before recording (200)")
     h.add_argument("--record", type=int, default=40, help="periods recorded per value (40)")
@@ -128,6 +134,7 @@ def register(sub: Any) -> dict[str, Any]:
     add_model_args(m, point=False)
     m.add_argument("--omega", default="0.3:1.0:15", help="START:STOP:N (0.3:1.0:15)")
     m.add_argument("--fe", default="0.02:0.2:10", help="START:STOP:N (0.02:0.2:10)")
+    add_axes_args(m)
     m.add_argument("--transient", type=int, default=300, help="periods before classifying (300)")
     m.add_argument("--record", type=int, default=48, help="stroboscopic points per state (48)")
     _sweep_args(m)

@@ -202,3 +202,27 @@ def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
         help="dead zone: flight in closed form and contact from its Floquet basis (default), "
         "closed-form flight with integrated contact, or integrated throughout",
     )
+
+
+def add_axes_args(p: argparse.ArgumentParser) -> None:
+    """``--axes X,Y`` and the grids ``--x``/``--y`` of a map over other parameters."""
+    p.add_argument(
+        "--axes",
+        default="omega,f_e",
+        help="the columns' and rows' parameters, two of omega, f_e, f_av, h, alpha, a1 (omega,f_e); "
+        "other than the default, their grids are --x and --y",
+    )
+    p.add_argument("--x", help="START:STOP:N of the columns' parameter (with --axes)")
+    p.add_argument("--y", help="START:STOP:N of the rows' parameter (with --axes)")
+
+
+def map_grids(args: argparse.Namespace) -> tuple[tuple[str, str], np.ndarray, np.ndarray]:
+    """The axes and the (columns, rows) grids named on the command line."""
+    names = tuple(n.strip() for n in args.axes.split(","))
+    if len(names) != 2:
+        raise InputError(f"--axes must be two names X,Y, got {args.axes!r}")
+    if names == ("omega", "f_e") and args.x is None and args.y is None:
+        return names, parse_range(args.omega, "omega"), parse_range(args.fe, "fe")
+    if args.x is None or args.y is None:
+        raise InputError("--axes other than omega,f_e needs --x START:STOP:N and --y START:STOP:N")
+    return names, parse_range(args.x, "x"), parse_range(args.y, "y")

@@ -10,10 +10,11 @@ from typing import Any
 from gearsun import _validate
 from gearsun._core import DEAD_ZONE_MODES
 from gearsun.cli.common import (
+    add_axes_args,
     add_dead_zone_arg,
     add_model_args,
+    map_grids,
     model_from_args,
-    parse_range,
     print_json,
     tolerances,
 )
@@ -84,9 +85,8 @@ def cmd_lle(args: argparse.Namespace) -> int:
 def cmd_map(args: argparse.Namespace) -> int:
     from gearsun.maps import lyapunov_map
 
-    omega = parse_range(args.omega, "omega")
-    f_e = parse_range(args.fe, "fe")
-    # the grid's own values replace omega and F_e point by point
+    axes, omega, f_e = map_grids(args)
+    # the grid's own values replace the two parameters point by point
     base, backlash = model_from_args(args, 1.0, f_e=0.0)
     executor, client = None, None
     if args.scheduler:
@@ -114,6 +114,7 @@ def cmd_map(args: argparse.Namespace) -> int:
             workers=args.workers,
             chunk_rows=args.chunk_rows,
             progress=not args.quiet,
+            axes=axes,
             **_options(args),
             **tolerances(args, 1e-9, 1e-11),
         )
@@ -156,10 +157,13 @@ def register(sub: Any) -> dict[str, Any]:
     p.add_argument("--spectrum", action="store_true", help="both exponents (tangent method)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    m = sub.add_parser("map", help="map of the largest exponent over (omega, F_e), paper Fig. 3")
+    m = sub.add_parser(
+        "map", help="map of the largest exponent over (omega, F_e), paper Fig. 3, or two other parameters"
+    )
     add_model_args(m, point=False)
     m.add_argument("--omega", default="0.2:2.0:500", help="START:STOP:N (0.2:2.0:500)")
     m.add_argument("--fe", default="0:0.4:500", help="START:STOP:N (0:0.4:500)")
+    add_axes_args(m)
     _lyapunov_args(m)
     m.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
     m.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")

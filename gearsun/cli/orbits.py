@@ -94,7 +94,7 @@ def cmd_continuation(args: argparse.Namespace) -> int:
 def register(sub: Any) -> dict[str, Any]:
     """Add the periodic-orbit subcommands to ``sub``; returns their functions."""
     from gearsun.orbits.branch import MEASURES
-    from gearsun.orbits.shooting import PARAMETERS
+    from gearsun.params import PARAMETERS
 
     c = sub.add_parser(
         "continuation",

@@ -24,7 +24,7 @@ from scipy.spatial import cKDTree
 from gearsun import _validate
 from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.errors import InputError, SolverError
-from gearsun.params import Backlash, ModelParams
+from gearsun.params import Backlash, ModelParams, map_axes, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
 from gearsun.store import open_store, swept_base
@@ -429,10 +429,9 @@ def hysteresis(
     """Step ``parameter`` up through ``values`` and back down, each run starting
     from the previous run's final state (taken at a whole number of periods, so
     the forcing phase is continuous)."""
-    if parameter not in ("omega", "f_e"):
-        raise InputError(f"parameter must be omega or f_e, got {parameter!r}")
-    grid = np.sort(_validate.grid(parameter, values, positive=parameter == "omega"))
     base = base if base is not None else ModelParams.paper()
+    parameter_value(base, backlash, parameter)  # a known parameter the model has
+    grid = np.sort(_validate.grid(parameter, values, positive=parameter in ("omega", "a1")))
     settings = _settings(transient, record, rtol, atol)
     jump = _validate.real("jump", jump, minimum=0.0, strict=True)
 
@@ -440,8 +439,7 @@ def hysteresis(
         out = []
         for v in order:
             traj = simulate(
-                base.replace(**{parameter: float(v)}),
-                backlash,
+                *model_at(base, backlash, parameter, float(v)),
                 periods=settings["record"],
                 samples_per_period=0,
                 transient=settings["transient"],
@@ -476,12 +474,16 @@ def _count_chunk(
     backlash: dict[str, Any],
     ics: np.ndarray,
     settings: dict[str, Any],
+    axes: tuple[str, str] = ("f_e", "omega"),
 ) -> dict[str, np.ndarray]:
-    """Number of distinct attractors at each (f_e, omega). Runs in a worker."""
+    """Number of distinct attractors at each point, (value of axes[0], value
+    of axes[1]) per row of ``points``. Runs in a worker."""
     counts = np.zeros(points.shape[0], dtype=np.int32)
-    for i, (f_e, w) in enumerate(points):
-        p = ModelParams(**{**base, "f_e": float(f_e), "omega": float(w)})
-        rec = _end_records(p.to_dict(), backlash, ics, settings)["records"]
+    for i, (a, b) in enumerate(points):
+        p, model = model_at(
+            *model_at(ModelParams(**base), Backlash.from_dict(backlash), axes[0], float(a)), axes[1], float(b)
+        )
+        rec = _end_records(p.to_dict(), model.to_dict(), ics, settings)["records"]
         _, found = classify(_records_to_list(rec), tol=settings["tol"])
         counts[i] = len(found)
     return {"counts": counts}
@@ -489,7 +491,9 @@ def _count_chunk(
 
 @dataclass(frozen=True)
 class MultistabilityMap:
-    """Number of coexisting attractors found per point, indexed [f_e, omega]."""
+    """Number of coexisting attractors found per point, indexed [f_e, omega]
+    (``axes``: the columns' and rows' parameters, when not omega and F_e:
+    ``omega`` holds the column grid, ``f_e`` the row grid)."""
 
     backlash: Backlash
     base: ModelParams
@@ -498,6 +502,7 @@ class MultistabilityMap:
     counts: np.ndarray
     wall_seconds: float
     settings: dict[str, Any] = field(default_factory=dict)
+    axes: tuple[str, str] = ("omega", "f_e")
 
     def save(self, path: str | Path) -> Path:
         """Write to an ``.npz`` file with the parameters that made it."""
@@ -506,6 +511,7 @@ class MultistabilityMap:
             "base": self.base.to_dict(),
             "wall_seconds": self.wall_seconds,
             "settings": self.settings,
+            "axes": list(self.axes),
         }
         return save_npz(
             path, "multistability", meta, {"omega": self.omega, "f_e": self.f_e, "counts": self.counts}
@@ -533,12 +539,16 @@ def multistability(
     workers: int | None = None,
     rtol: float = 1e-9,
     atol: float = 1e-11,
+    axes: tuple[str, str] = ("omega", "f_e"),
 ) -> MultistabilityMap:
     """How many attractors a set of initial states (default 3 x 3 over
-    [-2, 2] x [-0.5, 0.5]) reaches at each point of the (omega, F_e) grid."""
-    w = _validate.grid("omega", omega, positive=True)
-    fe = _validate.grid("f_e", f_e)
+    [-2, 2] x [-0.5, 0.5]) reaches at each point of the (omega, F_e) grid,
+    or of the grid of the two parameters ``axes`` names (columns ``omega``,
+    rows ``f_e``)."""
     base = base if base is not None else ModelParams.paper()
+    x_name, y_name = map_axes(axes, backlash)
+    w = _validate.grid(x_name, omega, positive=x_name in ("omega", "a1"))
+    fe = _validate.grid(y_name, f_e, positive=y_name in ("omega", "a1"))
     if initial_conditions is None:
         xs, vs = np.meshgrid(np.linspace(-2, 2, 3), np.linspace(-0.5, 0.5, 3))
         initial_conditions = np.c_[xs.ravel(), vs.ravel()]
@@ -549,19 +559,22 @@ def multistability(
         **_settings(transient, record, rtol, atol),
         "tol": _validate.real("tol", tol, minimum=0.0, strict=True),
     }
-    tasks = [(np.c_[np.full(w.size, f), w], base.to_dict(), backlash.to_dict(), ics, settings) for f in fe]
-    chunk_store = open_store(
-        store,
-        {
-            "kind": "multistability",
-            "base": swept_base(base),
-            "backlash": backlash.to_dict(),
-            "omega": w.tolist(),
-            "f_e": fe.tolist(),
-            "ics": ics.tolist(),
-            "settings": settings,
-        },
-    )
+    tasks = [
+        (np.c_[np.full(w.size, f), w], base.to_dict(), backlash.to_dict(), ics, settings, (y_name, x_name))
+        for f in fe
+    ]
+    identity = {
+        "kind": "multistability",
+        "base": swept_base(base, (x_name, y_name)),
+        "backlash": backlash.to_dict(),
+        "omega": w.tolist(),
+        "f_e": fe.tolist(),
+        "ics": ics.tolist(),
+        "settings": settings,
+    }
+    if (x_name, y_name) != ("omega", "f_e"):  # stores of (omega, F_e) maps keep their identity
+        identity["axes"] = [x_name, y_name]
+    chunk_store = open_store(store, identity)
     t0 = time.perf_counter()
     results, _ = run_chunks(
         _count_chunk,
@@ -582,4 +595,5 @@ def multistability(
         counts,
         time.perf_counter() - t0,
         {**settings, "initial_conditions": ics.tolist()},
+        (x_name, y_name),
     )

@@ -22,11 +22,9 @@ from gearsun.orbits.shooting import (
     StroboscopicMap,
     multipliers,
     newton,
-    parameter_of,
     solver_options,
-    with_parameter,
 )
-from gearsun.params import Backlash, ModelParams
+from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
 
 #: The amplitude measures of an orbit recorded along a branch.
@@ -561,7 +559,7 @@ def continuation(
     lo, hi = (_validate.real("bounds", float(b)) for b in bounds)
     if not lo < hi:
         raise InputError(f"bounds must be increasing, got {bounds!r}")
-    p0 = parameter_of(base, backlash, parameter) if start is None else _validate.real("start", start)
+    p0 = parameter_value(base, backlash, parameter) if start is None else _validate.real("start", start)
     if not lo <= p0 <= hi:
         raise InputError(f"start {p0:g} is outside the bounds ({lo:g}, {hi:g})")
     if direction not in (1, -1):
@@ -572,7 +570,7 @@ def continuation(
         raise InputError("the steps must satisfy min_step <= step <= max_step")
     max_points = _validate.count("max_points", max_points, minimum=2)
     switch_doublings = _validate.count("switch_doublings", switch_doublings, minimum=0, maximum=6)
-    base, backlash = with_parameter(base, backlash, parameter, p0)
+    base, backlash = model_at(base, backlash, parameter, p0)
     options = solver_options(rtol, atol)
     settings = {
         "bounds": [lo, hi],

@@ -5,7 +5,6 @@ matrix) comes from the tangent columns the C core integrates with the state
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,34 +12,12 @@ import numpy as np
 
 from gearsun import _core, _validate
 from gearsun.errors import GearsunError, InputError, SolverError
-from gearsun.params import Backlash, ModelParams
-
-#: The parameters an orbit can be continued in: the model's five and the
-#: log model's (or any model's) first coefficient.
-PARAMETERS = ("omega", "f_e", "f_av", "h", "alpha", "a1")
+from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 
 
 class ConvergenceError(GearsunError, RuntimeError):
     """Newton's iteration for a periodic orbit did not converge; the message
     says after how many iterations and with what residual."""
-
-
-def with_parameter(
-    base: ModelParams, backlash: Backlash, name: str, value: float
-) -> tuple[ModelParams, Backlash]:
-    """``base`` and ``backlash`` with the parameter ``name`` set to ``value``."""
-    if name not in PARAMETERS:
-        raise InputError(f"parameter must be one of {', '.join(PARAMETERS)}, got {name!r}")
-    if name == "a1":
-        return base, dataclasses.replace(backlash, a1=float(value))
-    return base.replace(**{name: float(value)}), backlash
-
-
-def parameter_of(base: ModelParams, backlash: Backlash, name: str) -> float:
-    """The current value of the parameter ``name``."""
-    if name not in PARAMETERS:
-        raise InputError(f"parameter must be one of {', '.join(PARAMETERS)}, got {name!r}")
-    return float(backlash.a1 if name == "a1" else getattr(base, name))
 
 
 class StroboscopicMap:
@@ -55,7 +32,7 @@ class StroboscopicMap:
         period: int,
         options: _core.SolverOptions,
     ) -> None:
-        parameter_of(base, backlash, parameter)  # validates the name
+        parameter_value(base, backlash, parameter)  # validates the name
         self.base, self.backlash, self.parameter = base, backlash, parameter
         self.period = _validate.count("period", period, minimum=1, maximum=1024)
         self.options = options
@@ -64,7 +41,7 @@ class StroboscopicMap:
         self.evaluations = 0
 
     def _solver(self, value: float) -> _core.Solver:
-        params, backlash = with_parameter(self.base, self.backlash, self.parameter, value)
+        params, backlash = model_at(self.base, self.backlash, self.parameter, value)
         if self._handle is None or self._key is None or self._key[0] != backlash:
             self.close()
             self._handle = _core.Solver(params, backlash, self.options)
@@ -157,12 +134,12 @@ class Orbit:
     @property
     def params(self) -> ModelParams:
         """The model parameters of the orbit."""
-        return with_parameter(self.base, self.backlash, self.parameter, self.value)[0]
+        return model_at(self.base, self.backlash, self.parameter, self.value)[0]
 
     @property
     def model(self) -> Backlash:
         """The backlash model of the orbit (with the continued a1)."""
-        return with_parameter(self.base, self.backlash, self.parameter, self.value)[1]
+        return model_at(self.base, self.backlash, self.parameter, self.value)[1]
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (for JSON)."""
