@@ -176,6 +176,14 @@ class GearPair:
         """Dimensionless mesh frequency z1 omega_S / omega0 at the rated motor speed."""
         return self.z1 * self.omega_S / self.omega0
 
+    def at(self, speed_rpm: float, torque: float) -> GearPair:
+        """The same gear run at motor speed ``speed_rpm`` (1/min) transmitting
+        the drive torque ``torque`` (N m): the power is set to torque x speed,
+        so :attr:`M_N` is ``torque``, and :attr:`omega_operating` follows the speed."""
+        speed = _validate.real("speed_rpm", speed_rpm, minimum=0.0, strict=True)
+        torque = _validate.real("torque", torque, minimum=0.0, strict=True)
+        return dataclasses.replace(self, speed_rpm=speed, power=torque * 2.0 * math.pi * speed / 60.0)
+
     def dimensionless(self, omega: float = PAPER_OMEGA) -> ModelParams:
         """The dimensionless parameters of eq. (5).
 

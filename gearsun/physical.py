@@ -127,7 +127,9 @@ class PhysicalResponse:
     (s); ``static_force`` = m_red delta (N), the mean transmitted force;
     ``dynamic_factor`` = max mesh force / static force; ``contact_loss`` the
     fraction of time inside the backlash (|u| <= L_Z); ``impacts_per_period``
-    the entries into contact per mesh period (drive flank and back flank).
+    the entries into contact per mesh period (drive flank and back flank);
+    ``min_x``, ``max_x`` the range of the dimensionless mesh deflection x =
+    u / L_Z (its extrema located as roots of x' = 0).
     """
 
     gear: GearPair
@@ -141,6 +143,8 @@ class PhysicalResponse:
     impacts_per_period: float
     back_impacts_per_period: float
     settings: dict[str, Any] = field(default_factory=dict)
+    min_x: float = math.nan
+    max_x: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         """The scalar results and the operating point (for JSON)."""
@@ -155,6 +159,8 @@ class PhysicalResponse:
             "contact_loss": self.contact_loss,
             "impacts_per_period": self.impacts_per_period,
             "back_impacts_per_period": self.back_impacts_per_period,
+            "min_x": self.min_x,
+            "max_x": self.max_x,
             "backlash": self.backlash.to_dict(),
         }
 
@@ -238,6 +244,8 @@ def physical_response(
         drive,
         back,
         {"periods": periods, "transient": transient, "rtol": rtol, "atol": atol},
+        float(min(traj.x.min(), traj.extrema_x.min(initial=np.inf))),
+        float(max(traj.x.max(), traj.extrema_x.max(initial=-np.inf))),
     )
 
 

@@ -645,3 +645,58 @@ def response_curve_figure(
     ax.set_ylabel(_MEASURE_LABEL[measure])
     ax.set_title(f"{branch.backlash.name}: periodic orbits by continuation", loc="right", fontsize=9)
     return finish(fig, path) if own or path is not None else fig
+
+
+#: Colours of the impact regimes, from calm to violent.
+_REGIME_COLORS = ("#2e86c1", "#27ae60", "#f39c12", "#c0392b")
+
+
+def regime_figure(rmap: Any, path: str | Path | None = None) -> Any:
+    """Impact regimes (left) and dynamic factor (right) over motor speed and
+    drive torque, the gear's rated point starred."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.ticker import MaxNLocator
+
+    from gearsun.regimes import REGIMES
+
+    plt = _pyplot()
+    fig, (ax_r, ax_k) = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True)
+    cmap = ListedColormap(_REGIME_COLORS).with_extremes(bad="0.85")
+    codes = np.ma.masked_less(rmap.regime, 0)
+    ax_r.pcolormesh(
+        rmap.rpm,
+        rmap.torque,
+        codes,
+        cmap=cmap,
+        norm=BoundaryNorm(np.arange(-0.5, 4.5), 4),
+        shading="nearest",
+        rasterized=True,
+    )
+    for code, name in REGIMES.items():
+        share = float(np.mean(rmap.regime == code))
+        ax_r.plot([], [], "s", color=_REGIME_COLORS[code], label=f"{name} ({100 * share:.0f} %)")
+    if (rmap.regime < 0).any():
+        ax_r.plot([], [], "s", color="0.85", label="integration failed")
+    _legend_above(ax_r)
+    ax_r.set_ylabel("drive torque / N m")
+    mesh = ax_k.pcolormesh(
+        rmap.rpm,
+        rmap.torque,
+        np.ma.masked_invalid(rmap.dynamic_factor),
+        cmap="viridis",
+        shading="nearest",
+        rasterized=True,
+    )
+    fig.colorbar(mesh, ax=ax_k, label="dynamic factor (max mesh force / static force)")
+    for ax in (ax_r, ax_k):
+        ax.plot([rmap.gear.speed_rpm], [rmap.gear.M_N], "*", color="white", mec="black", ms=13, label=None)
+        ax.set_xlabel("motor speed / min$^{-1}$")
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax_k.set_title(
+        f"{rmap.backlash.name}; star: rated {rmap.gear.speed_rpm:g} min$^{{-1}}$, {rmap.gear.M_N:.1f} N m",
+        loc="right",
+        fontsize=9,
+    )
+    panel_letter(ax_r, "a")
+    panel_letter(ax_k, "b")
+    return finish(fig, path)

@@ -1,11 +1,20 @@
-"""Subcommand ``gearsun physical``: the operating point in SI units."""
+"""Subcommands ``gearsun physical`` (the operating point in SI units) and
+``gearsun regimes`` (the operating map over speed and torque)."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
-from gearsun.cli.common import add_model_args, add_output_args, parse_range, print_json
+from gearsun.cli.common import (
+    add_model_args,
+    add_output_args,
+    parse_range,
+    print_json,
+    tolerances,
+    write_outputs,
+)
 
 
 def cmd_physical(args: argparse.Namespace) -> int:
@@ -50,4 +59,47 @@ def register(sub: Any) -> dict[str, Any]:
     ph.add_argument("--periods", type=int, default=100, help="mesh periods recorded (100)")
     ph.add_argument("--transient", type=int, default=200, help="mesh periods discarded (200)")
     add_output_args(ph)
-    return {"physical": cmd_physical}
+    return {"physical": cmd_physical, **_register_regimes(sub)}
+
+
+def cmd_regimes(args: argparse.Namespace) -> int:
+    from gearsun.params import Backlash, GearPair
+    from gearsun.regimes import regimes
+
+    gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
+    backlash = Backlash.from_name(args.model, args.a1, args.a2, args.a3)
+    rmap = regimes(
+        gear,
+        backlash,
+        parse_range(args.rpm, "rpm"),
+        parse_range(args.torque, "torque"),
+        transient=args.transient,
+        record=args.record,
+        average=args.average,
+        workers=args.workers,
+        store=args.store,
+        progress=not args.quiet and not args.json,
+        **tolerances(args, 1e-9, 1e-11),
+    )
+    write_outputs(args, rmap, rmap.to_dict(), rmap.plot)
+    return 0
+
+
+def _register_regimes(sub: Any) -> dict[str, Any]:
+    """Add ``gearsun regimes`` to ``sub``."""
+    r = sub.add_parser(
+        "regimes",
+        help="operating map over motor speed and torque: no / single-sided / double-sided impact, chaos; "
+        "dynamic factor",
+    )
+    add_model_args(r, point=False)
+    r.add_argument("--rpm", default="1000:40000:40", help="START:STOP:N motor speed, 1/min (1000:40000:40)")
+    r.add_argument("--torque", default="5:100:20", help="START:STOP:N drive torque, N m (5:100:20)")
+    r.add_argument("--transient", type=int, default=200, help="periods from rest before recording (200)")
+    r.add_argument("--record", type=int, default=50, help="periods recorded for the deflection range (50)")
+    r.add_argument("--average", type=int, default=300, help="periods of the exponent's average (300)")
+    r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    r.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_args(r)
+    return {"regimes": cmd_regimes}
