@@ -640,7 +640,8 @@ def response_curve_figure(
                 label=None if p.kind in seen else label,
             )
             seen.add(p.kind)
-    _legend_above(ax)
+    # below the axes: above them it would meet the title, inside it the curves
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=7, frameon=False)
     ax.set_xlabel(PARAMETER_LABEL[branch.parameter])
     ax.set_ylabel(_MEASURE_LABEL[measure])
     ax.set_title(f"{branch.backlash.name}: periodic orbits by continuation", loc="right", fontsize=9)

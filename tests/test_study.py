@@ -196,7 +196,7 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
     links = re.findall(r"\]\(([^)]+)\)", text)
-    assert len(links) == 10  # one file per paper figure, the 2T zone and the fit
+    assert len(links) == 11  # one file per paper figure, the 2T zone, the fit and the continuation
     missing = [link for link in links if not (tmp_path / link).exists()]
     assert not missing
     assert text.index("## Methods") < text.index("## Fig. 2")
@@ -205,6 +205,10 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     numbers = json.loads((tmp_path / "numbers.json").read_text())
     assert numbers["a1_study"]["jump"]["asymptote"] > 0.4
     assert numbers["a1_study"]["zone_edge"] == "lower"
+    # the log model's folds close in on the dead zone's as a1 grows
+    dist = [r["distance"] for r in numbers["folds"]["log"]]
+    assert all(a > b for a, b in zip(dist, dist[1:], strict=False)) and dist[-1] < 1e-4
+    assert "## Beyond the paper: periodic orbits by continuation" in text
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     assert again.exists()

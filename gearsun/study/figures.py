@@ -135,3 +135,26 @@ def zone_figure(
         ax.set_ylim(-0.2, 4.2)
         ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, fontsize=7, frameon=False)
     return plots.finish(fig, path)
+
+
+def continuation_figure(
+    branch: Any, diagram: Any, sweep: Any, convergence: dict[str, Any], path: str | Path | None = None
+) -> Any:
+    """(a) the dead zone's periodic orbits over the hysteresis region by
+    continuation, over the brute-force diagram and the sweep up and down;
+    (b) the distance of the log model's folds from the dead zone's against a1."""
+    plt = plots._pyplot()
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(12, 4.6), gridspec_kw={"width_ratios": [1.6, 1]})
+    plots.response_curve_figure(branch, diagram=diagram, sweep=sweep, ax=ax_a)
+    rows = [r for r in convergence["log"] if np.isfinite(r["distance"])]
+    ax_b.loglog([r["a1"] for r in rows], [r["distance"] for r in rows], "o-", color=plots.APPROX_COLOR)
+    for r in rows:
+        ax_b.annotate(
+            f"{r['a1']:g}", (r["a1"], r["distance"]), textcoords="offset points", xytext=(4, 4), fontsize=7
+        )
+    ax_b.set_xlabel("$a_1$ of the log model")
+    ax_b.set_ylabel(r"largest $|\omega_{fold} - \omega_{fold, dead zone}|$")
+    ax_b.set_title("folds of the log model against the dead zone's", loc="right", fontsize=9)
+    plots.panel_letter(ax_a, "a")
+    plots.panel_letter(ax_b, "b")
+    return plots.finish(fig, path)

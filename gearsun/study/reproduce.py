@@ -20,9 +20,11 @@ from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
 from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
 from gearsun.analysis.spectra import spectrogram, spectrum, wavelet_bandwidth
+from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
 from gearsun.study.compare import PAPER_ZONES, compare
+from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import JUMP_RULE, PAPER_EQ12, ZONE_RULE, omega1, optimize_a1
 from gearsun.study.probes import PROBE_STARTS, paper_algorithm_cost, zone_probe
 from gearsun.study.uncertainty import SIGNIFICANCE, compare_values, dimension_convergence
@@ -151,6 +153,7 @@ def reproduce(
             ("Fig. 8, Poincare sections and correlation dimensions", 0.0013 * res.corrdim_points),
             ("Fig. 9, time histories", 3.0),
             ("what explains the differences: probes of the chaotic zones and of the paper's algorithm", 30.0),
+            ("beyond the paper: periodic orbits by continuation, the folds of each model", 25.0),
             ("report.md", 0.0),
         ],
         progress,
@@ -296,6 +299,21 @@ def reproduce(
         },
     }
     numbers["probes"] = probes
+
+    # beyond the paper: the branches of periodic orbits and where they fold
+    steps.next()
+    conv = fold_convergence(base)
+    lo, hi = conv["bounds"]
+    sweep = hysteresis(DEADZONE, np.linspace(lo, 0.55, 31), base=base)
+    diagram = bifurcation(DEADZONE, omega=np.linspace(lo, hi, 81), base=base, progress=False, workers=workers)
+    paper_figures.continuation_figure(conv["branch"], diagram, sweep, conv, figs / "continuation.png")
+    numbers["folds"] = {
+        "deadzone": conv["deadzone"],
+        "log": conv["log"],
+        "order": conv["order"],
+        "sweep_jumps": {"up": sweep.jumps_up, "down": sweep.jumps_down},
+        "special": [p.to_dict() for p in conv["branch"].special],
+    }
 
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
@@ -656,9 +674,49 @@ def _report(
         "|---|---|",
         *[f"| log a1 = {k} | {_fmt(v, 3)} |" for k, v in seps.items()],
         "",
+        *_folds_section(numbers["folds"]),
         *_differences(rows, err60, fig8, bands, probes, res),
     ]
     return "\n".join(lines) + "\n"
+
+
+def _folds_section(f: dict[str, Any]) -> list[str]:
+    """Beyond the paper: the folds of the period-1 branch of every model."""
+    dz = f["deadzone"]
+    up, down = f["sweep_jumps"]["up"], f["sweep_jumps"]["down"]
+    lines = [
+        "## Beyond the paper: periodic orbits by continuation",
+        "",
+        "![continuation](figures/continuation.png)",
+        "",
+        "*(a) The dead zone's periodic orbits at F_e = 0.1 by shooting and pseudo-arclength continuation "
+        "(`gearsun continuation`): max x of the period-1 branch (navy) and of the period-2 branches born at "
+        "its period doublings (green), stable solid, unstable dashed; folds (circles), period doublings "
+        "(diamonds) and grazings (triangles, where the orbit touches |x| = 1 with x' = 0) located; under "
+        "them the brute-force maxima from rest (grey) and the sweep up and down (triangles). (b) The "
+        "largest distance between the log model's folds and the dead zone's, against a1.*",
+        "",
+        f"The dead zone's branch folds at omega = {', '.join(f'{v:.6f}' for v in dz)}; the sweep up and down "
+        f"(31 values, step 0.005) jumps at {', '.join(f'{v:.4f}' for v in up)} up and "
+        f"{', '.join(f'{v:.4f}' for v in down)} down: the folds are where the sweep's attractors end, and "
+        "the unstable branch between them is the orbit that separates the two attractors.",
+        "",
+        "| model | folds (omega) | largest distance to the dead zone's |",
+        "|---|---|---|",
+        f"| dead zone | {', '.join(f'{v:.6f}' for v in dz)} | - |",
+        *[
+            f"| log a1 = {r['a1']:g} | {', '.join(f'{v:.6f}' for v in r['folds']) or 'none'} | "
+            f"{_fmt(r['distance'], 3)} |"
+            for r in f["log"]
+        ],
+        "",
+        f"The distance falls as a1^-{f['order']:.2f} (least squares over the a1 in the table): at "
+        "a1 = 685 the log model places the hysteresis loop's ends within "
+        f"{_fmt(next((r['distance'] for r in f['log'] if r['a1'] == 685.0), float('nan')), 2)} "
+        "in omega of the exact model's.",
+        "",
+    ]
+    return lines
 
 
 def _zone_cause(dz: dict[str, Any], up_zero: str, up_other: str, third_zero: str, third_other: str) -> str:
