@@ -1,3 +1,4 @@
+import itertools
 import json
 import re
 
@@ -207,7 +208,7 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     assert numbers["a1_study"]["zone_edge"] == "lower"
     # the log model's folds close in on the dead zone's as a1 grows
     dist = [r["distance"] for r in numbers["folds"]["log"]]
-    assert all(a > b for a, b in zip(dist, dist[1:], strict=False)) and dist[-1] < 1e-4
+    assert all(a > b for a, b in itertools.pairwise(dist)) and dist[-1] < 1e-4
     assert "## Beyond the paper: periodic orbits by continuation" in text
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
