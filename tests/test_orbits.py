@@ -215,3 +215,27 @@ def test_cli_continuation(tmp_path, capsys):
     assert Branch.load(tmp_path / "b.npz").points("fold")
     assert main(["continuation", "--bounds", "0.5:0.4"]) == 2
     assert "increasing" in capsys.readouterr().err
+
+
+def test_both_ways_and_clean_stops():
+    p = BASE.replace(omega=0.5)
+    b = continuation(
+        DZ, parameter="f_e", bounds=(0.05, 0.15), start=0.1, base=p, direction=0, switch_doublings=0
+    )
+    assert b.values.min() < 0.06 and b.values.max() > 0.14  # through the start, both ways
+    assert b.stop == "parameter bound (one way), parameter bound (the other)"
+    for s in b.special:  # each special point is the branch point it names
+        assert b.values[s.index] == s.value
+        np.testing.assert_array_equal(b.states[s.index], s.state)
+    # steps that cannot follow the branch end the run cleanly, saying why
+    short = continuation(
+        DZ,
+        bounds=(0.40, 0.56),
+        start=0.40,
+        base=BASE,
+        step=0.5,
+        min_step=0.3,
+        max_step=0.5,
+        switch_doublings=0,
+    )
+    assert short.stop in ("step-size floor", "failed Newton") and len(short) >= 1

@@ -107,7 +107,13 @@ def register(sub: Any) -> dict[str, Any]:
     c.add_argument("--omega", type=float, default=0.4, help="omega when another parameter is continued (0.4)")
     c.add_argument("--period", type=int, default=1, help="k of the starting kT-periodic orbit (1)")
     c.add_argument("--guess", help="X,V: the orbit's state at t = 0 (default: reached from rest)")
-    c.add_argument("--direction", type=int, choices=(1, -1), default=1, help="+1 up first, -1 down (1)")
+    c.add_argument(
+        "--direction",
+        type=int,
+        choices=(1, -1, 0),
+        default=1,
+        help="+1 up from the start, -1 down, 0 both (1)",
+    )
     c.add_argument("--step", type=float, default=0.01, help="first arclength step (0.01)")
     c.add_argument("--max-step", type=float, default=0.02, help="largest arclength step (0.02)")
     c.add_argument("--min-step", type=float, default=1e-7, help="smallest step before stopping (1e-7)")

@@ -8,6 +8,7 @@ a discontinuity-induced bifurcation: the multipliers do not see it."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -530,7 +531,8 @@ def continuation(
         Its stroboscopic point (x, v) at t = 0; None for the state reached
         after ``transient`` periods from rest.
     direction:
-        +1 to march towards larger parameter values first, -1 towards smaller.
+        +1 to march towards larger parameter values from the start, -1
+        towards smaller, 0 both ways (the branch then runs through the start).
     step, min_step, max_step:
         Arclength steps in (x, v, parameter): first, floor (below it the run
         stops: "step-size floor", or "failed Newton" when the last steps
@@ -562,8 +564,8 @@ def continuation(
     p0 = parameter_value(base, backlash, parameter) if start is None else _validate.real("start", start)
     if not lo <= p0 <= hi:
         raise InputError(f"start {p0:g} is outside the bounds ({lo:g}, {hi:g})")
-    if direction not in (1, -1):
-        raise InputError(f"direction must be 1 or -1, got {direction!r}")
+    if direction not in (1, -1, 0):
+        raise InputError(f"direction must be 1, -1 or 0 (both ways), got {direction!r}")
     for name, v in (("step", step), ("min_step", min_step), ("max_step", max_step)):
         _validate.real(name, v, minimum=0.0, strict=True)
     if not min_step <= step <= max_step:
@@ -594,10 +596,22 @@ def continuation(
         z, _, _, _ = newton(fmap, z0, p0, tol)
         u0 = np.array([z[0], z[1], p0])
         c = _Continuer(fmap, (lo, hi), tol, has_kinks)
-        t0 = c.tangent(c.jacobian(u0)[2], None, float(direction))
+        t0 = c.tangent(c.jacobian(u0)[2], None, float(direction or 1))
         us, ms, special, stop = _run(
             fmap, u0, t0, (lo, hi), step, min_step, max_step, max_points, tol, has_kinks
         )
+        if direction == 0:
+            # the other way from the same orbit, reversed in front of it, so
+            # the branch runs from its lower end to its upper one
+            d_us, d_ms, d_special, d_stop = _run(
+                fmap, u0, -t0, (lo, hi), step, min_step, max_step, max_points, tol, has_kinks
+            )
+            n = len(d_us) - 1
+            special = [dataclasses.replace(p, index=n - p.index) for p in d_special][::-1] + [
+                dataclasses.replace(p, index=p.index + n) for p in special
+            ]
+            us, ms = d_us[::-1] + us[1:], d_ms[::-1] + ms[1:]
+            stop = f"{d_stop} (one way), {stop} (the other)"
         branch = _assemble(fmap, us, ms, special, stop, base, backlash, settings)
     if switch_doublings:
         _switch(
