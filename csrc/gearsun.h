@@ -29,7 +29,8 @@
  * 7.x); solver.c, handles, tracks (one integrated trajectory each), regions
  * and the time loop; flight.c, the closed-form segments and their root
  * scanner; contact.c, the contact basis; lyapunov.c and batch.c, the
- * exponents.  solver.c's time loop hands a dead-zone track to flight.c
+ * exponents; flow.c, the stroboscopic map with its monodromy matrix (for
+ * shooting).  solver.c's time loop hands a dead-zone track to flight.c
  * whenever its segment has a closed form, and contact.c builds its basis by
  * integrating a track of solver.c: the two calls point in opposite
  * directions on purpose.  The time loop is the one place that decides, kink
