@@ -183,6 +183,11 @@ def _fmt_time(v: Any) -> str:
     return "never" if math.isinf(v) else f"{v:.1f}"
 
 
+#: How the study computes a map point: the fastest measured configuration at
+#: rtol 1e-8 (benchmarks/RESULTS.md).
+MAP_OPTIONS = {"method": "tangent", "early_stop": True, "solver": "erk", "rtol": 1e-8, "atol": 1e-10}
+
+
 def compare(
     models: list[Backlash],
     reference: Backlash | None = None,
@@ -225,15 +230,7 @@ def compare(
         np.linspace(0.3, 2.0, 120) if bifurcation_omega is None else bifurcation_omega,
         positive=True,
     )
-    # the fastest measured configuration at rtol 1e-8 (benchmarks/RESULTS.md)
-    lopts = {
-        "method": "tangent",
-        "early_stop": True,
-        "solver": "erk",
-        "rtol": 1e-8,
-        "atol": 1e-10,
-        **(lyapunov_options or {}),
-    }
+    lopts = {**MAP_OPTIONS, **(lyapunov_options or {})}
     bopts = {"transient": 300, "record": 100, **(bifurcation_options or {})}
     everything = [reference, *models]
     maps, diagrams = {}, {}
