@@ -381,17 +381,25 @@ def _special_between(
     return found, None
 
 
+@dataclass(frozen=True)
+class _March:
+    """How a run steps along a branch (the same for the branches switched onto)."""
+
+    bounds: tuple[float, float]
+    step: float
+    min_step: float
+    max_step: float
+    max_points: int
+    tol: float
+    has_kinks: bool
+    options: Any
+
+
 def _run(
     fmap: StroboscopicMap,
     u0: np.ndarray,
     t0: np.ndarray,
-    bounds: tuple[float, float],
-    step: float,
-    min_step: float,
-    max_step: float,
-    max_points: int,
-    tol: float,
-    has_kinks: bool,
+    march: _March,
     first_constraint: np.ndarray | None = None,
     half: Any = None,
     rejoin: Any = None,
@@ -400,17 +408,18 @@ def _run(
     monodromies, the special points and why it stopped.  ``half(u)`` tells
     whether u lies on the branch of half the period (for a 2kT branch), and
     ``rejoin(u)`` gives the parent's period doubling it has reached."""
-    c = _Continuer(fmap, bounds, tol, has_kinks)
+    bounds, min_step, max_step, has_kinks = march.bounds, march.min_step, march.max_step, march.has_kinks
+    c = _Continuer(fmap, bounds, march.tol, has_kinks)
     u = u0.copy()
     m = c.jacobian(u)[1]
     t = t0
     us, ms, special = [u.copy()], [m], []
     kinks = [c.kinks(u)] if has_kinks else [0]
-    ds = step
+    ds = march.step
     stop = STOP_POINTS
     newton_failed = False
     n_steps = 0
-    while len(us) < max_points:
+    while len(us) < march.max_points:
         if ds < min_step:
             stop = STOP_NEWTON if newton_failed else STOP_FLOOR
             break
@@ -597,15 +606,12 @@ def continuation(
         u0 = np.array([z[0], z[1], p0])
         c = _Continuer(fmap, (lo, hi), tol, has_kinks)
         t0 = c.tangent(c.jacobian(u0)[2], None, float(direction or 1))
-        us, ms, special, stop = _run(
-            fmap, u0, t0, (lo, hi), step, min_step, max_step, max_points, tol, has_kinks
-        )
+        march = _March((lo, hi), step, min_step, max_step, max_points, tol, has_kinks, options)
+        us, ms, special, stop = _run(fmap, u0, t0, march)
         if direction == 0:
             # the other way from the same orbit, reversed in front of it, so
             # the branch runs from its lower end to its upper one
-            d_us, d_ms, d_special, d_stop = _run(
-                fmap, u0, -t0, (lo, hi), step, min_step, max_step, max_points, tol, has_kinks
-            )
+            d_us, d_ms, d_special, d_stop = _run(fmap, u0, -t0, march)
             n = len(d_us) - 1
             special = [dataclasses.replace(p, index=n - p.index) for p in d_special][::-1] + [
                 dataclasses.replace(p, index=p.index + n) for p in special
@@ -614,9 +620,7 @@ def continuation(
             stop = f"{d_stop} (one way), {stop} (the other)"
         branch = _assemble(fmap, us, ms, special, stop, base, backlash, settings)
     if switch_doublings:
-        _switch(
-            branch, switch_doublings, options, (lo, hi), step, min_step, max_step, max_points, tol, has_kinks
-        )
+        _switch(branch, switch_doublings, march)
     return branch
 
 
@@ -658,18 +662,7 @@ def _assemble(
     )
 
 
-def _switch(
-    branch: Branch,
-    depth: int,
-    options: Any,
-    bounds: tuple[float, float],
-    step: float,
-    min_step: float,
-    max_step: float,
-    max_points: int,
-    tol: float,
-    has_kinks: bool,
-) -> None:
+def _switch(branch: Branch, depth: int, march: _March) -> None:
     """Onto the 2kT branch at each period doubling of ``branch``, recursively;
     a doubling that an earlier 2kT branch ended at (a bubble) is not
     switched at again."""
@@ -679,7 +672,7 @@ def _switch(
         if any(abs(pd.value - r) < 1e-6 * max(1.0, abs(r)) for r in reached):
             continue
         base, backlash = branch.base, branch.backlash
-        with StroboscopicMap(base, backlash, branch.parameter, 2 * branch.period, options) as fmap:
+        with StroboscopicMap(base, backlash, branch.parameter, 2 * branch.period, march.options) as fmap:
             m = fmap(pd.state, pd.value, periods=branch.period)[1]
             mu, vec = np.linalg.eig(m)
             i = int(np.argmin(np.abs(mu + 1.0)))
@@ -698,21 +691,9 @@ def _switch(
                     others = [p for p in pds if p is not here]
                     return min(others, key=lambda p: abs(p.value - u[2])) if others else None
 
-                us, ms, special, stop = _run(
-                    fmap,
-                    u0,
-                    direction,
-                    bounds,
-                    max(step, 1e-3),
-                    min_step,
-                    max_step,
-                    max_points,
-                    tol,
-                    has_kinks,
-                    first_constraint=direction,
-                    half=half,
-                    rejoin=rejoin,
-                )
+                # a first step long enough to leave the kT orbit the branch meets
+                first = dataclasses.replace(march, step=max(march.step, 1e-3))
+                us, ms, special, stop = _run(fmap, u0, direction, first, direction, half, rejoin)
             except (ConvergenceError, SolverError):
                 continue
             if len(us) < 2:
@@ -729,4 +710,4 @@ def _switch(
         if stop == STOP_REJOINED:
             reached.append(float(child.values[-1]))
         if depth > 1:
-            _switch(child, depth - 1, options, bounds, step, min_step, max_step, max_points, tol, has_kinks)
+            _switch(child, depth - 1, march)
