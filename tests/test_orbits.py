@@ -133,6 +133,14 @@ def test_grazing_is_the_orbit_touching_the_kink(hysteresis_branch):
     assert np.min(np.abs(np.abs(tr.extrema_x) - 1.0)) < 1e-6
     assert "0 -> 2" in g.note
 
+    # located to 1e-8 in omega: the orbits 1e-8 to either side differ in their kink crossings
+    def crossings(omega):
+        o = periodic_orbit(BASE.replace(omega=omega), DZ, guess=g.state)
+        t = simulate(o.params, DZ, periods=1, transient=0, x0=o.state[0], v0=o.state[1], samples_per_period=0)
+        return t.kink_times.size
+
+    assert crossings(g.value - 1e-8) != crossings(g.value + 1e-8)
+
 
 def test_log_folds_converge_to_the_deadzone(hysteresis_branch):
     ref = sorted(p.value for p in hysteresis_branch.points("fold"))
