@@ -138,8 +138,11 @@ def print_text(data: dict[str, Any], indent: str = "") -> None:
             print(f"{indent}{key}: {_text(value)}")
 
 
-def add_model_args(p: argparse.ArgumentParser, point: bool = True) -> None:
-    """--model, --a1/--a2/--a3, --toml, tolerances and, for one point, --fe."""
+def add_model_args(
+    p: argparse.ArgumentParser, point: bool = True, rtol: float = 1e-9, atol: float = 1e-11
+) -> None:
+    """--model, --a1/--a2/--a3, --toml, tolerances (their defaults as given, for
+    the help) and, for one point, --fe."""
     p.add_argument("--model", choices=MODELS, default="deadzone", help="backlash model (default deadzone)")
     p.add_argument("--a1", type=float, help="coefficient a1 (default: Table 1)")
     p.add_argument("--a2", type=float, help="coefficient a2 (cubic, modcubic)")
@@ -147,8 +150,10 @@ def add_model_args(p: argparse.ArgumentParser, point: bool = True) -> None:
     if point:
         p.add_argument("--fe", type=float, help="F_e (default: from the gear, 0.1)")
     p.add_argument("--toml", type=Path, help="gear description (default: the paper's gear)")
-    p.add_argument("--rtol", type=float, default=None, help="relative tolerance, in (0, 1e-2] (default 1e-9)")
-    p.add_argument("--atol", type=float, default=None, help="absolute tolerance (default 1e-11)")
+    p.add_argument(
+        "--rtol", type=float, default=None, help=f"relative tolerance, in (0, 1e-2] (default {rtol:g})"
+    )
+    p.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {atol:g})")
 
 
 def model_from_args(

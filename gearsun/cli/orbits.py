@@ -100,7 +100,7 @@ def register(sub: Any) -> dict[str, Any]:
         "continuation",
         help="branches of periodic orbits, stable and unstable, with folds, period doublings and grazings",
     )
-    add_model_args(c)
+    add_model_args(c, rtol=1e-10, atol=1e-12)
     c.add_argument("--parameter", choices=PARAMETERS, default="omega", help="continued parameter (omega)")
     c.add_argument("--bounds", default="0.40:0.56", help="LO:HI of the parameter (0.40:0.56)")
     c.add_argument("--start", type=float, help="starting value (default: LO)")
@@ -116,7 +116,7 @@ def register(sub: Any) -> dict[str, Any]:
     )
     c.add_argument("--step", type=float, default=0.01, help="first arclength step (0.01)")
     c.add_argument("--max-step", type=float, default=0.02, help="largest arclength step (0.02)")
-    c.add_argument("--min-step", type=float, default=1e-7, help="smallest step before stopping (1e-7)")
+    c.add_argument("--min-step", type=float, default=1e-7, help="smallest step before stopping")
     c.add_argument("--doublings", type=int, default=2, help="period doublings to switch branch at (2)")
     c.add_argument("--measure", choices=MEASURES, default="max_x", help="amplitude drawn (max_x)")
     c.add_argument(
