@@ -150,10 +150,14 @@ def add_model_args(
     if point:
         p.add_argument("--fe", type=float, help="F_e (default: from the gear, 0.1)")
     p.add_argument("--toml", type=Path, help="gear description (default: the paper's gear)")
+
+    def short(v: float) -> str:  # 1e-9, not Python's 1e-09
+        return f"{v:g}".replace("e-0", "e-")
+
     p.add_argument(
-        "--rtol", type=float, default=None, help=f"relative tolerance, in (0, 1e-2] (default {rtol:g})"
+        "--rtol", type=float, default=None, help=f"relative tolerance, in (0, 1e-2] (default {short(rtol)})"
     )
-    p.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {atol:g})")
+    p.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {short(atol)})")
 
 
 def model_from_args(
