@@ -223,6 +223,9 @@ def test_cli_continuation(tmp_path, capsys):
     assert Branch.load(tmp_path / "b.npz").points("fold")
     assert main(["continuation", "--bounds", "0.5:0.4"]) == 2
     assert "increasing" in capsys.readouterr().err
+    # without --start the branch starts at the lower bound, whatever --omega is
+    assert main(["continuation", "--model", "linear", "--bounds", "0.5:0.6", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["branches"][0]["range"][0] == 0.5
 
 
 def test_both_ways_and_clean_stops():

@@ -58,7 +58,7 @@ def cmd_continuation(args: argparse.Namespace) -> int:
         backlash,
         parameter=args.parameter,
         bounds=(lo, hi),
-        start=args.start,
+        start=args.start if args.start is not None else lo,
         base=base,
         period=args.period,
         guess=guess,
