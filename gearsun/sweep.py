@@ -43,13 +43,14 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _progress_bar(total: int, desc: str, enabled: bool, done: int = 0) -> Any:
+def progress_bar(total: int | None, desc: str, enabled: bool, done: int = 0, unit: str = "pt") -> Any:
+    """A tqdm bar on a terminal (``total`` None: a counter), disabled elsewhere."""
     from tqdm.auto import tqdm
 
     # disable=None: a bar (with its ETA) only on a terminal.  initial: the points
     # a resumed sweep loads from its store count as done, but not in the rate.
     return tqdm(
-        total=total, initial=done, desc=desc, unit="pt", disable=None if enabled else True, smoothing=0.05
+        total=total, initial=done, desc=desc, unit=unit, disable=None if enabled else True, smoothing=0.05
     )
 
 
@@ -75,7 +76,7 @@ def run_chunks(
     pending = [i for i in range(len(tasks)) if results[i] is None]
     failures: list[ChunkFailure] = []
     loaded = sum(weights[i] for i in range(len(tasks)) if results[i] is not None)
-    bar = _progress_bar(sum(weights), desc, progress, done=loaded)
+    bar = progress_bar(sum(weights), desc, progress, done=loaded)
 
     def finished(i: int, value: dict[str, Any]) -> None:
         results[i] = value

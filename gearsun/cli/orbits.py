@@ -67,6 +67,7 @@ def cmd_continuation(args: argparse.Namespace) -> int:
         max_step=args.max_step,
         min_step=args.min_step,
         switch_doublings=args.doublings,
+        progress=not args.json and not args.quiet,
         **tol,
     )
 
@@ -125,5 +126,6 @@ def register(sub: Any) -> dict[str, Any]:
         default=0,
         help="N > 0: draw over a brute-force diagram of N values and a hysteresis sweep (0)",
     )
+    c.add_argument("--quiet", action="store_true", help="no progress counter")
     add_output_args(c)
     return {"continuation": cmd_continuation}

@@ -27,6 +27,7 @@ from gearsun.orbits.shooting import (
 )
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
+from gearsun.sweep import progress_bar
 
 #: The amplitude measures of an orbit recorded along a branch.
 MEASURES = ("max_x", "min_x", "peak_to_peak", "rms")
@@ -393,6 +394,7 @@ class _March:
     tol: float
     has_kinks: bool
     options: Any
+    report: Any = None  # called with each accepted point (progress)
 
 
 def _run(
@@ -490,6 +492,8 @@ def _run(
         kinks.append(c.kinks(u_new) if has_kinks else 0)
         u, t, m = u_new, t_new, m_new
         n_steps += 1
+        if march.report is not None:
+            march.report(fmap.period, float(u[2]))
         if not (bounds[0] <= u[2] <= bounds[1]):
             stop = STOP_BOUND
             break
@@ -518,6 +522,7 @@ def continuation(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     transient: int = 300,
+    progress: bool = False,
 ) -> Branch:
     """Continue a kT-periodic orbit in ``parameter`` between ``bounds``.
 
@@ -551,6 +556,9 @@ def continuation(
         twice the period (0: none).
     tol:
         Newton's tolerance on |P^k(z) - z|.
+    progress:
+        A counter of the points with the current period and parameter value,
+        on a terminal.
 
     Returns
     -------
@@ -606,7 +614,13 @@ def continuation(
         u0 = np.array([z[0], z[1], p0])
         c = _Continuer(fmap, (lo, hi), tol, has_kinks)
         t0 = c.tangent(c.jacobian(u0)[2], None, float(direction or 1))
-        march = _March((lo, hi), step, min_step, max_step, max_points, tol, has_kinks, options)
+        bar = progress_bar(None, f"continuation {backlash.name}", progress, unit="orbit")
+
+        def report(period: int, value: float) -> None:
+            bar.set_postfix_str(f"period {period}T, {parameter} = {value:.6g}", refresh=False)
+            bar.update()
+
+        march = _March((lo, hi), step, min_step, max_step, max_points, tol, has_kinks, options, report)
         us, ms, special, stop = _run(fmap, u0, t0, march)
         if direction == 0:
             # the other way from the same orbit, reversed in front of it, so
@@ -619,8 +633,11 @@ def continuation(
             us, ms = d_us[::-1] + us[1:], d_ms[::-1] + ms[1:]
             stop = f"{d_stop} (one way), {stop} (the other)"
         branch = _assemble(fmap, us, ms, special, stop, base, backlash, settings)
-    if switch_doublings:
-        _switch(branch, switch_doublings, march)
+    try:
+        if switch_doublings:
+            _switch(branch, switch_doublings, march)
+    finally:
+        bar.close()
     return branch
 
 
