@@ -163,6 +163,7 @@ def test_other_parameters_and_stops():
         base=BASE.replace(omega=0.5),
         direction=-1,
         max_points=8,
+        progress=True,
     )
     assert b.stop == "most points" and len(b) == 8 and b.values[1] < b.values[0]
     b = continuation(
