@@ -37,7 +37,11 @@ REGIMES = {
 def classify(min_x: float, exponent: float) -> int:
     """The regime of a steady motion from the smallest mesh deflection it
     reaches (x = u / L_Z: contact on the drive flank for x > 1, on the back
-    flank for x < -1) and its largest Lyapunov exponent."""
+    flank for x < -1) and its largest Lyapunov exponent.
+
+    >>> [REGIMES[classify(m, -0.09)] for m in (1.2, 0.4, -1.3)]
+    ['no impact', 'single-sided impact', 'double-sided impact']
+    """
     if not (np.isfinite(min_x) and np.isfinite(exponent)):
         return FAILED
     if exponent > 0.0:

@@ -18,6 +18,9 @@ MODULES = [
     "gearsun.study.optimize_a1",
     "gearsun.study.uncertainty",
     "gearsun.coexistence.attractors",
+    "gearsun.orbits.shooting",
+    "gearsun.orbits.branch",
+    "gearsun.regimes",
 ]
 
 

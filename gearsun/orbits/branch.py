@@ -570,8 +570,8 @@ def continuation(
     --------
     >>> import gearsun
     >>> b = gearsun.continuation(gearsun.Backlash.deadzone(), bounds=(0.45, 0.55), start=0.45)
-    >>> [p.kind for p in b.special][:2]
-    ['fold', 'fold']
+    >>> [round(p.value, 4) for p in sorted(b.points("fold"), key=lambda p: p.value)]
+    [0.4636, 0.5317]
     """
     backlash = backlash if backlash is not None else Backlash.deadzone()
     base = base if base is not None else ModelParams.paper()
