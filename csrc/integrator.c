@@ -41,6 +41,57 @@ static void silent_arkode(int code, const char *module, const char *function, ch
 }
 #endif
 
+/* The serial vector's linear combination for our short vectors (2-6
+ * components): ERKStep calls it for every stage, the solution and the error
+ * estimate, and on Debian's SUNDIALS build it was a fifth of a smooth
+ * model's profile.  The same operations in the same order as
+ * N_VLinearCombination_Serial (each component c[0] x[0] + c[1] x[1] + ...
+ * summed left to right), so the same results; only each component's sum is
+ * kept in a register across the terms instead of stored after each one.
+ * Anything else (one or two terms, longer vectors, an output that is also a
+ * later term) goes to the serial version itself. */
+#define GS_SHORT_TERMS 16
+#define GS_SHORT_LENGTH 8
+
+static int short_linear_combination(int nvec, sunrealtype *c, N_Vector *X, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(z);
+    if (nvec < 3 || nvec > GS_SHORT_TERMS || n > GS_SHORT_LENGTH) {
+        return N_VLinearCombination_Serial(nvec, c, X, z);
+    }
+    const sunrealtype *xd[GS_SHORT_TERMS];
+    for (int i = 1; i < nvec; i++) {
+        if (X[i] == z) {
+            return N_VLinearCombination_Serial(nvec, c, X, z);
+        }
+        xd[i] = NV_DATA_S(X[i]);
+    }
+    sunrealtype *zd = NV_DATA_S(z);
+    const int in_place = X[0] == z;
+    const sunrealtype *x0 = NV_DATA_S(X[0]);
+    for (sunindextype j = 0; j < n; j++) {
+        sunrealtype acc;
+        if (in_place) {
+            acc = c[0] == 1.0 ? zd[j] : zd[j] * c[0];
+        } else {
+            acc = c[0] * x0[j];
+        }
+        for (int i = 1; i < nvec; i++) {
+            acc += c[i] * xd[i][j];
+        }
+        zd[j] = acc;
+    }
+    return 0;
+}
+
+void gs_integ_short_vector(N_Vector y)
+{
+    /* clones (the integrators' work vectors) copy the operation table */
+    if (NV_LENGTH_S(y) <= GS_SHORT_LENGTH && y->ops->nvlinearcombination == N_VLinearCombination_Serial) {
+        y->ops->nvlinearcombination = short_linear_combination;
+    }
+}
+
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0)
 {
     int dim = (int)N_VGetLength(tr->y);

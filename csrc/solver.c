@@ -302,6 +302,7 @@ static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int
     N_VConst(0.0, tr->y);
     /* One fused linear combination per stage instead of a scale and a sum per term. */
     N_VEnableFusedOps_Serial(tr->y, SUNTRUE);
+    gs_integ_short_vector(tr->y);
     if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
         goto fail;
     }
