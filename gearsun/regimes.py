@@ -51,6 +51,10 @@ def classify(min_x: float, exponent: float) -> int:
     return SINGLE_SIDED if min_x > -1.0 else DOUBLE_SIDED
 
 
+#: What each point of the map holds, besides its speed and torque.
+_FIELDS = ("regime", "dynamic_factor", "exponent", "min_x", "max_x", "contact_loss")
+
+
 def _regime_chunk(
     points: np.ndarray, gear: dict[str, Any], backlash: dict[str, Any], settings: dict[str, Any]
 ) -> dict[str, np.ndarray]:
@@ -58,7 +62,7 @@ def _regime_chunk(
     torque). Runs in a worker."""
     g0, model = GearPair(**gear), Backlash.from_dict(backlash)
     n = points.shape[0]
-    out = {k: np.full(n, np.nan) for k in ("dynamic_factor", "exponent", "min_x", "max_x", "contact_loss")}
+    out = {k: np.full(n, np.nan) for k in _FIELDS[1:]}
     out["regime"] = np.full(n, FAILED, dtype=np.int32)
     for i, (rpm, torque) in enumerate(points):
         g = g0.at(float(rpm), float(torque))
@@ -92,7 +96,7 @@ def _regime_chunk(
     return out
 
 
-_ARRAYS = ("rpm", "torque", "regime", "dynamic_factor", "exponent", "min_x", "max_x", "contact_loss")
+_ARRAYS = ("rpm", "torque", *_FIELDS)
 
 
 @dataclass(frozen=True)
@@ -241,14 +245,11 @@ def regimes(
         progress=progress,
         desc=f"regimes {backlash.name}",
     )
-    rows = [
-        r if r is not None else _regime_chunk(np.empty((0, 2)), gear.to_dict(), backlash.to_dict(), settings)
-        for r in results
-    ]
+    # a chunk that failed twice is a row of failed points
     arrays = {}
-    for k in ("regime", "dynamic_factor", "exponent", "min_x", "max_x", "contact_loss"):
+    for k in _FIELDS:
         fill = FAILED if k == "regime" else np.nan
-        arrays[k] = np.stack([r[k] if r[k].size else np.full(rpm_arr.size, fill) for r in rows])
+        arrays[k] = np.stack([np.full(rpm_arr.size, fill) if r is None else r[k] for r in results])
     return RegimeMap(
         gear, backlash, rpm_arr, tq_arr, wall_seconds=time.perf_counter() - t0, settings=settings, **arrays
     )
