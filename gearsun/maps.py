@@ -18,7 +18,7 @@ from gearsun.lyapunov import _check_eps0, lyapunov_settings
 from gearsun.params import Backlash, ModelParams, map_axes, model_at
 from gearsun.results import load_npz, save_npz
 from gearsun.store import open_store, swept_base
-from gearsun.sweep import run_chunks
+from gearsun.sweep import resolve_workers, run_chunks
 
 #: Status of points whose chunk failed twice (its worker died, or it raised).
 WORKER_FAILED = -100
@@ -154,7 +154,7 @@ def lyapunov_map(
     store: str | Path | None = None,
     progress: bool = True,
     *,
-    workers: int | None = None,
+    workers: int | str | None = None,
     chunk_rows: int = 1,
     rtol: float = 1e-9,
     atol: float = 1e-11,
@@ -215,8 +215,7 @@ def lyapunov_map(
         rtol=rtol, atol=atol, method=solver, free_flight=free_flight, contact_basis=contact_basis
     )
     chunk_rows = _validate.count("chunk_rows", chunk_rows, minimum=1)
-    if workers is not None:
-        workers = _validate.count("workers", workers, minimum=1, maximum=4096)
+    resolve_workers(workers)  # checked before anything runs
     opts = dataclasses.asdict(options)
     n_rows, n_cols = fe_arr.size, omega_arr.size
     # The point table (5 doubles), the results (4 arrays) and their copies in flight.

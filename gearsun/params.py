@@ -367,6 +367,17 @@ def model_at(base: ModelParams, backlash: Backlash, name: str, value: float) -> 
     return base.replace(**{name: float(value)}), backlash
 
 
+def check_values(base: ModelParams, backlash: Backlash, name: str, values: np.ndarray) -> None:
+    """Raise InputError, naming the value, unless every value of ``values``
+    gives a valid model as parameter ``name``: checked before a sweep starts,
+    so that workers never see a value they would reject."""
+    for value in np.unique(values):
+        try:
+            model_at(base, backlash, name, float(value))
+        except InputError as exc:
+            raise InputError(f"{name} = {value:g} of the grid: {exc}") from None
+
+
 def parameter_value(base: ModelParams, backlash: Backlash, name: str) -> float:
     """The current value of the parameter ``name``."""
     _check_parameter(name, backlash)

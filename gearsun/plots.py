@@ -519,11 +519,13 @@ def multistability_figure(mmap: Any, path: str | Path | None = None) -> Any:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     top = max(int(mmap.counts.max()), 1)
+    cmap = plt.get_cmap("viridis", top + 1).copy()
+    cmap.set_bad("lightgrey")  # a failed chunk's row (count -1)
     mesh = ax.pcolormesh(
         mmap.omega,
         mmap.f_e,
-        mmap.counts,
-        cmap=plt.get_cmap("viridis", top + 1),
+        np.ma.masked_less(mmap.counts, 0),
+        cmap=cmap,
         vmin=-0.5,
         vmax=top + 0.5,
         shading="nearest",

@@ -16,13 +16,14 @@ from typing import Any
 import numpy as np
 
 from gearsun import _validate
+from gearsun._core import SolverOptions
 from gearsun.errors import SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, GearPair
 from gearsun.physical import physical_response
 from gearsun.results import load_npz, save_npz
 from gearsun.store import open_store
-from gearsun.sweep import run_chunks
+from gearsun.sweep import failure_lines, resolve_workers, run_chunks
 
 #: Regime codes and their names, in the order of increasing violence.
 NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED, CHAOTIC, FAILED = 0, 1, 2, 3, -1
@@ -190,7 +191,7 @@ def regimes(
     executor: Executor | None = None,
     store: str | Path | None = None,
     progress: bool = True,
-    workers: int | None = None,
+    workers: int | str | None = None,
 ) -> RegimeMap:
     """The operating map of ``gear`` over motor speed ``rpm`` (1/min) and drive
     torque ``torque`` (N m), from rest at every point (as the paper starts).
@@ -212,13 +213,15 @@ def regimes(
         for t in (tq_arr[0], tq_arr[-1]):
             g = gear.at(float(r), float(t))
             g.dimensionless(g.omega_operating)
+    SolverOptions(rtol=rtol, atol=atol)  # their ranges, before any worker starts
     settings = {
         "transient": _validate.count("transient", transient, minimum=0),
-        "record": _validate.count("record", record, minimum=1),
+        "record": _validate.count("record", record, minimum=1, maximum=100000),
         "average": _validate.count("average", average, minimum=1),
         "rtol": _validate.real("rtol", rtol, minimum=0.0, strict=True),
         "atol": _validate.real("atol", atol, minimum=0.0, strict=True),
     }
+    resolve_workers(workers)
     tasks = [
         (np.c_[rpm_arr, np.full(rpm_arr.size, t)], gear.to_dict(), backlash.to_dict(), settings)
         for t in tq_arr
@@ -235,7 +238,7 @@ def regimes(
         },
     )
     t0 = time.perf_counter()
-    results, _ = run_chunks(
+    results, failures = run_chunks(
         _regime_chunk,
         tasks,
         weights=[rpm_arr.size] * tq_arr.size,
@@ -250,6 +253,7 @@ def regimes(
     for k in _FIELDS:
         fill = FAILED if k == "regime" else np.nan
         arrays[k] = np.stack([np.full(rpm_arr.size, fill) if r is None else r[k] for r in results])
+    settings["failures"] = failure_lines(failures, lambda i: f"the row torque = {tq_arr[i]:g} N m")
     return RegimeMap(
         gear, backlash, rpm_arr, tq_arr, wall_seconds=time.perf_counter() - t0, settings=settings, **arrays
     )

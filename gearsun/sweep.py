@@ -9,11 +9,20 @@ second failure is reported with the chunk and the sweep carries on.  When a
 caller's process pool breaks (one of its workers died), the chunks it still
 held finish on a process pool of the sweep's own, under the same rules.  A
 chunk that cannot be written to the store stops the sweep (StoreError).
+
+An owned pool's workers ignore SIGINT (the terminal sends it to the whole
+process group; the parent decides) and die with their parent, even a
+parent killed with SIGKILL.  An interrupted sweep terminates its workers
+before the interrupt goes on, so no chunk keeps running behind it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import sys
+import threading
 import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
@@ -21,7 +30,8 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
-from gearsun.errors import StoreError
+from gearsun import _validate
+from gearsun.errors import InputError, StoreError
 from gearsun.store import ChunkStore
 
 Task = tuple[Any, ...]
@@ -35,12 +45,101 @@ class ChunkFailure:
     message: str
 
 
+def failure_lines(failures: Sequence[ChunkFailure], rows: Callable[[int], str]) -> list[str]:
+    """One line per failed chunk: its index, what it held (``rows(index)``) and why."""
+    return [f"chunk {f.index} ({rows(f.index)}): {f.message}" for f in failures]
+
+
 def default_workers() -> int:
     """Worker processes of the default pool: the cores this process may use."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+def resolve_workers(workers: int | str | None, chunks: int | None = None) -> int:
+    """The number of worker processes: ``workers`` >= 1, or None / ``"auto"``
+    for :func:`default_workers`; never more than ``chunks`` (an idle worker
+    costs a process and its start-up)."""
+    if workers is None or (isinstance(workers, str) and workers.strip().lower() == "auto"):
+        n = default_workers()
+    elif isinstance(workers, str):
+        try:
+            n = int(workers)
+        except ValueError:
+            raise InputError(f"workers must be a whole number >= 1 or 'auto', got {workers!r}") from None
+    else:
+        n = workers  # type: ignore[assignment]
+    n = _validate.count("workers", n, minimum=1)
+    return max(1, min(n, chunks)) if chunks is not None else n
+
+
+def _die_with_parent(parent: int) -> None:
+    """Worker start-up: leave SIGINT to the parent, and exit when the parent is gone."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    watched = _kill_on_parent_death()
+    # With a forkserver the worker's parent is the server, not ``parent``;
+    # with fork, a different parent means it died before prctl took effect.
+    ppid = os.getppid()
+    if ppid != parent and not _alive(parent):
+        os._exit(1)
+    if watched:
+        return
+
+    def watch() -> None:  # without prctl: notice the parent's death within a second
+        while True:
+            threading.Event().wait(1.0)
+            if os.getppid() != ppid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="gearsun-parent-watch", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _kill_on_parent_death() -> bool:
+    """Linux's PR_SET_PDEATHSIG: the kernel sends SIGKILL when the parent dies."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        return ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent, initargs=(os.getpid(),))
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Shut the pool down now: its workers are terminated, not waited for
+    (they may be minutes into a chunk).  A second interrupt while this runs
+    is held back until it is done."""
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        for proc in processes:
+            with contextlib.suppress(OSError, AttributeError):
+                proc.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            proc.join(timeout=5.0)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
 
 
 def progress_bar(total: int | None, desc: str, enabled: bool, done: int = 0, unit: str = "pt") -> Any:
@@ -60,7 +159,7 @@ def run_chunks(
     *,
     weights: Sequence[int] | None = None,
     executor: Executor | None = None,
-    workers: int | None = None,
+    workers: int | str | None = None,
     store: ChunkStore | None = None,
     progress: bool = True,
     desc: str = "sweep",
@@ -68,12 +167,20 @@ def run_chunks(
     """Compute ``fn(*task)`` for every task; returns the results in task order
     (None for a chunk that failed twice) and the failures."""
     weights = list(weights) if weights is not None else [1] * len(tasks)
+    n_workers = resolve_workers(workers)
     results: list[dict[str, Any] | None] = [None] * len(tasks)
     if store is not None:
         for i in store.done():
             if 0 <= i < len(tasks):
                 results[i] = store.load(i)
     pending = [i for i in range(len(tasks)) if results[i] is None]
+    reused = len(tasks) - len(pending)
+    if reused and progress:
+        print(
+            f"{desc}: {reused} of {len(tasks)} chunks reused from the store {store.path}, "  # type: ignore[union-attr]
+            f"{len(pending)} to compute",
+            file=sys.stderr,
+        )
     failures: list[ChunkFailure] = []
     loaded = sum(weights[i] for i in range(len(tasks)) if results[i] is not None)
     bar = progress_bar(sum(weights), desc, progress, done=loaded)
@@ -89,7 +196,7 @@ def run_chunks(
 
     try:
         if executor is None:
-            _run_owned_pool(fn, tasks, pending, workers or default_workers(), finished, failures)
+            _run_owned_pool(fn, tasks, pending, min(n_workers, max(1, len(pending))), finished, failures)
         else:
             left = _run_on_executor(fn, tasks, pending, executor, finished, failures)
             if left:
@@ -98,7 +205,7 @@ def run_chunks(
                     "run on a process pool of the sweep's own",
                     stacklevel=2,
                 )
-                _run_owned_pool(fn, tasks, left, workers or default_workers(), finished, failures)
+                _run_owned_pool(fn, tasks, left, min(n_workers, len(left)), finished, failures)
     finally:
         bar.close()
     return results, failures
@@ -175,7 +282,7 @@ def _run_owned_pool(
     in_flight = 2 * workers
     while queue:
         suspects: list[int] = []
-        pool = ProcessPoolExecutor(max_workers=workers)
+        pool = _new_pool(workers)
         futures: dict[Future, int] = {}
         try:
             while queue or futures:
@@ -201,7 +308,7 @@ def _run_owned_pool(
                     futures.clear()
                     break
         except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
+            _stop_pool(pool)
             raise
         pool.shutdown(wait=True, cancel_futures=True)
         for i in suspects:
@@ -215,13 +322,18 @@ def _retry_alone(
     finished: Callable[[int, dict[str, Any]], None],
     failures: list[ChunkFailure],
 ) -> None:
-    with ProcessPoolExecutor(max_workers=1) as pool:
-        try:
-            value = pool.submit(fn, *tasks[i]).result()
-        except BrokenProcessPool:
-            failures.append(ChunkFailure(i, "its worker process died twice"))
-            return
-        except Exception as exc:
-            failures.append(ChunkFailure(i, f"failed twice: {exc!r}"))
-            return
+    pool = _new_pool(1)
+    try:
+        value = pool.submit(fn, *tasks[i]).result()
+    except BrokenProcessPool:
+        failures.append(ChunkFailure(i, "its worker process died twice"))
+        return
+    except Exception as exc:
+        failures.append(ChunkFailure(i, f"failed twice: {exc!r}"))
+        return
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    finally:
+        pool.shutdown(wait=False)
     finished(i, value)

@@ -11,12 +11,13 @@ from typing import Any
 import numpy as np
 
 from gearsun import _validate
+from gearsun._core import SolverOptions
 from gearsun.errors import InputError, SolverError
-from gearsun.params import Backlash, ModelParams, model_at, parameter_value
+from gearsun.params import Backlash, ModelParams, check_values, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
 from gearsun.store import open_store
-from gearsun.sweep import run_chunks
+from gearsun.sweep import failure_lines, resolve_workers, run_chunks
 
 #: Status of a value whose integration failed (its extrema are empty).
 FAILED = -1
@@ -219,7 +220,7 @@ def bifurcation(
     atol: float = 1e-11,
     npsi_tol: float = 1e-5,
     chunk_size: int = 4,
-    workers: int | None = None,
+    workers: int | str | None = None,
 ) -> BifurcationDiagram:
     """Bifurcation diagram of x over ``omega`` (or another of
     :data:`gearsun.params.PARAMETERS` as ``parameter`` with ``values``).
@@ -244,9 +245,11 @@ def bifurcation(
     if grid_in is None:
         raise InputError(f"give the values of {parameter} to sweep")
     grid = _validate.grid(parameter, grid_in, positive=parameter in ("omega", "a1"))
+    check_values(base, backlash, parameter, grid)
+    SolverOptions(rtol=rtol, atol=atol)  # their ranges, before any worker starts
     settings = {
         "transient": _validate.count("transient", transient, minimum=0),
-        "record": _validate.count("record", record, minimum=1),
+        "record": _validate.count("record", record, minimum=1, maximum=100000),
         "x0": _validate.real("x0", x0),
         "v0": _validate.real("v0", v0),
         "rtol": _validate.real("rtol", rtol, minimum=0.0, strict=True),
@@ -254,6 +257,7 @@ def bifurcation(
         "npsi_tol": _validate.real("npsi_tol", npsi_tol, minimum=0.0, strict=True),
     }
     chunk_size = _validate.count("chunk_size", chunk_size, minimum=1)
+    resolve_workers(workers)
     chunks = [grid[i : i + chunk_size] for i in range(0, grid.size, chunk_size)]
     tasks = [(c, parameter, base.to_dict(), backlash.to_dict(), settings) for c in chunks]
     chunk_store = open_store(
@@ -304,5 +308,11 @@ def bifurcation(
         npsi=counts,
         status=np.array(status, dtype=np.int32),
         wall_seconds=wall,
-        settings={**settings, "chunk_size": chunk_size, "failures": [f.message for f in failures]},
+        settings={
+            **settings,
+            "chunk_size": chunk_size,
+            "failures": failure_lines(
+                failures, lambda i: f"{parameter} {chunks[i][0]:g} ... {chunks[i][-1]:g}"
+            ),
+        },
     )

@@ -7,7 +7,9 @@ with status 1; no traceback is shown for either.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from gearsun.cli import analysis, attractors, lyapunov, orbits, physical, simulate, study
@@ -33,6 +35,22 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     return parser, commands
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised where the command is, so that it cleans up as on Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated
+
+
+def _hold_signals() -> None:
+    """After the first interrupt: the command is already stopping (its pool's
+    workers terminated); further Ctrl-C or SIGTERM must not cut that short."""
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser, commands = build_parser()
@@ -40,8 +58,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    if threading.current_thread() is not threading.main_thread():  # signals go to the main thread only
+        return _run(commands[args.command], args)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        return commands[args.command](args)
+        return _run(commands[args.command], args)
+    finally:
+        if signal.getsignal(signal.SIGTERM) is _on_sigterm:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(command: Command, args: argparse.Namespace) -> int:
+    try:
+        return command(args)
     except InputError as exc:
         print(f"gearsun {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -52,8 +81,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"gearsun {args.command}: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        _hold_signals()
         print(f"gearsun {args.command}: interrupted", file=sys.stderr)
         return 130
+    except _Terminated:
+        _hold_signals()
+        print(f"gearsun {args.command}: terminated", file=sys.stderr)
+        return 143
     except BrokenPipeError:  # the reader (e.g. head) went away: nothing more to say
         sys.stderr.close()
         return 0

@@ -10,6 +10,8 @@ from gearsun import _validate
 from gearsun.cli.common import (
     add_model_args,
     add_output_args,
+    add_workers_arg,
+    failed_chunks,
     model_from_args,
     parse_range,
     tolerances,
@@ -40,7 +42,7 @@ def cmd_bifurcation(args: argparse.Namespace) -> int:
         **tolerances(args, 1e-9, 1e-11),
     )
     write_outputs(args, d, d.to_dict(), d.plot)
-    return 0
+    return failed_chunks(args, d.settings["failures"])
 
 
 def _models(args: argparse.Namespace) -> tuple[Any, list[Backlash]]:
@@ -136,7 +138,7 @@ def register(sub: Any) -> dict[str, Any]:
     b.add_argument("--at-omega", type=float, default=1.05, help="omega when sweeping another parameter")
     b.add_argument("--transient", type=int, default=300, help="periods discarded at each value (300)")
     b.add_argument("--record", type=int, default=100, help="periods recorded at each value (100)")
-    b.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    add_workers_arg(b)
     b.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     add_output_args(b)

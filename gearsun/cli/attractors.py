@@ -10,6 +10,8 @@ from gearsun.cli.common import (
     add_axes_args,
     add_model_args,
     add_output_args,
+    add_workers_arg,
+    failed_chunks,
     map_grids,
     model_from_args,
     parse_range,
@@ -39,6 +41,7 @@ def cmd_basins(args: argparse.Namespace) -> int:
         "params": params.to_dict(),
         "backlash": backlash.to_dict(),
         "wall_seconds": b.wall_seconds,
+        "failures": b.settings["failures"],
         "attractors": [
             {
                 "label": a.label,
@@ -51,7 +54,7 @@ def cmd_basins(args: argparse.Namespace) -> int:
         ],
     }
     write_outputs(args, b, summary, b.plot)
-    return 0
+    return failed_chunks(args, b.settings["failures"])
 
 
 def cmd_hysteresis(args: argparse.Namespace) -> int:
@@ -74,8 +77,7 @@ def cmd_hysteresis(args: argparse.Namespace) -> int:
 def cmd_multistability(args: argparse.Namespace) -> int:
     from gearsun.coexistence.attractors import multistability
 
-    base, backlash = model_from_args(args, 1.0, f_e=0.0)
-    axes, xs, ys = map_grids(args)
+    axes, xs, ys, base, backlash = map_grids(args)
     m = multistability(
         backlash,
         xs,
@@ -95,14 +97,15 @@ def cmd_multistability(args: argparse.Namespace) -> int:
         "f_e": m.f_e.tolist(),
         "counts": m.counts.tolist(),
         "max_attractors": int(m.counts.max()),
+        "failures": m.settings["failures"],
         "wall_seconds": m.wall_seconds,
     }
     write_outputs(args, m, summary, m.plot)
-    return 0
+    return failed_chunks(args, m.settings["failures"])
 
 
 def _sweep_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    add_workers_arg(p)
     p.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -132,9 +135,7 @@ def register(sub: Any) -> dict[str, Any]:
 
     m = sub.add_parser("multistability", help="number of coexisting attractors over (omega, F_e)")
     add_model_args(m, point=False)
-    m.add_argument("--omega", default="0.3:1.0:15", help="START:STOP:N (0.3:1.0:15)")
-    m.add_argument("--fe", default="0.02:0.2:10", help="START:STOP:N (0.02:0.2:10)")
-    add_axes_args(m)
+    add_axes_args(m, omega="0.3:1.0:15", f_e="0.02:0.2:10")
     m.add_argument("--transient", type=int, default=300, help="periods before classifying (300)")
     m.add_argument("--record", type=int, default=48, help="stroboscopic points per state (48)")
     _sweep_args(m)

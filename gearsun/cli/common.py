@@ -7,13 +7,14 @@ import argparse
 import json
 import math
 import re
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
 
-from gearsun import _validate
+from gearsun import _validate, paper
 from gearsun._core import DEAD_ZONE_MODES
 from gearsun.errors import InputError
 from gearsun.params import MODELS, Backlash, GearPair, ModelParams
@@ -63,6 +64,29 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
         else:
             out.append(arg)
     return out
+
+
+def _workers(text: str) -> int | str:
+    """``--workers``: a whole number >= 1 or ``auto`` (the cores this process may use)."""
+    if text.strip().lower() == "auto":
+        return "auto"
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1 or 'auto', got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1 or 'auto', got {n}")
+    return n
+
+
+def add_workers_arg(p: argparse.ArgumentParser, what: str = "worker processes") -> None:
+    """``--workers N|auto``: never more than the sweep has chunks."""
+    p.add_argument(
+        "--workers",
+        type=_workers,
+        help=f"{what}: N >= 1, or auto for every core this process may use "
+        "(default auto; never more than there are chunks)",
+    )
 
 
 def parse_range(text: str, name: str) -> np.ndarray:
@@ -155,7 +179,7 @@ def add_model_args(
         return f"{v:g}".replace("e-0", "e-")
 
     p.add_argument(
-        "--rtol", type=float, default=None, help=f"relative tolerance, in (0, 1e-2] (default {short(rtol)})"
+        "--rtol", type=float, default=None, help=f"relative tolerance, in [1e-14, 0.01] (default {short(rtol)})"
     )
     p.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {short(atol)})")
 
@@ -167,7 +191,8 @@ def model_from_args(
     F_e is ``f_e``, else ``--fe``, else the gear's."""
     gear = GearPair.from_toml(args.toml) if args.toml else GearPair.paper()
     params = gear.dimensionless(omega=omega)
-    f_e = f_e if f_e is not None else getattr(args, "fe", None)
+    if f_e is None and isinstance(getattr(args, "fe", None), float):  # a map's --fe is its grid
+        f_e = args.fe
     if f_e is not None:
         params = params.replace(f_e=f_e)
     return params, Backlash.from_name(args.model, args.a1, args.a2, args.a3)
@@ -202,6 +227,18 @@ def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any]
                 print(f"{what} written to {where}")
 
 
+def failed_chunks(args: argparse.Namespace, failures: Sequence[str]) -> int:
+    """The exit status of a sweep: 0, or 1 with each failed chunk on stderr
+    (its result is incomplete, and the status must say so)."""
+    if not failures:
+        return 0
+    again = " (a rerun with the same --store computes only those)" if getattr(args, "store", None) else ""
+    print(f"gearsun {args.command}: {len(failures)} chunk(s) failed{again}:", file=sys.stderr)
+    for line in failures:
+        print(f"  {line}", file=sys.stderr)
+    return 1
+
+
 def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
     """``--dead-zone basis|flight|integrate``: which regions are evaluated rather than integrated."""
     p.add_argument(
@@ -213,8 +250,20 @@ def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
-def add_axes_args(p: argparse.ArgumentParser) -> None:
-    """``--axes X,Y`` and the grids ``--x``/``--y`` of a map over other parameters."""
+def add_axes_args(p: argparse.ArgumentParser, omega: str, f_e: str) -> None:
+    """``--omega``/``--fe`` (the default (omega, F_e) grids ``omega`` and ``f_e``,
+    or one value each when they are not axes), ``--axes X,Y`` and the grids
+    ``--x``/``--y`` of a map over other parameters."""
+    p.add_argument(
+        "--omega",
+        help=f"START:STOP:N of omega ({omega}); with --axes not naming omega, "
+        f"its one value (default {paper.OMEGA:g})",
+    )
+    p.add_argument(
+        "--fe",
+        help=f"START:STOP:N of F_e ({f_e}); with --axes not naming f_e, its one value "
+        "(default: from the gear, 0.1)",
+    )
     p.add_argument(
         "--axes",
         default="omega,f_e",
@@ -223,15 +272,41 @@ def add_axes_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--x", help="START:STOP:N of the columns' parameter (with --axes)")
     p.add_argument("--y", help="START:STOP:N of the rows' parameter (with --axes)")
+    p.set_defaults(_grid_defaults=(omega, f_e))
 
 
-def map_grids(args: argparse.Namespace) -> tuple[tuple[str, str], np.ndarray, np.ndarray]:
-    """The axes and the (columns, rows) grids named on the command line."""
+def _single(text: str, name: str, axes: tuple[str, ...]) -> float:
+    values = parse_range(text, name)
+    if values.size != 1:
+        raise InputError(
+            f"--{name} is not an axis of this map ({','.join(axes)}): give it one value, got {text!r}"
+        )
+    return float(values[0])
+
+
+def map_grids(
+    args: argparse.Namespace,
+) -> tuple[tuple[str, str], np.ndarray, np.ndarray, ModelParams, Backlash]:
+    """The axes, the (columns, rows) grids, the base parameters and the model
+    named on the command line.
+
+    The parameters that are not axes come from the gear (``--toml``, else the
+    paper's), with ``--omega`` and ``--fe`` as single values over it."""
     names = tuple(n.strip() for n in args.axes.split(","))
     if len(names) != 2:
         raise InputError(f"--axes must be two names X,Y, got {args.axes!r}")
+    omega_grid, fe_grid = args._grid_defaults
     if names == ("omega", "f_e") and args.x is None and args.y is None:
-        return names, parse_range(args.omega, "omega"), parse_range(args.fe, "fe")
+        xs = parse_range(args.omega or omega_grid, "omega")
+        ys = parse_range(args.fe or fe_grid, "fe")
+        base, backlash = model_from_args(args, paper.OMEGA)
+        return names, xs, ys, base, backlash  # type: ignore[return-value]
     if args.x is None or args.y is None:
         raise InputError("--axes other than omega,f_e needs --x START:STOP:N and --y START:STOP:N")
-    return names, parse_range(args.x, "x"), parse_range(args.y, "y")
+    for name, flag in (("omega", "omega"), ("f_e", "fe")):
+        if name in names and getattr(args, flag) is not None:
+            raise InputError(f"{name} is an axis: give its grid with --x or --y, not --{flag}")
+    omega = paper.OMEGA if args.omega is None or "omega" in names else _single(args.omega, "omega", names)
+    f_e = None if args.fe is None or "f_e" in names else _single(args.fe, "fe", names)
+    base, backlash = model_from_args(args, omega, f_e=f_e)
+    return names, parse_range(args.x, "x"), parse_range(args.y, "y"), base, backlash  # type: ignore[return-value]

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +12,8 @@ from gearsun.cli.common import (
     add_axes_args,
     add_dead_zone_arg,
     add_model_args,
+    add_workers_arg,
+    failed_chunks,
     map_grids,
     model_from_args,
     print_json,
@@ -85,9 +86,8 @@ def cmd_lle(args: argparse.Namespace) -> int:
 def cmd_map(args: argparse.Namespace) -> int:
     from gearsun.maps import lyapunov_map
 
-    axes, omega, f_e = map_grids(args)
-    # the grid's own values replace the two parameters point by point
-    base, backlash = model_from_args(args, 1.0, f_e=0.0)
+    # the grid's own values replace the two axes' parameters point by point
+    axes, omega, f_e, base, backlash = map_grids(args)
     executor, client = None, None
     if args.scheduler:
         if args.workers:
@@ -136,15 +136,8 @@ def cmd_map(args: argparse.Namespace) -> int:
             f"({summary['seconds_per_point'] * 1e3:.2f} ms per point), "
             f"{summary['failed']} failed, chaotic fraction {summary['chaotic_fraction']:.3f}"
         )
-        for line in summary["failures"]:
-            print(f"  {line}")
         print("; ".join(written) if written else "nothing written (give --out and/or --plot to keep the map)")
-    if summary["failures"]:
-        # Some chunks have no result: the map is incomplete, and the exit status says so.
-        again = " (a rerun with the same --store computes only those)" if args.store else ""
-        print(f"gearsun map: {len(summary['failures'])} chunk(s) failed{again}", file=sys.stderr)
-        return 1
-    return 0
+    return failed_chunks(args, summary["failures"])
 
 
 def register(sub: Any) -> dict[str, Any]:
@@ -161,11 +154,9 @@ def register(sub: Any) -> dict[str, Any]:
         "map", help="map of the largest exponent over (omega, F_e), paper Fig. 3, or two other parameters"
     )
     add_model_args(m, point=False)
-    m.add_argument("--omega", default="0.2:2.0:500", help="START:STOP:N (0.2:2.0:500)")
-    m.add_argument("--fe", default="0:0.4:500", help="START:STOP:N (0:0.4:500)")
-    add_axes_args(m)
+    add_axes_args(m, omega="0.2:2.0:500", f_e="0:0.4:500")
     _lyapunov_args(m)
-    m.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    add_workers_arg(m, "local worker processes")
     m.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
     m.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler")
     m.add_argument("--chunk-rows", type=int, default=1, help="F_e rows per chunk (1)")

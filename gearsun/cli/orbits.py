@@ -34,7 +34,8 @@ def branch_summary(branch: Any) -> dict[str, Any]:
                     {
                         "kind": p.kind,
                         "value": p.value,
-                        "multipliers": [abs(m) for m in p.multipliers],
+                        # complex, as [re, im]: a fold's +1 and a doubling's -1 differ in sign only
+                        "multipliers": [[float(m.real), float(m.imag)] for m in p.multipliers],
                         "note": p.note,
                     }
                     for p in br.special
@@ -74,18 +75,15 @@ def cmd_continuation(args: argparse.Namespace) -> int:
     def figure(path: Any) -> Any:
         diagram = sweep = None
         if args.overlay > 0:
-            grid = np.linspace(lo, hi, args.overlay)
-            if args.parameter in ("omega", "f_e", "a1"):
-                diagram = bifurcation(
-                    branch.backlash if args.parameter != "a1" else backlash,
-                    **{args.parameter: grid},
-                    base=base,
-                    progress=not args.json,
-                )
-            if args.parameter in ("omega", "f_e"):
-                sweep = hysteresis(
-                    backlash, np.linspace(lo, hi, max(args.overlay // 4, 8)), args.parameter, base
-                )
+            # both sweep any of the continued parameters, from the same base and model
+            diagram = bifurcation(
+                backlash,
+                parameter=args.parameter,
+                values=np.linspace(lo, hi, args.overlay),
+                base=base,
+                progress=not args.json and not args.quiet,
+            )
+            sweep = hysteresis(backlash, np.linspace(lo, hi, max(args.overlay // 4, 8)), args.parameter, base)
         return branch.plot(path, measure=args.measure, diagram=diagram, sweep=sweep)
 
     write_outputs(args, branch, branch_summary(branch), figure)

@@ -10,6 +10,8 @@ from typing import Any
 from gearsun.cli.common import (
     add_model_args,
     add_output_args,
+    add_workers_arg,
+    failed_chunks,
     parse_range,
     print_json,
     tolerances,
@@ -82,7 +84,7 @@ def cmd_regimes(args: argparse.Namespace) -> int:
         **tolerances(args, 1e-9, 1e-11),
     )
     write_outputs(args, rmap, rmap.to_dict(), rmap.plot)
-    return 0
+    return failed_chunks(args, rmap.settings["failures"])
 
 
 def _register_regimes(sub: Any) -> dict[str, Any]:
@@ -98,7 +100,7 @@ def _register_regimes(sub: Any) -> dict[str, Any]:
     r.add_argument("--transient", type=int, default=200, help="periods from rest before recording (200)")
     r.add_argument("--record", type=int, default=50, help="periods recorded for the deflection range (50)")
     r.add_argument("--average", type=int, default=300, help="periods of the exponent's average (300)")
-    r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    add_workers_arg(r)
     r.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     add_output_args(r)

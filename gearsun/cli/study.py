@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from gearsun import _validate
-from gearsun.cli.common import print_json
+from gearsun.cli.common import add_workers_arg, print_json
 
 
 def cmd_optimize_a1(args: argparse.Namespace) -> int:
@@ -93,7 +93,7 @@ def register(sub: Any) -> dict[str, Any]:
     o.add_argument("--omega-min", type=float, default=0.25, help="lower end of the omega1 search (0.25)")
     o.add_argument("--omega-max", type=float, default=0.5, help="upper end of the omega1 search (0.5)")
     o.add_argument("--scan", type=int, default=101, help="scan points per a1 before bisection (101)")
-    o.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    add_workers_arg(o)
     o.add_argument("--no-closing", action="store_true", help="skip locating the a1 where the 2T zone closes")
     o.add_argument("--plot", type=_validate.figure_path, help="figure of the fit (.png, .pdf, .svg)")
     o.add_argument(
@@ -107,6 +107,6 @@ def register(sub: Any) -> dict[str, Any]:
         "--out", type=Path, required=True, help="output directory (its store/ makes a rerun resume)"
     )
     r.add_argument("--quick", action="store_true", help="reduced resolution, minutes on two cores")
-    r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    add_workers_arg(r)
     r.add_argument("--quiet", action="store_true", help="no progress bars")
     return {"optimize-a1": cmd_optimize_a1, "reproduce": cmd_reproduce}

@@ -22,13 +22,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from gearsun import _validate
+from gearsun._core import SolverOptions
 from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.errors import InputError, SolverError
-from gearsun.params import Backlash, ModelParams, map_axes, model_at, parameter_value
+from gearsun.params import Backlash, ModelParams, check_values, map_axes, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
 from gearsun.simulate import simulate
 from gearsun.store import open_store, swept_base
-from gearsun.sweep import run_chunks
+from gearsun.sweep import failure_lines, resolve_workers, run_chunks
 
 #: Label of an initial state whose integration failed or escaped.
 ESCAPED = -1
@@ -116,6 +117,7 @@ def _end_records(
 
 
 def _settings(transient: int, record: int, rtol: float, atol: float) -> dict[str, Any]:
+    SolverOptions(rtol=rtol, atol=atol)  # their ranges, before any worker starts
     return {
         "transient": _validate.count("transient", transient, minimum=0),
         "record": _validate.count("record", record, minimum=4, maximum=100000),
@@ -303,7 +305,7 @@ def basins(
     executor: Executor | None = None,
     store: str | Path | None = None,
     progress: bool = True,
-    workers: int | None = None,
+    workers: int | str | None = None,
     exponents: bool = True,
     rtol: float = 1e-9,
     atol: float = 1e-11,
@@ -314,6 +316,7 @@ def basins(
     vs = _validate.grid("v0", v0)
     settings = _settings(transient, record, rtol, atol)
     tol = _validate.real("tol", tol, minimum=0.0, strict=True)
+    resolve_workers(workers)
     tasks = [(params.to_dict(), backlash.to_dict(), np.c_[xs, np.full(xs.size, v)], settings) for v in vs]
     chunk_store = open_store(
         store,
@@ -327,7 +330,7 @@ def basins(
         },
     )
     t0 = time.perf_counter()
-    results, _ = run_chunks(
+    results, failures = run_chunks(
         _end_records,
         tasks,
         weights=[xs.size] * vs.size,
@@ -349,7 +352,11 @@ def basins(
         labels.reshape(vs.size, xs.size),
         atts,
         time.perf_counter() - t0,
-        {**settings, "tol": tol},
+        {
+            **settings,
+            "tol": tol,
+            "failures": failure_lines(failures, lambda i: f"the row v0 = {vs[i]:g}"),
+        },
     )
 
 
@@ -536,7 +543,7 @@ def multistability(
     executor: Executor | None = None,
     store: str | Path | None = None,
     progress: bool = True,
-    workers: int | None = None,
+    workers: int | str | None = None,
     rtol: float = 1e-9,
     atol: float = 1e-11,
     axes: tuple[str, str] = ("omega", "f_e"),
@@ -552,9 +559,17 @@ def multistability(
     if initial_conditions is None:
         xs, vs = np.meshgrid(np.linspace(-2, 2, 3), np.linspace(-0.5, 0.5, 3))
         initial_conditions = np.c_[xs.ravel(), vs.ravel()]
-    ics = np.asarray(initial_conditions, dtype=float)
+    try:
+        ics = np.asarray(initial_conditions, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("initial_conditions must be a non-empty (n, 2) array of numbers") from None
     if ics.ndim != 2 or ics.shape[1] != 2 or ics.shape[0] == 0:
         raise InputError("initial_conditions must be a non-empty (n, 2) array")
+    if not np.isfinite(ics).all():
+        raise InputError("initial_conditions contain NaN or infinite values")
+    check_values(base, backlash, x_name, w)
+    check_values(base, backlash, y_name, fe)
+    resolve_workers(workers)
     settings = {
         **_settings(transient, record, rtol, atol),
         "tol": _validate.real("tol", tol, minimum=0.0, strict=True),
@@ -576,7 +591,7 @@ def multistability(
         identity["axes"] = [x_name, y_name]
     chunk_store = open_store(store, identity)
     t0 = time.perf_counter()
-    results, _ = run_chunks(
+    results, failures = run_chunks(
         _count_chunk,
         tasks,
         weights=[w.size] * fe.size,
@@ -586,7 +601,8 @@ def multistability(
         progress=progress,
         desc=f"multistability {backlash.name}",
     )
-    counts = np.stack([np.zeros(w.size, np.int32) if r is None else r["counts"] for r in results])
+    # a failed chunk's row counts -1: no attractor was looked for there
+    counts = np.stack([np.full(w.size, -1, np.int32) if r is None else r["counts"] for r in results])
     return MultistabilityMap(
         backlash,
         base,
@@ -594,6 +610,10 @@ def multistability(
         fe,
         counts,
         time.perf_counter() - t0,
-        {**settings, "initial_conditions": ics.tolist()},
+        {
+            **settings,
+            "initial_conditions": ics.tolist(),
+            "failures": failure_lines(failures, lambda i: f"the row {y_name} = {fe[i]:g}"),
+        },
         (x_name, y_name),
     )

@@ -268,6 +268,23 @@ class _Continuer:
         """The branch point at distance s along t0 from u0 (the corrector's constraint)."""
         return self.correct(u0 + s * t0, t0)
 
+    def on_bound(self, u: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The branch point on the parameter bound that the step from u along
+        t crosses (the parameter held there, the state corrected), with its
+        monodromy and tangent; None where the tangent runs along the bound
+        or the corrector fails (the step past the bound is kept then)."""
+        bound = self.bounds[1] if t[2] > 0 else self.bounds[0]
+        if abs(t[2]) < 1e-6:
+            return None
+        s = (bound - u[2]) / t[2]
+        if s <= 0:
+            return None
+        try:
+            u_b, m_b, dg_b = self.correct(u + s * t, np.array([0.0, 0.0, 1.0]))
+            return u_b, m_b, self.tangent(dg_b, t)
+        except (ConvergenceError, SolverError):
+            return None
+
     def kinks(self, u: np.ndarray) -> int:
         """Kink crossings over the orbit through u."""
         return int(self.fmap.record(u[:2], float(u[2]), samples_per_period=0)["kink_times"].size)
@@ -442,6 +459,12 @@ def _run(
             continue
         if first:
             t_new = c.tangent(dg_new, u_new - u)
+        past = not (bounds[0] <= u_new[2] <= bounds[1])
+        if past:
+            # end exactly on the bound: the orbit there, not the step past it
+            on_bound = c.on_bound(u, t)
+            if on_bound is not None:
+                u_new, m_new, t_new = on_bound
         # the special points between u and u_new, located from u along t
         s_end = float(t @ (u_new - u))
         try:
@@ -494,7 +517,7 @@ def _run(
         n_steps += 1
         if march.report is not None:
             march.report(fmap.period, float(u[2]))
-        if not (bounds[0] <= u[2] <= bounds[1]):
+        if past:
             stop = STOP_BOUND
             break
         if n_steps > 10 and float(np.linalg.norm(u - us[0])) < 0.5 * ds:
@@ -702,7 +725,12 @@ def _switch(branch: Branch, depth: int, march: _March) -> None:
                 def half(u: np.ndarray) -> bool:
                     z = u[:2]
                     back = fmap(z, float(u[2]), periods=branch.period)[0]
-                    return float(np.linalg.norm(back - z)) < 1e-6 * max(1.0, float(np.abs(z).max()))
+                    # Near the parent the 2kT orbit's distance from it grows as the
+                    # square root of the parameter's, and a turn located to 1e-7
+                    # in arclength is still some 1e-5 away: 1e-4 tells the
+                    # parent's orbit from a 2kT one (their distance elsewhere
+                    # is of order 1e-2) without being fooled by that.
+                    return float(np.linalg.norm(back - z)) < 1e-4 * max(1.0, float(np.abs(z).max()))
 
                 def rejoin(u: np.ndarray, here: SpecialPoint = pd) -> SpecialPoint | None:
                     others = [p for p in pds if p is not here]

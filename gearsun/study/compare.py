@@ -206,7 +206,7 @@ def compare(
     executor: Any = None,
     store: str | Path | None = None,
     progress: bool = True,
-    workers: int | None = None,
+    workers: int | str | None = None,
     lyapunov_options: dict[str, Any] | None = None,
     bifurcation_options: dict[str, Any] | None = None,
 ) -> Comparison:

@@ -120,7 +120,7 @@ def reproduce(
     quick: bool = False,
     resolution: Resolution | None = None,
     progress: bool = True,
-    workers: int | None = None,
+    workers: int | str | None = None,
 ) -> Path:
     """Write every figure and ``report.md`` to ``out``; returns the report's path."""
     out = Path(out)

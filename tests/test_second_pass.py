@@ -1,0 +1,313 @@
+"""Defects of the second newcomer and fault-injection pass: each test fails
+without its fix (signals to real process groups, the CLI against the API,
+failures that must not pass as success)."""
+
+import importlib
+import itertools
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import pytest
+
+from gearsun import Backlash, InputError, ModelParams, lyapunov_map
+from gearsun.cli import main
+from gearsun.coexistence.attractors import basins, multistability
+from gearsun.maps import LyapunovMap
+from gearsun.params import PARAMETERS
+from gearsun.sweep import resolve_workers
+
+GRIDS = {
+    "omega": "0.9:1.3:2",
+    "f_e": "0.06:0.1:2",
+    "f_av": "0.02:0.03:2",
+    "h": "0.05:0.09:2",
+    "alpha": "0.05:0.1:2",
+    "a1": "60:100:2",
+}
+SHORT = ["--transient", "20", "--average", "20", "--quiet", "--workers", "1"]
+
+
+def _cli(*args, timeout=120, **kw):
+    return subprocess.run(
+        [sys.executable, "-m", "gearsun", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=tempfile.gettempdir(),
+        **kw,
+    )
+
+
+# -- maps over other axes: the parameters that are not axes come from the gear --
+
+
+@pytest.mark.parametrize("axes", list(itertools.combinations(PARAMETERS, 2)))
+def test_cli_map_equals_the_api_for_every_axis_pair(axes, tmp_path, capsys):
+    out = tmp_path / "m.npz"
+    args = ["map", "--model", "log", "--a1", "60", "--axes", ",".join(axes)]
+    args += ["--x", GRIDS[axes[0]], "--y", GRIDS[axes[1]], *SHORT, "--out", str(out)]
+    assert main(args) == 0
+    cli = LyapunovMap.load(out)
+    grid = {k: np.linspace(*map(float, v.split(":")[:2]), 2) for k, v in GRIDS.items()}
+    api = lyapunov_map(
+        Backlash.log(60.0),
+        grid[axes[0]],
+        grid[axes[1]],
+        axes=axes,
+        transient=20,
+        average=20,
+        progress=False,
+        workers=1,
+    )
+    # the base is the paper's gear (F_e = 0.1, omega = 1.05), not F_e = 0, omega = 1
+    for name in ("f_e", "omega", "h", "alpha", "f_av"):
+        if name not in axes:
+            assert getattr(cli.base, name) == getattr(ModelParams.paper(), name)
+    np.testing.assert_array_equal(cli.values, api.values)
+
+
+def test_cli_map_takes_fe_and_omega_as_single_values_off_the_axes(tmp_path, capsys):
+    out = tmp_path / "m.npz"
+    args = ["map", "--axes", "h,alpha", "--x", "0.05:0.09:2", "--y", "0.05:0.1:2"]
+    assert main([*args, "--fe", "0.2", "--omega", "0.8", *SHORT, "--out", str(out)]) == 0
+    m = LyapunovMap.load(out)
+    assert (m.base.f_e, m.base.omega) == (0.2, 0.8)
+    api = lyapunov_map(
+        Backlash.deadzone(),
+        [0.05, 0.09],
+        [0.05, 0.1],
+        base=ModelParams.paper().replace(f_e=0.2, omega=0.8),
+        axes=("h", "alpha"),
+        transient=20,
+        average=20,
+        progress=False,
+        workers=1,
+    )
+    np.testing.assert_array_equal(m.values, api.values)
+    # a range for a parameter that is not an axis, or a value for one that is
+    assert main([*args, "--fe", "0:0.2:3", *SHORT]) == 2
+    assert main(["map", "--axes", "omega,h", "--x", "1:2:2", "--y", "0.05:0.09:2", "--omega", "1"]) == 2
+
+
+def test_cli_multistability_uses_the_gear_off_the_axes(capsys):
+    args = ["multistability", "--axes", "omega,h", "--x", "0.45:0.5:2", "--y", "0.08:0.09:2"]
+    assert main([*args, "--transient", "50", "--record", "8", "--workers", "1", "--quiet", "--json"]) == 0
+    api = multistability(
+        Backlash.deadzone(),
+        [0.45, 0.5],
+        [0.08, 0.09],
+        axes=("omega", "h"),
+        transient=50,
+        record=8,
+        progress=False,
+        workers=1,
+    )
+    assert json.loads(capsys.readouterr().out)["counts"] == api.counts.tolist()
+
+
+# -- interruption: any number of signals ends a pool command, no orphan --------
+
+
+def _children(pid):
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True).stdout
+    return [int(x) for x in out.split()]
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def _start_map(store):
+    cmd = [sys.executable, "-m", "gearsun", "map", "--omega", "0.2:2:40", "--fe", "0:0.4:60"]
+    proc = subprocess.Popen(
+        [*cmd, "--store", str(store), "--quiet", "--workers", "2"],
+        start_new_session=True,  # its own process group, as a terminal's job
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tempfile.gettempdir(),
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if len(_children(proc.pid)) >= 2 and any(p.name.startswith("chunk_") for p in store.iterdir()):
+            return proc, _children(proc.pid)
+        time.sleep(0.05)
+    proc.kill()
+    raise AssertionError("the map did not start its workers")
+
+
+@pytest.mark.parametrize(
+    ("signals", "status", "word"),
+    [
+        (["INT"], 130, "interrupted"),
+        (["INT", "INT", "INT"], 130, "interrupted"),
+        (["TERM"], 143, "terminated"),
+        (["TERM", "INT", "TERM"], 143, "terminated"),
+    ],
+)
+def test_signals_end_a_pool_command_within_seconds(signals, status, word, tmp_path):
+    store = tmp_path / "store"
+    store.mkdir()
+    proc, workers = _start_map(store)
+    t0 = time.monotonic()
+    for name in signals:
+        if name == "INT":  # Ctrl-C: the terminal signals the whole process group
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            os.kill(proc.pid, signal.SIGTERM)
+        time.sleep(0.2)
+    try:
+        _, err = proc.communicate(timeout=15)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        raise AssertionError("the command hung after the signals") from None
+    assert proc.returncode == status
+    assert "Traceback" not in err and word in err
+    assert time.monotonic() - t0 < 15
+    deadline = time.monotonic() + 5
+    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(w) for w in workers)
+    # the store is intact: a rerun reuses its chunks and reports it
+    done = len(list(store.glob("chunk_*.npz")))
+    res = _cli("map", "--omega", "0.2:2:40", "--fe", "0:0.4:60", "--store", str(store), "--workers", "2")
+    assert res.returncode == 0, res.stderr
+    assert f"{done} of 60 chunks reused" in res.stderr
+
+
+def test_workers_die_with_a_killed_parent(tmp_path):
+    store = tmp_path / "store"
+    store.mkdir()
+    proc, workers = _start_map(store)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.communicate(timeout=10)
+    deadline = time.monotonic() + 5
+    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(w) for w in workers)
+
+
+# -- failures are not success; workers one rule --------------------------------
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["bifurcation", "--omega", "0.5:0.6:3", "--rtol", "1"],
+        ["bifurcation", "--parameter", "h", "--values=-0.1:0.1:3"],
+        ["basins", "--rtol", "1", "--x0", "0:1:2", "--v0", "0:1:2"],
+        ["multistability", "--rtol", "1", "--omega", "0.4:0.5:2", "--fe", "0.1:0.2:2"],
+        ["multistability", "--axes", "omega,h", "--x", "0.4:0.5:2", "--y=-0.1:0.1:2"],
+        ["regimes", "--record", "100000000", "--rpm", "1000:2000:2", "--torque", "5:10:2"],
+        ["regimes", "--rtol", "1", "--rpm", "1000:2000:2", "--torque", "5:10:2"],
+    ],
+)
+def test_inputs_workers_would_reject_are_refused_before_the_pool(args, capsys):
+    assert main(args) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_bad_initial_states_are_refused():
+    with pytest.raises(InputError, match="NaN"):
+        multistability(Backlash.deadzone(), [0.5], [0.1], initial_conditions=[[np.nan, 0.0]], progress=False)
+
+
+def _boom(*args):
+    raise RuntimeError("injected")
+
+
+@pytest.mark.parametrize(
+    ("module", "fn", "args"),
+    [
+        ("gearsun.analysis.bifurcation", "_bifurcation_chunk", ["bifurcation", "--omega", "0.5:0.6:3"]),
+        ("gearsun.coexistence.attractors", "_end_records", ["basins", "--x0", "0:1:2", "--v0", "0:1:2"]),
+        (
+            "gearsun.coexistence.attractors",
+            "_count_chunk",
+            ["multistability", "--omega", "0.4:0.5:2", "--fe", "0.1:0.2:2"],
+        ),
+        ("gearsun.regimes", "_regime_chunk", ["regimes", "--rpm", "1000:2000:2", "--torque", "5:10:2"]),
+    ],
+)
+def test_failed_chunks_exit_1_with_their_rows(module, fn, args, monkeypatch, capsys):
+    # the pool's workers are forked from this process, so they see the patch
+    monkeypatch.setattr(importlib.import_module(module), fn, _boom)
+    assert main([*args, "--workers", "1", "--quiet", "--json"]) == 1
+    err = capsys.readouterr().err
+    assert "chunk(s) failed" in err and "chunk 0 (" in err and "injected" in err
+
+
+def test_workers_rule():
+    assert resolve_workers("auto") >= 1 and resolve_workers(None) == resolve_workers("auto")
+    assert resolve_workers(100000, chunks=4) == 4
+    for bad in (0, -1, "x", 1.5):
+        with pytest.raises(InputError):
+            resolve_workers(bad)
+    with pytest.raises(InputError, match="workers"):
+        basins(ModelParams.paper(), Backlash.deadzone(), [0.0], [0.0], workers=-1, progress=False)
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "many"])
+def test_cli_workers_below_one_exit_2(value):
+    for cmd in (["regimes"], ["basins"], ["multistability"], ["bifurcation"], ["map"]):
+        res = _cli(*cmd, f"--workers={value}")
+        assert res.returncode == 2 and "Traceback" not in res.stderr and "--workers" in res.stderr
+
+
+def test_huge_worker_counts_are_capped_at_the_chunks(capsys):
+    args = ["regimes", "--rpm", "1000:2000:2", "--torque", "5:10:2", "--transient", "5"]
+    t0 = time.monotonic()
+    assert main([*args, "--record", "5", "--average", "5", "--workers", "100000", "--quiet", "--json"]) == 0
+    assert time.monotonic() - t0 < 60
+
+
+# -- continuation ------------------------------------------------------------
+
+
+def test_continuation_overlay_for_every_parameter(tmp_path, capsys):
+    plot = tmp_path / "c.png"
+    args = ["continuation", "--parameter", "f_e", "--bounds", "0.05:0.08", "--omega", "0.5"]
+    assert main([*args, "--overlay", "4", "--plot", str(plot), "--quiet", "--doublings", "0"]) == 0
+    assert plot.stat().st_size > 10000
+
+
+def test_continuation_json_multipliers_are_complex_and_the_branch_ends_on_its_bound(capsys):
+    assert main(["continuation", "--bounds", "0.40:0.56", "--quiet", "--json", "--doublings", "0"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    br = data["branches"][0]
+    assert br["stop"] == "parameter bound" and br["range"][1] == pytest.approx(0.56, abs=1e-12)
+    kinds = {p["kind"]: p["multipliers"][0] for p in br["special"]}
+    assert kinds["fold"][0] == pytest.approx(1.0, abs=1e-6)
+    assert kinds["period-doubling"][0] == pytest.approx(-1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("a1", [685.0, 6980.0])
+def test_log_model_bubbles_close_as_bubbles(a1):
+    from gearsun import continuation
+
+    b = continuation(Backlash.log(a1), parameter="omega", bounds=(0.40, 0.56), start=0.40, switch_doublings=1)
+    assert len(b.children) == 1  # the bubble is switched onto once
+    child = b.children[0]
+    assert child.stop == "rejoined the branch of half the period"
+    assert not child.points("fold")
+    assert "a bubble closes" in child.special[-1].note
+    for br in b.walk():  # no point both a fold and a period doubling
+        folds = [p.value for p in br.points("fold")]
+        assert all(abs(f - p.value) > 1e-6 for f in folds for p in br.points("period-doubling"))
+
+
+def test_continuation_stops_on_the_bound_not_past_it():
+    from gearsun import continuation
+
+    b = continuation(Backlash.deadzone(), bounds=(0.40, 0.50), start=0.40, switch_doublings=0)
+    assert b.stop == "parameter bound" and b.values.max() == pytest.approx(0.50, abs=1e-12)
