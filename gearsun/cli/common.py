@@ -179,7 +179,10 @@ def add_model_args(
         return f"{v:g}".replace("e-0", "e-")
 
     p.add_argument(
-        "--rtol", type=float, default=None, help=f"relative tolerance, in [1e-14, 0.01] (default {short(rtol)})"
+        "--rtol",
+        type=float,
+        default=None,
+        help=f"relative tolerance, in [1e-14, 0.01] (default {short(rtol)})",
     )
     p.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {short(atol)})")
 
