@@ -44,7 +44,9 @@ def real(name: str, value: object, *, minimum: float | None = None, strict: bool
 
 def count(name: str, value: object, *, minimum: int = 0, maximum: int = 10**9) -> int:
     """Return ``value`` as an int in [minimum, maximum], or raise InputError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+    if isinstance(value, bool):
+        raise InputError(f"{name} must be a whole number, got {value!r}")
+    if not isinstance(value, numbers.Integral):
         if isinstance(value, numbers.Real) and float(value).is_integer():
             value = int(value)
         else:

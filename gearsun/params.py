@@ -16,6 +16,9 @@ import tomllib
 from gearsun import _validate, paper
 from gearsun.errors import InputError
 
+#: The largest gear file read: a description has a few hundred bytes.
+_GEAR_FILE_BYTES = 1 << 20
+
 #: The dimensionless mesh frequency the paper's single-point figures use.
 PAPER_OMEGA = paper.OMEGA
 
@@ -106,6 +109,15 @@ class GearPair:
                 _validate.real(f.name, value)
             else:
                 _validate.real(f.name, value, minimum=0.0, strict=True)
+        # A gear whose derived quantities overflow (module = 1e300) is refused
+        # here, not by an OverflowError in whatever uses it first.
+        try:
+            derived = [self.R1, self.R2, self.m_red, self.omega0, self.L_Z, self.M_N, self.delta]
+            derived += list(self.dimensionless().to_dict().values())
+        except (OverflowError, ZeroDivisionError, InputError) as exc:
+            raise InputError(f"this gear's derived quantities are out of range: {exc}") from None
+        if not all(math.isfinite(v) for v in derived):
+            raise InputError("this gear's derived quantities are not finite (a value far out of range?)")
 
     @classmethod
     def paper(cls) -> GearPair:
@@ -116,20 +128,48 @@ class GearPair:
     def from_toml(cls, path: str | Path) -> GearPair:
         """Read a gear from a TOML file whose keys are this class's fields.
 
-        Missing keys keep the paper's values; unknown keys are an error.
+        Missing keys keep the paper's values; unknown keys, unknown tables
+        and files of more than 1 MB are an error.  The keys may stand in a
+        ``[gear]`` table or at the top level.
         """
+        path = Path(path)
         try:
-            data = tomllib.loads(Path(path).read_text())
+            size = path.stat().st_size
+            if size > _GEAR_FILE_BYTES:
+                raise InputError(
+                    f"gear file {path} has {size:,} bytes: a gear description has a few hundred "
+                    f"(at most {_GEAR_FILE_BYTES:,} are read)"
+                )
+            text = path.read_bytes().decode("utf-8")
         except OSError as exc:
             raise InputError(f"cannot read gear file {path}: {exc.strerror}") from None
+        except UnicodeDecodeError as exc:
+            raise InputError(
+                f"gear file {path} is not UTF-8 text (byte {exc.start}): not a TOML file"
+            ) from None
+        try:
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise InputError(f"gear file {path} is not valid TOML: {exc}") from None
-        table: dict[str, Any] = data.get("gear", data)
+        except RecursionError:
+            raise InputError(f"gear file {path} nests its arrays or tables too deeply") from None
+        if "gear" in data:
+            table = data["gear"]
+            if not isinstance(table, dict):
+                raise InputError(f"'gear' in {path} must be a table ([gear]), got {type(table).__name__}")
+            others = sorted(set(data) - {"gear"})
+            if others:
+                raise InputError(f"unknown table(s) or key(s) beside [gear] in {path}: {', '.join(others)}")
+        else:
+            table = data
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = set(table) - known
         if unknown:
             raise InputError(f"unknown key(s) in {path}: {', '.join(sorted(unknown))}")
-        return cls(**table)
+        try:
+            return cls(**table)
+        except InputError as exc:
+            raise InputError(f"gear file {path}: {exc}") from None
 
     @property
     def R1(self) -> float:

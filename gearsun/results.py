@@ -10,11 +10,13 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from gearsun import _validate
 from gearsun.errors import InputError
 
 
@@ -50,13 +52,30 @@ def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str
 
 
 def load_npz(path: str | Path, kind: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """Read a file written by :func:`save_npz`, checking that it holds a ``kind``."""
+    """Read a file written by :func:`save_npz`, checking that it holds a ``kind``.
+
+    Anything else (not a zip, truncated, empty, a header that is not ours,
+    arrays that declare more bytes than this process may have) is an
+    InputError naming the file; nothing is unpickled."""
+    path = Path(path)
     try:
+        if not zipfile.is_zipfile(path):
+            raise InputError(f"{path} is not a gearsun result (.npz): not a zip archive")
+        with zipfile.ZipFile(path) as z:
+            declared = sum(info.file_size for info in z.infolist())
+        # a zip bomb declares gigabytes in a few kB: refused before reading
+        _validate.memory(f"the arrays of {path}", declared)
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["_meta"]))
             arrays = {k: data[k] for k in data.files if k != "_meta"}
-    except (OSError, ValueError, KeyError) as exc:
+    except InputError:
+        raise
+    except FileNotFoundError:
+        raise InputError(f"cannot read {path}: no such file") from None
+    except (OSError, ValueError, KeyError, EOFError, TypeError, zipfile.BadZipFile) as exc:
         raise InputError(f"cannot read {path}: {exc}") from None
+    if not isinstance(meta, dict):
+        raise InputError(f"{path} is not a gearsun result: its header is not a table")
     if meta.get("kind") != kind:
         raise InputError(f"{path} holds a {meta.get('kind')!r} result, not a {kind!r}")
     return meta, arrays

@@ -311,3 +311,109 @@ def test_continuation_stops_on_the_bound_not_past_it():
 
     b = continuation(Backlash.deadzone(), bounds=(0.40, 0.50), start=0.40, switch_doublings=0)
     assert b.stop == "parameter bound" and b.values.max() == pytest.approx(0.50, abs=1e-12)
+
+
+# -- gear files ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("content", "words"),
+    [
+        (bytes(range(256)) * 4, "not UTF-8"),
+        (b"[gear]\nz1 = " + b"[" * 3000 + b"]" * 3000 + b"\n", "too deeply"),
+        (b"gear = 5\n", "must be a table"),
+        (b"[gear]\nmodule = 1e300\n", "out of range"),
+        (b"[gear]\nz1 = true\n", "whole number"),
+        (b"[gear]\nz1 = 14\n[stiffnes]\na = 1\n", "stiffnes"),
+        (b"[gear]\nz1 = 14\n" + b"#" * (2 << 20) + b"\n", "bytes"),
+    ],
+)
+def test_gear_files_are_refused_with_one_line(content, words, tmp_path):
+    from gearsun.params import GearPair
+
+    path = tmp_path / "gear.toml"
+    path.write_bytes(content)
+    with pytest.raises(InputError, match=words):
+        GearPair.from_toml(path)
+    res = _cli("params", "--toml", str(path))
+    assert res.returncode == 2 and "Traceback" not in res.stderr and words in res.stderr
+
+
+# -- saved branches --------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def saved_branch(tmp_path_factory):
+    from gearsun import continuation
+
+    b = continuation(Backlash.deadzone(), bounds=(0.40, 0.44), start=0.40, switch_doublings=0)
+    d = tmp_path_factory.mktemp("branch")
+    return b, b.save(d / "b.npz"), b.save(d / "b.json")
+
+
+def test_branch_round_trip(saved_branch):
+    from gearsun.orbits import Branch
+
+    b, npz, js = saved_branch
+    for path in (npz, js):
+        back = Branch.load(path)
+        np.testing.assert_array_equal(back.values, b.values)
+        np.testing.assert_array_equal(back.multipliers, b.multipliers)
+
+
+def _bad_files(npz, js, tmp):
+    data = npz.read_bytes()
+    (tmp / "trunc.npz").write_bytes(data[: len(data) // 2])
+    (tmp / "empty.npz").write_bytes(b"")
+    np.save(tmp / "arr.npy", np.zeros(3))
+    (tmp / "arr.npy").rename(tmp / "renamed.npz")
+    (tmp / "bad.json").write_text("{not json")
+    (tmp / "nokey.json").write_text(json.dumps({"parameter": "omega"}))
+    (tmp / "list.json").write_text("[1, 2]")
+    d = json.loads(js.read_text())
+    d["states"] = d["states"][:-1]
+    (tmp / "lengths.json").write_text(json.dumps(d))
+    return ["trunc.npz", "empty.npz", "renamed.npz", "bad.json", "nokey.json", "list.json", "lengths.json"]
+
+
+def test_bad_branch_files_are_input_errors_naming_the_file(saved_branch, tmp_path):
+    from gearsun.orbits import Branch
+
+    _, npz, js = saved_branch
+    for name in _bad_files(npz, js, tmp_path):
+        with pytest.raises(InputError, match=name.split(".")[0]):
+            Branch.load(tmp_path / name)
+
+
+_BOMB = """
+import resource, sys, zipfile
+import numpy as np
+resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, resource.RLIM_INFINITY))
+from gearsun import InputError
+from gearsun.orbits import Branch
+path = sys.argv[1]
+try:
+    Branch.load(path)
+except InputError as exc:
+    print("refused:", exc)
+"""
+
+
+def test_an_archive_declaring_gigabytes_is_refused_before_reading(tmp_path):
+    import io
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as z:
+        meta = io.BytesIO()
+        np.save(meta, np.array(json.dumps({"kind": "branch", "branch": {}})))
+        z.writestr("_meta.npy", meta.getvalue())
+        z.writestr("x.npy", b"\0" * 64)
+    data = bytearray(buf.getvalue())
+    # the central directory's uncompressed size of x.npy: 4 GiB declared
+    at = data.rindex(b"PK\x01\x02")
+    data[at + 24 : at + 28] = (0xFFFFFFF0).to_bytes(4, "little")
+    path = tmp_path / "bomb.npz"
+    path.write_bytes(bytes(data))
+    res = subprocess.run([sys.executable, "-c", _BOMB, str(path)], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and "refused:" in res.stdout and "GiB" in res.stdout, res.stderr

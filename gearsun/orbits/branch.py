@@ -137,7 +137,31 @@ class Branch:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Branch:
-        """The inverse of :meth:`to_dict`."""
+        """The inverse of :meth:`to_dict`; InputError on anything that is not
+        a whole, consistent branch."""
+        try:
+            branch = cls._from_dict(d)
+        except InputError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+            raise InputError(f"not a branch: {type(exc).__name__} {exc}") from None
+        n = branch.values.size
+        sizes = {
+            "states": branch.states.shape[0],
+            "multipliers": branch.multipliers.shape[0],
+            "stable": branch.stable.size,
+            "kinks": branch.kinks.size,
+            **{f"measures.{k}": v.size for k, v in branch.measures.items()},
+        }
+        wrong = [f"{k} ({v})" for k, v in sizes.items() if v != n]
+        if wrong:
+            raise InputError(f"not a consistent branch: {n} values but {', '.join(wrong)}")
+        if any(not 0 <= p.index < max(n, 1) for p in branch.special):
+            raise InputError("not a consistent branch: a special point's index lies outside it")
+        return branch
+
+    @classmethod
+    def _from_dict(cls, d: dict[str, Any]) -> Branch:
 
         def cplx(rows: Any) -> np.ndarray:
             a = np.asarray(rows, dtype=float).reshape(-1, 2, 2)
@@ -191,9 +215,22 @@ class Branch:
 
         path = Path(path)
         if path.suffix == ".json":
-            return cls.from_dict(json.loads(path.read_text()))
-        meta, _ = load_npz(path, "branch")
-        return cls.from_dict(meta["branch"])
+            try:
+                _validate.memory(f"the branch {path}", 8 * path.stat().st_size)
+                data = json.loads(path.read_bytes().decode("utf-8"))
+            except FileNotFoundError:
+                raise InputError(f"cannot read {path}: no such file") from None
+            except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+                raise InputError(f"cannot read {path}: not a branch's JSON ({exc})") from None
+        else:
+            meta, _ = load_npz(path, "branch")
+            data = meta.get("branch")
+        if not isinstance(data, dict):
+            raise InputError(f"{path} does not hold a branch")
+        try:
+            return cls.from_dict(data)
+        except InputError as exc:
+            raise InputError(f"{path}: {exc}") from None
 
     def plot(
         self,
