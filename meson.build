@@ -63,7 +63,7 @@ libgearsun = shared_library(
   'gearsun',
   ['csrc/backlash.c', 'csrc/flight.c', 'csrc/contact.c', 'csrc/integrator.c', 'csrc/solver.c', 'csrc/lyapunov.c', 'csrc/batch.c', 'csrc/flow.c'],
   include_directories: inc,
-  dependencies: [sundials_dep, m_dep],
+  dependencies: [sundials_dep, m_dep, dependency('threads')],
   gnu_symbol_visibility: 'default',
   install: true,
   install_dir: py.get_install_dir() / 'gearsun',

@@ -189,6 +189,8 @@ gs_status gs_backlash_eval(const gs_backlash_t *backlash, const double *x, size_
 
 gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash,
                         const gs_options_t *options, gs_solver_t **out);
+/* Frees a handle made by gs_solver_new; NULL, or a handle freed already, is
+ * ignored (a second free of one handle is detected, not a double free). */
 void gs_solver_free(gs_solver_t *solver);
 /* New parameters for an existing handle: its CVODE memory is reused. */
 gs_status gs_solver_set_params(gs_solver_t *solver, const gs_params_t *params);

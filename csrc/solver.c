@@ -4,6 +4,7 @@
  */
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -587,6 +588,51 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
     return GS_OK;
 }
 
+/* The live handles, so that gs_solver_free of a handle already freed (or of
+ * a pointer that never was one) is recognised and ignored rather than freed
+ * twice.  A short list under a lock: handles are made once per sweep chunk
+ * or shooting run, not per point, and few are alive at once. */
+static pthread_mutex_t live_lock = PTHREAD_MUTEX_INITIALIZER;
+static gs_solver_t **live;
+static size_t n_live, live_capacity;
+
+static int live_add(gs_solver_t *s)
+{
+    int ok = 1;
+    pthread_mutex_lock(&live_lock);
+    if (n_live == live_capacity) {
+        size_t cap = live_capacity ? 2 * live_capacity : 16;
+        gs_solver_t **grown = realloc(live, cap * sizeof *grown);
+        if (grown == NULL) {
+            ok = 0;
+        } else {
+            live = grown;
+            live_capacity = cap;
+        }
+    }
+    if (ok) {
+        live[n_live++] = s;
+    }
+    pthread_mutex_unlock(&live_lock);
+    return ok;
+}
+
+/* 1 if s was live (and is no longer), 0 if it was not a live handle. */
+static int live_remove(const gs_solver_t *s)
+{
+    int found = 0;
+    pthread_mutex_lock(&live_lock);
+    for (size_t i = n_live; i-- > 0;) {
+        if (live[i] == s) {
+            live[i] = live[--n_live];
+            found = 1;
+            break;
+        }
+    }
+    pthread_mutex_unlock(&live_lock);
+    return found;
+}
+
 gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash,
                         const gs_options_t *options, gs_solver_t **out)
 {
@@ -626,14 +672,19 @@ gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash
         s->options.method = backlash->model == GS_MODEL_DEADZONE ? GS_METHOD_ADAMS : GS_METHOD_ERK;
     }
     s->period = GS_TWO_PI / params->omega;
+    if (!live_add(s)) {
+        SUNContext_Free(&s->ctx);
+        free(s);
+        return GS_ERR_MEMORY;
+    }
     *out = s;
     return GS_OK;
 }
 
 void gs_solver_free(gs_solver_t *s)
 {
-    if (s == NULL) {
-        return;
+    if (s == NULL || !live_remove(s)) {
+        return; /* NULL, freed already, or never a handle: nothing to free */
     }
     for (int i = GS_N_TRACKS - 1; i >= 0; i--) {
         track_destroy(&s->track[i]);

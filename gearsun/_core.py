@@ -8,6 +8,9 @@ parallel.
 
 from __future__ import annotations
 
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -159,6 +162,10 @@ class Solver:
     """
 
     def __init__(self, params: ModelParams, backlash: Backlash, options: SolverOptions) -> None:
+        self._handle = None
+        # One call at a time: the C handle holds one integration's state, and
+        # the C core releases the GIL, so a second thread would corrupt it.
+        self._lock = threading.Lock()
         out = ffi.new("gs_solver_t **")
         status = lib.gs_solver_new(_params(params), _backlash(backlash), _options(options), out)
         if status != lib.GS_OK:
@@ -166,11 +173,28 @@ class Solver:
         self._handle = out[0]
         self._erk = resolved_method(options.method, backlash) == "erk"
 
+    @contextmanager
+    def _use(self) -> Iterator[Any]:
+        """The C handle for one call: InputError when closed, or when another
+        thread is using it (give each thread its own Solver)."""
+        if not self._lock.acquire(blocking=False):
+            raise InputError("this Solver is in use by another thread: give each thread its own Solver")
+        try:
+            if self._handle is None:
+                raise InputError("this Solver is closed")
+            yield self._handle
+        finally:
+            self._lock.release()
+
     def close(self) -> None:
-        """Free the C handle (idempotent)."""
-        if self._handle is not None:
-            lib.gs_solver_free(self._handle)
-            self._handle = None
+        """Free the C handle (idempotent; waits for a call in another thread to end)."""
+        lock = getattr(self, "_lock", None)
+        if lock is None:  # __init__ failed before the lock existed
+            return
+        with lock:
+            if self._handle is not None:
+                lib.gs_solver_free(self._handle)
+                self._handle = None
 
     def __enter__(self) -> Solver:
         return self
@@ -197,9 +221,10 @@ class Solver:
 
     def set_params(self, params: ModelParams) -> None:
         """Change the model parameters, keeping the CVODE memory."""
-        status = lib.gs_solver_set_params(self._handle, _params(params))
-        if status != lib.GS_OK:
-            self._raise(status)
+        with self._use() as handle:
+            status = lib.gs_solver_set_params(handle, _params(params))
+            if status != lib.GS_OK:
+                self._raise(status)
 
     def simulate(
         self,
@@ -237,12 +262,13 @@ class Solver:
             out.extrema_is_max = _buffer(ext_max, "int[]")
             out.extrema_capacity = capacity
             out.kink_t, out.kink_x, out.kinks_capacity = _buffer(kink_t), _buffer(kink_x), capacity
-            status = lib.gs_simulate(self._handle, req, out)
+            with self._use() as handle:
+                status = lib.gs_simulate(handle, req, out)
+                if status not in (lib.GS_OK, lib.GS_TRUNCATED):
+                    self._raise(status)
             if status != lib.GS_TRUNCATED:
                 break
             capacity = max(out.n_extrema, out.n_kinks) + 1
-        if status != lib.GS_OK:
-            self._raise(status)
         ne, nk = out.n_extrema, out.n_kinks
         return {
             "t": t,
@@ -266,9 +292,10 @@ class Solver:
         running = np.empty(max(running_capacity, 1))
         res = ffi.new("gs_lyap_result_t *")
         res.running, res.running_capacity = _buffer(running), running_capacity
-        status = lib.gs_lyapunov(self._handle, req, res)
-        if status != lib.GS_OK:
-            self._raise(status)
+        with self._use() as handle:
+            status = lib.gs_lyapunov(handle, req, res)
+            if status != lib.GS_OK:
+                self._raise(status)
         return {
             "lambda1": res.lambda1,
             "lambda2": res.lambda2,
@@ -284,9 +311,10 @@ class Solver:
         integrator's statistics."""
         state, jac = np.empty(2), np.empty(4)
         stats = ffi.new("gs_stats_t *")
-        status = lib.gs_flow(self._handle, x0, v0, periods, _buffer(state), _buffer(jac), stats)
-        if status != lib.GS_OK:
-            self._raise(status)
+        with self._use() as handle:
+            status = lib.gs_flow(handle, x0, v0, periods, _buffer(state), _buffer(jac), stats)
+            if status != lib.GS_OK:
+                self._raise(status)
         return state, jac.reshape(2, 2), _stats(stats)
 
 

@@ -207,8 +207,8 @@ def lyapunov_map(
     """
     base = base if base is not None else ModelParams.paper()
     x_name, y_name = map_axes(axes, backlash)
-    omega_arr = _validate.grid(x_name, omega, positive=x_name in ("omega", "a1"))
-    fe_arr = _validate.grid(y_name, f_e, positive=y_name in ("omega", "a1"))
+    omega_arr = _validate.grid(x_name, omega, positive=x_name == "omega")
+    fe_arr = _validate.grid(y_name, f_e, positive=y_name == "omega")
     settings = lyapunov_settings(**lyapunov_options)
     _check_eps0(settings["eps0"])
     options = SolverOptions(

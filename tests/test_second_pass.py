@@ -417,3 +417,177 @@ def test_an_archive_declaring_gigabytes_is_refused_before_reading(tmp_path):
     path.write_bytes(bytes(data))
     res = subprocess.run([sys.executable, "-c", _BOMB, str(path)], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0 and "refused:" in res.stdout and "GiB" in res.stdout, res.stderr
+
+
+# -- continuation and shooting input ---------------------------------------------
+
+
+def test_continuation_in_h_from_zero_uses_a_one_sided_difference():
+    from gearsun import continuation
+
+    base = ModelParams.paper().replace(omega=0.5)
+    b = continuation(
+        Backlash.deadzone(),
+        parameter="h",
+        bounds=(0.0, 0.1),
+        start=0.0,
+        base=base,
+        switch_doublings=0,
+        max_points=6,
+    )
+    assert b.values[0] == 0.0 and len(b) >= 2
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"tol": float("nan")},
+        {"tol": 0.0},
+        {"tol": -1.0},
+        {"tol": 1e6},
+        {"transient": float("nan")},
+        {"transient": 1e30},
+        {"transient": -5},
+        {"bounds": (0.4,)},
+        {"bounds": "abc"},
+        {"bounds": ("a", "b")},
+        {"guess": "abc"},
+        {"guess": [1.0]},
+        {"backlash": "log"},
+        {"direction": -1, "start": 0.40},
+        {"direction": True},
+    ],
+)
+def test_continuation_refuses_bad_input(kwargs):
+    from gearsun import continuation
+
+    args = {"backlash": Backlash.deadzone(), "bounds": (0.40, 0.56), "start": 0.40, **kwargs}
+    with pytest.raises(InputError):
+        continuation(**args)
+
+
+@pytest.mark.parametrize("kwargs", [{"max_iter": -1}, {"tol": 1e6}, {"transient": -5}, {"guess": "ab"}])
+def test_periodic_orbit_refuses_bad_input(kwargs):
+    from gearsun import periodic_orbit
+
+    with pytest.raises(InputError):
+        periodic_orbit(ModelParams.paper().replace(omega=0.5), Backlash.deadzone(), **kwargs)
+
+
+def test_a_period_two_search_on_a_t_periodic_orbit_reports_period_one():
+    from gearsun import periodic_orbit
+
+    params = ModelParams.paper().replace(omega=0.5)
+    one = periodic_orbit(params, Backlash.deadzone())
+    two = periodic_orbit(params, Backlash.deadzone(), period=2)
+    assert (one.period, two.period, two.settings["period_asked"]) == (1, 1, 2)
+    np.testing.assert_allclose(two.state, one.state, atol=1e-8)
+
+
+def test_cli_continuation_down_starts_at_the_upper_bound_and_takes_negative_values(capsys):
+    assert main(["continuation", "--direction", "-1", "--quiet", "--json", "--doublings", "0"]) == 0
+    br = json.loads(capsys.readouterr().out)["branches"][0]
+    assert len(br["special"]) >= 2 and br["range"] == pytest.approx([0.40, 0.56], abs=1e-12)
+    # negative values need no '=' form
+    res = _cli(
+        "continuation",
+        "--parameter",
+        "f_av",
+        "--bounds",
+        "-0.01:0.03",
+        "--start",
+        "0.02",
+        "--omega",
+        "0.5",
+        "--quiet",
+        "--doublings",
+        "0",
+        "--guess",
+        "-0.5,0.1",
+    )
+    assert "unrecognized" not in res.stderr and "expected one argument" not in res.stderr
+
+
+# -- the sign rule of a1 belongs to the model -------------------------------------
+
+
+def test_maps_and_diagrams_over_the_cubics_negative_a1():
+    from gearsun.analysis.bifurcation import bifurcation
+
+    cubic = Backlash.cubic()
+    m = lyapunov_map(
+        cubic,
+        [1.0, 1.3],
+        [-0.2, -0.1],
+        axes=("omega", "a1"),
+        transient=20,
+        average=20,
+        progress=False,
+        workers=1,
+    )
+    assert np.isfinite(m.values).all()
+    d = bifurcation(
+        cubic, parameter="a1", values=[-0.2, -0.1], transient=20, record=10, progress=False, workers=1
+    )
+    assert (d.status == 0).all()
+    with pytest.raises(InputError, match="log model"):
+        bifurcation(Backlash.log(60.0), parameter="a1", values=[-0.2, 60.0], progress=False)
+
+
+# -- one Solver handle, one caller at a time -----------------------------------------
+
+
+def test_a_solver_used_from_two_threads_refuses_the_second():
+    import threading
+
+    from gearsun._core import Solver, SolverOptions
+
+    options = SolverOptions()
+    solver = Solver(ModelParams.paper(), Backlash.log(60.0), options)
+    result = []
+    worker = threading.Thread(target=lambda: result.append(solver.flow(0.5, 0.0, 1000)[0]))
+    worker.start()
+    while not solver._lock.locked() and worker.is_alive():
+        time.sleep(0.0005)
+    # the first call is under way in the worker (the C core released the GIL)
+    with pytest.raises(InputError, match="another thread"):
+        solver.flow(0.5, 0.0, 1)
+    worker.join()
+    # the first call's answer is untouched by the refused one
+    reference = Solver(ModelParams.paper(), Backlash.log(60.0), options).flow(0.5, 0.0, 1000)[0]
+    np.testing.assert_array_equal(result[0], reference)
+
+
+def test_a_closed_solver_is_an_input_error():
+    from gearsun._core import Solver, SolverOptions
+
+    solver = Solver(ModelParams.paper(), Backlash.deadzone(), SolverOptions())
+    solver.close()
+    solver.close()
+    with pytest.raises(InputError, match="closed"):
+        solver.flow(0.0, 0.0, 1)
+
+
+_DOUBLE_FREE = """
+from gearsun._gearsun_cffi import ffi, lib
+from gearsun import ModelParams, Backlash
+from gearsun._core import SolverOptions, _params, _backlash, _options
+out = ffi.new("gs_solver_t **")
+assert lib.gs_solver_new(_params(ModelParams.paper()), _backlash(Backlash.deadzone()),
+                         _options(SolverOptions()), out) == lib.GS_OK
+lib.gs_solver_free(out[0])
+lib.gs_solver_free(out[0])
+lib.gs_solver_free(ffi.cast("gs_solver_t *", 12345))
+print("survived")
+"""
+
+
+def test_c_double_free_of_a_handle_is_ignored():
+    res = subprocess.run(
+        [sys.executable, "-c", _DOUBLE_FREE],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tempfile.gettempdir(),
+    )
+    assert res.returncode == 0 and "survived" in res.stdout, res.stderr

@@ -244,7 +244,7 @@ def bifurcation(
     grid_in = omega if parameter == "omega" else values
     if grid_in is None:
         raise InputError(f"give the values of {parameter} to sweep")
-    grid = _validate.grid(parameter, grid_in, positive=parameter in ("omega", "a1"))
+    grid = _validate.grid(parameter, grid_in, positive=parameter == "omega")
     check_values(base, backlash, parameter, grid)
     SolverOptions(rtol=rtol, atol=atol)  # their ranges, before any worker starts
     settings = {

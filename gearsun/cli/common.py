@@ -50,13 +50,14 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-#: A value such as -2:2:10 or -0.5: argparse would take it for an option.
-_NEGATIVE_VALUE = re.compile(r"-[0-9.][0-9.eE+-]*(:-?[0-9.][0-9.eE+-]*:[0-9]+)?")
+#: A value such as -2:2:10, -0.5, -0.4:0.5 or -1,0.2: argparse would take it for an option.
+_NEGATIVE_VALUE = re.compile(r"-[0-9.][0-9.eE+-]*([:,]-?[0-9.][0-9.eE+-]*)*")
 
 
 def _join_negative_values(argv: Sequence[str]) -> list[str]:
     """``--x0 -2:2:10`` as ``--x0=-2:2:10``: an option followed by a negative
-    number or range takes it as its value."""
+    number, range, pair (``--bounds -0.4:0.5``) or state (``--guess -1,0.2``)
+    takes it as its value."""
     out: list[str] = []
     for arg in argv:
         if out and out[-1].startswith("--") and "=" not in out[-1] and _NEGATIVE_VALUE.fullmatch(arg):

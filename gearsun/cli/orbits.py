@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 import numpy as np
@@ -14,6 +15,8 @@ from gearsun.errors import InputError
 def _pair(text: str, name: str) -> tuple[float, float]:
     try:
         a, b = (float(v) for v in text.split(":" if ":" in text else ","))
+        if not (math.isfinite(a) and math.isfinite(b)):
+            raise ValueError
     except ValueError:
         raise InputError(f"{name} must be two numbers A:B, got {text!r}") from None
     return a, b
@@ -59,7 +62,8 @@ def cmd_continuation(args: argparse.Namespace) -> int:
         backlash,
         parameter=args.parameter,
         bounds=(lo, hi),
-        start=args.start if args.start is not None else lo,
+        # without --start the branch starts at the bound it marches away from
+        start=args.start if args.start is not None else (hi if args.direction == -1 else lo),
         base=base,
         period=args.period,
         guess=guess,
@@ -102,7 +106,7 @@ def register(sub: Any) -> dict[str, Any]:
     add_model_args(c, rtol=1e-10, atol=1e-12)
     c.add_argument("--parameter", choices=PARAMETERS, default="omega", help="continued parameter (omega)")
     c.add_argument("--bounds", default="0.40:0.56", help="LO:HI of the parameter (0.40:0.56)")
-    c.add_argument("--start", type=float, help="starting value (default: LO)")
+    c.add_argument("--start", type=float, help="starting value (default: LO; HI with --direction -1)")
     c.add_argument("--omega", type=float, default=0.4, help="omega when another parameter is continued (0.4)")
     c.add_argument("--period", type=int, default=1, help="k of the starting kT-periodic orbit (1)")
     c.add_argument("--guess", help="X,V: the orbit's state at t = 0 (default: reached from rest)")

@@ -438,7 +438,8 @@ def hysteresis(
     the forcing phase is continuous)."""
     base = base if base is not None else ModelParams.paper()
     parameter_value(base, backlash, parameter)  # a known parameter the model has
-    grid = np.sort(_validate.grid(parameter, values, positive=parameter in ("omega", "a1")))
+    grid = np.sort(_validate.grid(parameter, values, positive=parameter == "omega"))
+    check_values(base, backlash, parameter, grid)  # the model's own rule (a1 of the cubic may be < 0)
     settings = _settings(transient, record, rtol, atol)
     jump = _validate.real("jump", jump, minimum=0.0, strict=True)
 
@@ -554,8 +555,8 @@ def multistability(
     rows ``f_e``)."""
     base = base if base is not None else ModelParams.paper()
     x_name, y_name = map_axes(axes, backlash)
-    w = _validate.grid(x_name, omega, positive=x_name in ("omega", "a1"))
-    fe = _validate.grid(y_name, f_e, positive=y_name in ("omega", "a1"))
+    w = _validate.grid(x_name, omega, positive=x_name == "omega")
+    fe = _validate.grid(y_name, f_e, positive=y_name == "omega")
     if initial_conditions is None:
         xs, vs = np.meshgrid(np.linspace(-2, 2, 3), np.linspace(-0.5, 0.5, 3))
         initial_conditions = np.c_[xs.ravel(), vs.ravel()]

@@ -21,9 +21,13 @@ from gearsun.errors import InputError, SolverError
 from gearsun.orbits.shooting import (
     ConvergenceError,
     StroboscopicMap,
+    check_model,
+    check_newton,
+    least_period,
     multipliers,
     newton,
     solver_options,
+    state_guess,
 )
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 from gearsun.results import load_npz, save_npz
@@ -635,14 +639,27 @@ def continuation(
     """
     backlash = backlash if backlash is not None else Backlash.deadzone()
     base = base if base is not None else ModelParams.paper()
-    lo, hi = (_validate.real("bounds", float(b)) for b in bounds)
+    check_model(base, backlash)
+    try:
+        lo, hi = bounds
+    except (TypeError, ValueError):
+        raise InputError(f"bounds must be two numbers (lo, hi), got {bounds!r}") from None
+    lo, hi = _validate.real("bounds", lo), _validate.real("bounds", hi)
     if not lo < hi:
         raise InputError(f"bounds must be increasing, got {bounds!r}")
     p0 = parameter_value(base, backlash, parameter) if start is None else _validate.real("start", start)
     if not lo <= p0 <= hi:
         raise InputError(f"start {p0:g} is outside the bounds ({lo:g}, {hi:g})")
-    if direction not in (1, -1, 0):
+    if isinstance(direction, bool) or direction not in (1, -1, 0):
         raise InputError(f"direction must be 1, -1 or 0 (both ways), got {direction!r}")
+    if (direction == -1 and p0 == lo) or (direction == 1 and p0 == hi):
+        where = "lower" if direction == -1 else "upper"
+        raise InputError(
+            f"the start {p0:g} is the {where} bound and direction {direction:+d} marches out of the "
+            "bounds at once: start inside them, or march the other way"
+        )
+    tol, _, transient = check_newton(tol, 30, transient)
+    z_guess = state_guess(guess) if guess is not None else None
     for name, v in (("step", step), ("min_step", min_step), ("max_step", max_step)):
         _validate.real(name, v, minimum=0.0, strict=True)
     if not min_step <= step <= max_step:
@@ -664,13 +681,17 @@ def continuation(
     }
     has_kinks = backlash.model in ("deadzone", "modcubic")
     with StroboscopicMap(base, backlash, parameter, period, options) as fmap:
-        if guess is None:
-            z0 = fmap(np.zeros(2), p0, periods=max(int(transient), 1))[0]
+        if z_guess is None:
+            z0 = fmap(np.zeros(2), p0, periods=transient)[0] if transient else np.zeros(2)
         else:
-            z0 = np.asarray(guess, dtype=float)
-            if z0.shape != (2,) or not np.all(np.isfinite(z0)):
-                raise InputError(f"guess must be a finite (x, v) pair, got {guess!r}")
+            z0 = z_guess
         z, _, _, _ = newton(fmap, z0, p0, tol)
+        least = least_period(fmap, z, p0, tol)
+        if least < fmap.period:
+            # the orbit found has a shorter period: the branch is that orbit's
+            fmap.period = least
+            settings["period_asked"] = period
+            z, _, _, _ = newton(fmap, z, p0, tol)
         u0 = np.array([z[0], z[1], p0])
         c = _Continuer(fmap, (lo, hi), tol, has_kinks)
         t0 = c.tangent(c.jacobian(u0)[2], None, float(direction or 1))

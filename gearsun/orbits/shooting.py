@@ -65,11 +65,23 @@ class StroboscopicMap:
         enter the tangent integration); the step is scaled to the value."""
         d = 1e-6 * max(1.0, abs(value))
         lo, hi = value - d, value + d
-        if self.parameter in ("omega",) and lo <= 0.0:
+        # one-sided at the end of the parameter's range (h = 0, the smallest
+        # omega or log a1): never a value the user did not ask for and the
+        # model refuses
+        if not self._valid(lo):
             lo = value
+        elif not self._valid(hi):
+            hi = value
         p_hi, _ = self(z, hi)
         p_lo, _ = self(z, lo)
         return (p_hi - p_lo) / (hi - lo)
+
+    def _valid(self, value: float) -> bool:
+        try:
+            model_at(self.base, self.backlash, self.parameter, value)
+        except InputError:
+            return False
+        return True
 
     def record(self, z: np.ndarray, value: float, samples_per_period: int = 128) -> dict[str, Any]:
         """One pass over the orbit from z: samples, extrema and kinks (as
@@ -202,6 +214,50 @@ def newton(
     )
 
 
+def check_newton(tol: float, max_iter: int = 30, transient: int = 0) -> tuple[float, int, int]:
+    """Newton's tolerance (1e-14 to 1e-4: looser accepts points that are not
+    orbits), its iteration limit and the transient, validated."""
+    tol = _validate.real("tol", tol)
+    if not 1e-14 <= tol <= 1e-4:
+        raise InputError(f"tol must be in [1e-14, 1e-4], got {tol:g}")
+    max_iter = _validate.count("max_iter", max_iter, minimum=1, maximum=1000)
+    transient = _validate.count("transient", transient, minimum=0, maximum=10**7)
+    return tol, max_iter, transient
+
+
+def check_model(params: Any, backlash: Any) -> None:
+    """InputError unless ``params`` is a ModelParams and ``backlash`` a Backlash."""
+    if not isinstance(params, ModelParams):
+        raise InputError(f"params must be a gearsun.ModelParams, got {type(params).__name__}")
+    if not isinstance(backlash, Backlash):
+        raise InputError(f"backlash must be a gearsun.Backlash (e.g. Backlash.log(685)), got {backlash!r}")
+
+
+def state_guess(guess: Any) -> np.ndarray:
+    """A start (x, v) for Newton, checked: two finite numbers."""
+    try:
+        z0 = np.asarray(guess, dtype=float)
+    except (TypeError, ValueError):
+        z0 = np.empty(0)
+    if z0.shape != (2,) or not np.all(np.isfinite(z0)):
+        raise InputError(f"guess must be a finite (x, v) pair, got {guess!r}")
+    return z0
+
+
+def least_period(fmap: StroboscopicMap, z: np.ndarray, value: float, tol: float) -> int:
+    """The least d dividing the map's k with P^d(z) = z (to Newton's
+    tolerance, scaled up by the iterates' error): a 2T search that lands on
+    a T-periodic orbit has found a T-periodic orbit."""
+    k = fmap.period
+    scale = max(1.0, float(np.abs(z).max()))
+    for d in range(1, k):
+        if k % d == 0:
+            back = fmap(z, value, periods=d)[0]
+            if float(np.linalg.norm(back - z)) < 1e3 * tol * scale:
+                return d
+    return k
+
+
 def solver_options(rtol: float, atol: float) -> _core.SolverOptions:
     """The integrator settings of the shooting (tight: Newton converges to
     what the flow resolves)."""
@@ -230,7 +286,9 @@ def periodic_orbit(
         the point reached after ``transient`` periods from rest (the attractor
         there, when it is kT-periodic).
     period:
-        k, the orbit's period in forcing periods.
+        k, the orbit's period in forcing periods; an orbit found whose least
+        period is a divisor of k is returned with that period (and
+        ``settings["period_asked"]`` = k).
     tol:
         Newton's tolerance on |P^k(z) - z|.
 
@@ -248,19 +306,22 @@ def periodic_orbit(
     """
     params = params if params is not None else ModelParams.paper()
     backlash = backlash if backlash is not None else Backlash.deadzone()
+    check_model(params, backlash)
+    tol, max_iter, transient = check_newton(tol, max_iter, transient)
     options = solver_options(rtol, atol)
+    z0 = state_guess(guess) if guess is not None else None
+    asked = period
     with StroboscopicMap(params, backlash, "omega", period, options) as fmap:
-        if guess is None:
-            transient = _validate.count("transient", transient, minimum=0)
-            z0 = fmap(np.zeros(2), params.omega, periods=max(transient, 1))[0] if transient else np.zeros(2)
-        else:
-            z0 = np.asarray(guess, dtype=float)
-            if z0.shape != (2,) or not np.all(np.isfinite(z0)):
-                raise InputError(f"guess must be a finite (x, v) pair, got {guess!r}")
+        if z0 is None:
+            z0 = fmap(np.zeros(2), params.omega, periods=transient)[0] if transient else np.zeros(2)
         z, m, r, it = newton(fmap, z0, params.omega, tol, max_iter)
-    return Orbit(
-        z, period, "omega", params.omega, m, r, it, params, backlash, {"tol": tol, "rtol": rtol, "atol": atol}
-    )
+        period = least_period(fmap, z, params.omega, tol)
+        if period < asked:
+            fmap.period = period
+            z, m, r, more = newton(fmap, z, params.omega, tol, max_iter)
+            it += more
+    settings = {"tol": tol, "rtol": rtol, "atol": atol, "period_asked": asked}
+    return Orbit(z, period, "omega", params.omega, m, r, it, params, backlash, settings)
 
 
 def orbit_period(
