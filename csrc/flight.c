@@ -213,6 +213,7 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         }
         double xb, vb;
         seg.eval(&seg, b, &xb, &vb, NULL);
+        tr->stats.closed_steps++;
         if (!(fabs(xb) < GS_CLOSED_STATE_LIMIT && fabs(vb) < GS_CLOSED_STATE_LIMIT)) {
             /* Only a contact phase can grow (a parametrically unstable one). */
             s->last_flag = 0;

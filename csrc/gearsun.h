@@ -114,6 +114,7 @@ typedef struct {
     long rhs_evals;            /* right-hand-side evaluations */
     long kinks;                /* region changes: |x| = 1 (dead zone), |a2 x| = 1 (modified cubic) */
     long reinits;              /* integrator restarts */
+    long closed_steps;         /* dead zone: steps of the closed forms (flight) and of the contact basis */
 } gs_stats_t;
 
 typedef struct {
@@ -136,10 +137,11 @@ typedef struct {
     int *extrema_is_max;
     long extrema_capacity;
     long n_extrema;            /* out: number found (may exceed the capacity: GS_TRUNCATED) */
-    /* kinks in the window: up to kinks_capacity */
+    /* kinks in the window: up to kinks_capacity (record_kinks) */
     double *kink_t, *kink_x;
     long kinks_capacity;
-    long n_kinks;              /* out: number found (may exceed the capacity: GS_TRUNCATED) */
+    long n_kinks;              /* out: number in the window, recorded or not (may exceed the capacity when
+                                  recorded: GS_TRUNCATED); stats.kinks counts the transient's too */
     double x_end, v_end;       /* out: state at the end of the window */
     gs_stats_t stats;          /* out */
 } gs_sim_output_t;

@@ -331,6 +331,7 @@ void gs_stats_add(gs_stats_t *acc, const gs_stats_t *add)
     acc->rhs_evals += add->rhs_evals;
     acc->kinks += add->kinks;
     acc->reinits += add->reinits;
+    acc->closed_steps += add->closed_steps;
 }
 
 void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out)
@@ -857,8 +858,8 @@ gs_status gs_simulate(gs_solver_t *s, const gs_sim_request_t *r, gs_sim_output_t
     o->x_end = y[0];
     o->v_end = y[1];
     o->n_extrema = r->record_extrema ? rec.n_ext : 0;
-    o->n_kinks = r->record_kinks ? rec.n_kinks : 0;
-    if (o->n_extrema > o->extrema_capacity || o->n_kinks > o->kinks_capacity) {
+    o->n_kinks = rec.n_kinks;
+    if (o->n_extrema > o->extrema_capacity || (r->record_kinks && o->n_kinks > o->kinks_capacity)) {
         return GS_TRUNCATED;
     }
     return GS_OK;

@@ -152,7 +152,16 @@ def _buffer(arr: np.ndarray, ctype: str = "double[]") -> Any:
 
 
 def _stats(s: Any) -> dict[str, int]:
-    return {"steps": s.steps, "rhs_evals": s.rhs_evals, "kinks": s.kinks, "reinits": s.reinits}
+    """The work of a run: integrator steps and right-hand sides, the dead
+    zone's closed-form steps (flight, contact basis), integrator restarts and
+    kink crossings, transient included."""
+    return {
+        "steps": s.steps,
+        "rhs_evals": s.rhs_evals,
+        "closed_form_steps": s.closed_steps,
+        "restarts": s.reinits,
+        "kinks": s.kinks,
+    }
 
 
 class Solver:
@@ -269,7 +278,7 @@ class Solver:
             if status != lib.GS_TRUNCATED:
                 break
             capacity = max(out.n_extrema, out.n_kinks) + 1
-        ne, nk = out.n_extrema, out.n_kinks
+        ne, nk = out.n_extrema, out.n_kinks if kinks else 0  # n_kinks counts unrecorded ones too
         return {
             "t": t,
             "x": x,
@@ -283,7 +292,13 @@ class Solver:
             "kink_x": kink_x[:nk].copy(),
             "x_end": out.x_end,
             "v_end": out.v_end,
-            "stats": _stats(out.stats),
+            # kinks: those of the recorded window, as kink_times has them; the
+            # transient's are in kinks_with_transient
+            "stats": {
+                **_stats(out.stats),
+                "kinks": out.n_kinks,
+                "kinks_with_transient": out.stats.kinks,
+            },
         }
 
     def lyapunov(self, request: dict[str, Any], running_capacity: int) -> dict[str, Any]:

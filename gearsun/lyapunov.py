@@ -12,6 +12,7 @@ from gearsun import _core, _validate
 from gearsun._core import SolverOptions
 from gearsun.errors import InputError
 from gearsun.params import Backlash, ModelParams
+from gearsun.results import short_repr
 
 METHODS = ("benettin", "tangent")
 
@@ -62,6 +63,8 @@ class LyapunovResult:
     ``running`` the estimate after each renormalisation in the averaging
     window; ``orbit_period`` k when an early stop found a kT-periodic orbit.
     """
+
+    __repr__ = short_repr
 
     params: ModelParams
     backlash: Backlash

@@ -16,7 +16,7 @@ from gearsun import _core, _validate
 from gearsun._core import SolverOptions
 from gearsun.lyapunov import _check_eps0, lyapunov_settings
 from gearsun.params import Backlash, ModelParams, map_axes, model_at
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.store import open_store, swept_base
 from gearsun.sweep import resolve_workers, run_chunks
 
@@ -65,6 +65,8 @@ class LyapunovMap:
     ``second`` lambda2 where known (spectrum or early stop), ``seconds`` the
     compute time of each point, ``wall_seconds`` the sweep's wall time.
     """
+
+    __repr__ = short_repr
 
     backlash: Backlash
     base: ModelParams

@@ -23,7 +23,7 @@ from gearsun import _validate
 from gearsun.errors import InputError
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.reference import backlash_value, kink_events, next_region, region_of
-from gearsun.results import save_npz
+from gearsun.results import save_npz, short_repr
 from gearsun.simulate import simulate
 
 
@@ -31,6 +31,8 @@ from gearsun.simulate import simulate
 class TwoDofSolution:
     """Eq. (1) in SI units, sampled: ``t`` (s), ``phi1``, ``phi2`` (rad), and the
     reduced coordinates ``q``, ``u`` (m), ``x`` and ``tau`` (dimensionless)."""
+
+    __repr__ = short_repr
 
     t: np.ndarray
     phi1: np.ndarray
@@ -131,6 +133,8 @@ class PhysicalResponse:
     ``min_x``, ``max_x`` the range of the dimensionless mesh deflection x =
     u / L_Z (its extrema located as roots of x' = 0).
     """
+
+    __repr__ = short_repr
 
     gear: GearPair
     backlash: Backlash

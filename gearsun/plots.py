@@ -510,7 +510,7 @@ def hysteresis_figure(sweep: Any, path: str | Path | None = None) -> Any:
     ax.legend(fontsize=8)
     ax.set_xlabel(PARAMETER_LABEL[sweep.parameter])
     ax.set_ylabel("maxima of $x$")
-    ax.set_title(f"{sweep.backlash.name}: continuation up and down")
+    ax.set_title(f"{sweep.backlash.name}: parameter sweep up and down, state carried")
     return finish(fig, path)
 
 

@@ -21,7 +21,7 @@ from gearsun.errors import SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, GearPair
 from gearsun.physical import physical_response
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.store import open_store
 from gearsun.sweep import failure_lines, resolve_workers, run_chunks
 
@@ -108,6 +108,8 @@ class RegimeMap:
     failed); ``exponent`` the largest Lyapunov exponent; ``min_x``/``max_x``
     the range of x = u / L_Z; ``contact_loss`` the time fraction with the
     teeth apart."""
+
+    __repr__ = short_repr
 
     gear: GearPair
     backlash: Backlash

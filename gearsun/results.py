@@ -7,6 +7,7 @@ regenerated from the file alone.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import tempfile
@@ -79,3 +80,28 @@ def load_npz(path: str | Path, kind: str) -> tuple[dict[str, Any], dict[str, np.
     if meta.get("kind") != kind:
         raise InputError(f"{path} holds a {meta.get('kind')!r} result, not a {kind!r}")
     return meta, arrays
+
+
+def _brief(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        if value.size <= 4:
+            return np.array2string(value, precision=6, separator=", ")
+        return f"<array {'x'.join(map(str, value.shape))} {value.dtype}>"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)):
+        if len(value) <= 4 and all(isinstance(v, (int, float, str)) for v in value):
+            return repr(value)
+        return f"<{len(value)} items>"
+    text = repr(value)
+    if isinstance(value, dict) and len(text) > 100:
+        return f"<dict of {len(value)} keys>"
+    return text if len(text) <= 160 else f"<{type(value).__name__}>"
+
+
+def short_repr(obj: Any) -> str:
+    """``Class(field=value, ...)`` of a result, a line or two: arrays by their
+    shape, long lists by their length, big tables by their size (the full
+    data is in ``to_dict()`` or the saved file)."""
+    parts = [f"{f.name}={_brief(getattr(obj, f.name))}" for f in dataclasses.fields(obj) if f.repr]
+    return f"{type(obj).__name__}({', '.join(parts)})"

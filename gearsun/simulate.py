@@ -13,7 +13,7 @@ from gearsun import _core, _validate
 from gearsun._core import SolverOptions
 from gearsun.errors import InputError
 from gearsun.params import Backlash, ModelParams
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 
 _ARRAYS = (
     "t",
@@ -40,10 +40,16 @@ class Trajectory:
     of x' = 0 (``extrema_v`` is x' there, zero to the root tolerance);
     ``kink_times`` the times at which |x| crossed 1 (dead zone) or |a2 x| crossed 1
     (modified cubic), ``kink_x`` x there.
-    ``stats``: integrator steps, right-hand-side evaluations, kinks and
-    restarts along the trajectory (the dead zone's contact basis is built
-    once per parameter point and not counted).
+    ``stats``: the work along the whole run, transient included: integrator
+    ``steps`` and ``rhs_evals``, the dead zone's ``closed_form_steps`` (its
+    flight and contact-basis evaluations, where it takes no integrator step;
+    building the basis, once per parameter point, is not counted),
+    integrator ``restarts``; ``kinks`` the kink crossings in the recorded
+    window (as many as ``kink_times`` holds when kinks are recorded) and
+    ``kinks_with_transient`` those of the whole run.
     """
+
+    __repr__ = short_repr
 
     params: ModelParams
     backlash: Backlash

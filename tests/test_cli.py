@@ -328,6 +328,6 @@ def test_map_writes_only_what_is_asked(tmp_path, monkeypatch, capsys):
 def test_text_output_shows_the_key_results(capsys):
     assert main(["spectrum", "--transient", "10", "--window", "40", "--peaks", "2"]) == 0
     out = capsys.readouterr().out
-    assert "peaks:" in out and "deadzone: [[" in out
+    assert "peaks:" in out and "frequency=" in out and "amplitude=" in out
     assert main(["hysteresis", "--values", "0.45:0.55:3", "--transient", "10"]) == 0
     assert "jumps_up:" in capsys.readouterr().out

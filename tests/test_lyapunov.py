@@ -211,7 +211,7 @@ def test_smooth_benettin_in_one_integrator_against_scipy(backlash, omega, solver
     ref = reference.lyapunov_benettin(p, backlash, transient=20, average=20, rtol=1e-11, atol=1e-13)
     ours = lyapunov(p, backlash, transient=20, average=20, rtol=1e-10, atol=1e-12, solver=solver)
     assert ours.value == pytest.approx(ref, abs=1e-5)
-    assert ours.stats["reinits"] == 39  # one restart per renormalisation: one integrator, not two
+    assert ours.stats["restarts"] == 39  # one restart per renormalisation: one integrator, not two
 
 
 def test_modified_cubic_kinks_are_located_for_both_trajectories():

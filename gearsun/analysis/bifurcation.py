@@ -14,7 +14,7 @@ from gearsun import _validate
 from gearsun._core import SolverOptions
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams, check_values, model_at, parameter_value
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.simulate import simulate
 from gearsun.store import open_store
 from gearsun.sweep import failure_lines, resolve_workers, run_chunks
@@ -124,6 +124,8 @@ class BifurcationDiagram:
     number of phase stream intersections; ``status`` 0, or -1 where the
     integration failed.
     """
+
+    __repr__ = short_repr
 
     parameter: str
     values: np.ndarray

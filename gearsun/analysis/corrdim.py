@@ -11,6 +11,7 @@ from scipy.spatial import cKDTree
 
 from gearsun import _validate
 from gearsun.errors import InputError
+from gearsun.results import short_repr
 
 
 @dataclass(frozen=True)
@@ -21,6 +22,8 @@ class CorrelationDimension:
     ``fit_range`` the (r_min, r_max) of the fitted region; ``uncertainty`` the
     larger of the fit's standard error and the spread of the local slopes in it.
     """
+
+    __repr__ = short_repr
 
     value: float
     uncertainty: float

@@ -11,13 +11,15 @@ import numpy as np
 from gearsun import _validate
 from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension, relative_error
 from gearsun.params import Backlash, ModelParams
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.simulate import Trajectory, simulate
 
 
 @dataclass(frozen=True)
 class PoincareSection:
     """Stroboscopic points (x, x') at t = (transient + n + phase) T, n = 0..N-1."""
+
+    __repr__ = short_repr
 
     params: ModelParams
     backlash: Backlash

@@ -18,7 +18,7 @@ from scipy.interpolate import CubicSpline
 from gearsun import _validate
 from gearsun.errors import InputError
 from gearsun.params import Backlash, ModelParams
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.simulate import simulate
 
 #: Fine samples per forcing period used before resampling to the paper's n samples.
@@ -103,6 +103,8 @@ def stft_spectrogram(
 class Spectrum:
     """Amplitude spectrum of x over a window of ``window`` forcing periods."""
 
+    __repr__ = short_repr
+
     params: ModelParams
     backlash: Backlash
     frequency: np.ndarray
@@ -125,6 +127,12 @@ class Spectrum:
             {"frequency": self.frequency, "amplitude": self.amplitude},
         )
 
+    def plot(self, path: str | Path | None = None, f_max: float = 3.0, ax: Any = None) -> Any:
+        """The amplitude spectrum (Fig. 5b's panel), frequency in units of omega."""
+        from gearsun import plots
+
+        return plots.spectrum_figure([self], path, f_max=f_max, ax=ax)
+
     @classmethod
     def load(cls, path: str | Path) -> Spectrum:
         """Read a file written by :meth:`save`."""
@@ -141,6 +149,8 @@ class Spectrum:
 @dataclass(frozen=True)
 class Spectrogram:
     """Wavelet (and STFT) time-frequency maps of x over a window."""
+
+    __repr__ = short_repr
 
     params: ModelParams
     backlash: Backlash

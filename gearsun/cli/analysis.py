@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -66,16 +67,24 @@ def cmd_spectrum(args: argparse.Namespace) -> int:
     summary = {
         "params": params.to_dict(),
         "window": args.window,
-        "peaks": {s.backlash.name: s.peaks(args.peaks) for s in spectra},
+        # each peak named: frequency in units of omega, and its amplitude
+        "peaks": {
+            s.backlash.name: [{"frequency": f, "amplitude": a} for f, a in s.peaks(args.peaks)]
+            for s in spectra
+        },
     }
+    history = args.plot.with_name(args.plot.stem + "-history" + args.plot.suffix) if args.plot else None
 
     def figure(path: Path) -> None:
         plots.spectrum_figure(spectra, path)
         if args.history:
             trajs = time_histories(params, models, periods=args.history, transient=args.transient, **tol)
-            plots.time_history_figure(trajs, path.with_name(path.stem + "-history" + path.suffix))
+            plots.time_history_figure(trajs, history)
 
     write_outputs(args, spectra[-1], summary, figure)
+    if history is not None and args.history:
+        # said on stderr: --json keeps stdout one JSON document
+        print(f"time-history figure written to {history}", file=sys.stderr if args.json else sys.stdout)
     return 0
 
 
@@ -149,7 +158,12 @@ def register(sub: Any) -> dict[str, Any]:
     s.add_argument("--window", type=int, default=350, help="periods in the FFT window (350)")
     s.add_argument("--transient", type=int, default=200, help="periods discarded (200)")
     s.add_argument("--peaks", type=int, default=5, help="peaks listed (5)")
-    s.add_argument("--history", type=int, default=20, help="periods of the time-history figure (20)")
+    s.add_argument(
+        "--history",
+        type=int,
+        default=20,
+        help="periods of the time-history figure written beside --plot as NAME-history.SUFFIX; 0: none (20)",
+    )
     s.add_argument("--with-deadzone", action="store_true", help="overlay the exact dead zone")
     add_output_args(s)
 

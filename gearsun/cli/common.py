@@ -140,6 +140,14 @@ def _text(value: Any) -> str:
         return f"{value:.6g}"
     if isinstance(value, (list, tuple)):
         if len(value) > 12:
+            try:
+                numbers = np.asarray(value, dtype=float).ravel()
+            except (TypeError, ValueError):
+                numbers = None
+            if numbers is not None and np.isfinite(numbers).any():
+                # the range, not the first and last values (an NPSI of 1 ... 1 may reach 101 between)
+                lo, hi = np.nanmin(numbers), np.nanmax(numbers)
+                return f"{len(value)} values, min {_text(lo.item())}, max {_text(hi.item())}"
             flat = np.asarray(value, dtype=object).ravel()
             return f"{len(value)} values, from {_text(flat[0])} to {_text(flat[-1])}"
         return "[" + ", ".join(_text(v) for v in value) + "]"

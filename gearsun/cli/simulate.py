@@ -82,7 +82,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(
             f"{backlash.name} omega={params.omega:g} F_e={params.f_e:g}: {traj.t.size} samples, "
             f"{traj.extrema_t.size} extrema, {traj.kink_times.size} kinks, "
-            f"{traj.stats['steps']} steps"
+            f"{traj.stats['steps']} integrator and {traj.stats['closed_form_steps']} closed-form steps"
         )
         for what, where in (("data", args.out), ("plot", args.plot)):
             if where:

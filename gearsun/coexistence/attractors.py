@@ -1,5 +1,6 @@
 """Coexisting attractors: attractor classification from many initial states,
-basins of attraction, hysteresis (continuation) sweeps and multistability maps.
+basins of attraction, hysteresis sweeps (a parameter stepped up and down
+with the state carried) and multistability maps.
 
 The paper computes everything from zero initial conditions; gear pairs with
 backlash often have several attractors at one parameter point, and this
@@ -26,7 +27,7 @@ from gearsun._core import SolverOptions
 from gearsun.analysis.bifurcation import stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams, check_values, map_axes, model_at, parameter_value
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.simulate import simulate
 from gearsun.store import open_store, swept_base
 from gearsun.sweep import failure_lines, resolve_workers, run_chunks
@@ -42,6 +43,8 @@ UNSTABLE = -2
 class Attractor:
     """One attractor: ``period`` k (0: not periodic), representative Poincaré
     points, its largest Lyapunov exponent (NaN if not computed) and basin fraction."""
+
+    __repr__ = short_repr
 
     period: int
     points: np.ndarray
@@ -156,6 +159,8 @@ def _exponents(params: ModelParams, backlash: Backlash, found: list[tuple[int, n
 class AttractorSet:
     """The attractors reached from ``initial_conditions`` (n x 2) and the label of each state."""
 
+    __repr__ = short_repr
+
     params: ModelParams
     backlash: Backlash
     initial_conditions: np.ndarray
@@ -235,6 +240,8 @@ def attractors(
 @dataclass(frozen=True)
 class BasinMap:
     """Attractor index for every initial state on the grid ``v0`` x ``x0`` (indexed [v0, x0])."""
+
+    __repr__ = short_repr
 
     params: ModelParams
     backlash: Backlash
@@ -362,9 +369,12 @@ def basins(
 
 @dataclass(frozen=True)
 class HysteresisSweep:
-    """Continuation up and down in ``parameter``: the steady maxima of x at each
-    value, the state carried from the previous value; ``jumps_up`` /
-    ``jumps_down`` are the values after which the largest maximum jumps."""
+    """A parameter sweep up and down in ``parameter``, each value starting
+    from the previous one's final state: the steady maxima of x at each
+    value; ``jumps_up`` / ``jumps_down`` are the values after which the
+    largest maximum jumps."""
+
+    __repr__ = short_repr
 
     parameter: str
     values: np.ndarray
@@ -502,6 +512,8 @@ class MultistabilityMap:
     """Number of coexisting attractors found per point, indexed [f_e, omega]
     (``axes``: the columns' and rows' parameters, when not omega and F_e:
     ``omega`` holds the column grid, ``f_e`` the row grid)."""
+
+    __repr__ = short_repr
 
     backlash: Backlash
     base: ModelParams

@@ -30,7 +30,7 @@ from gearsun.orbits.shooting import (
     state_guess,
 )
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
-from gearsun.results import load_npz, save_npz
+from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.sweep import progress_bar
 
 #: The amplitude measures of an orbit recorded along a branch.
@@ -57,6 +57,8 @@ _CORRECTOR_ITER = 8
 class SpecialPoint:
     """A located bifurcation on a branch (``index``: it lies between branch
     points index - 1 and index)."""
+
+    __repr__ = short_repr
 
     kind: str
     index: int
@@ -119,6 +121,20 @@ class Branch:
         for c in self.children:
             out.extend(c.walk())
         return out
+
+    def __repr__(self) -> str:
+        """One line: period, range, points, special points, stop, children."""
+        kinds: dict[str, int] = {}
+        for p in self.special:
+            kinds[p.kind] = kinds.get(p.kind, 0) + 1
+        special = ", ".join(f"{n} {k}{'s' if n > 1 else ''}" for k, n in kinds.items()) or "none"
+        span = f"[{self.values.min():.6g}, {self.values.max():.6g}]" if self.values.size else "[]"
+        children = f"{len(self.children)} child" + ("" if len(self.children) == 1 else "ren")
+        return (
+            f"Branch(period={self.period}, {self.parameter} in {span}, {len(self)} points, "
+            f"special: {special}, stop={self.stop!r}, {children}, "
+            f"model={self.backlash.name})"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (for JSON), children included."""

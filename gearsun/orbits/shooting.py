@@ -13,6 +13,7 @@ import numpy as np
 from gearsun import _core, _validate
 from gearsun.errors import GearsunError, InputError, SolverError
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
+from gearsun.results import short_repr
 
 
 class ConvergenceError(GearsunError, RuntimeError):
@@ -121,6 +122,8 @@ def multipliers(monodromy: np.ndarray) -> np.ndarray:
 class Orbit:
     """A kT-periodic orbit: its stroboscopic point at t = 0 (mod kT), the
     parameter value, the monodromy matrix over kT and its multipliers."""
+
+    __repr__ = short_repr
 
     state: np.ndarray
     period: int

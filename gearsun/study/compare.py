@@ -15,6 +15,7 @@ from gearsun.analysis.poincare import poincare_section, separation_time, time_hi
 from gearsun.errors import InputError
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, ModelParams
+from gearsun.results import short_repr
 from gearsun.study.uncertainty import SIGNIFICANCE, compare_values, dimension_convergence, exponent_scatter
 
 #: The paper's map compute times (section 3.1), seconds.
@@ -110,9 +111,20 @@ def _npsi_class(n: int, chaos: int) -> int:
     return -1 if n > chaos else n
 
 
+#: What the comparison table's marks mean, printed under it.
+TABLE_MARKS = (
+    "Marks: `*` after a correlation-dimension error: significant, more than twice its combined "
+    "uncertainty (the model's and the dead zone's); `-`: not computed, or no value (no chaotic "
+    "point, no separation); marginal points: exponents within twice one finite-time exponent's "
+    "scatter of zero, left out of the decided accuracy; `none`: no chaotic zone along F_e = 0.1."
+)
+
+
 @dataclass(frozen=True)
 class Comparison:
     """Every model against the reference on the same grids; see :func:`compare`."""
+
+    __repr__ = short_repr
 
     reference: str
     rows: list[dict[str, Any]]
@@ -148,6 +160,7 @@ class Comparison:
                 f"{_num(r.get('extrema_distance'))} | {_pct(r.get('npsi_agreement'))} | {ce_s} | {st_s} | "
                 f"{r['cpu_seconds']:.1f} ({'-' if paper is None else f'{paper:,.0f}'}) |"
             )
+        lines += ["", TABLE_MARKS]
         return "\n".join(lines)
 
     def plot(self, path: str | Path | None = None) -> Any:

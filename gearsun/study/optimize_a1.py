@@ -37,6 +37,7 @@ from gearsun import _validate, paper
 from gearsun.analysis.bifurcation import bifurcation, npsi, steady_state, stroboscopic_period
 from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
+from gearsun.results import short_repr
 from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
@@ -185,6 +186,8 @@ class A1Fit:
     paper's 0.364 so that they compare with eq. (12) directly.
     """
 
+    __repr__ = short_repr
+
     a1: np.ndarray
     omega1: np.ndarray
     asymptote: float
@@ -298,6 +301,8 @@ class A1Study:
     edge; ``jump_fit``: the amplitude-jump reading; ``closes``: the a1
     bracket in which the zone disappears (None if every a1 had one or none).
     """
+
+    __repr__ = short_repr
 
     points: list[dict[str, Any]]
     zone_fit: A1Fit | None
