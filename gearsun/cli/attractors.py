@@ -125,7 +125,9 @@ def register(sub: Any) -> dict[str, Any]:
     _sweep_args(b)
     add_output_args(b)
 
-    h = sub.add_parser("hysteresis", help="parameter sweep up and down with the state carried (jumps, coexisting branches)")
+    h = sub.add_parser(
+        "hysteresis", help="parameter sweep up and down with the state carried (jumps, coexisting branches)"
+    )
     add_model_args(h)
     h.add_argument("--parameter", choices=PARAMETERS, default="omega", help="swept parameter")
     h.add_argument("--values", default="0.40:0.55:31", help="START:STOP:N (0.40:0.55:31)")
