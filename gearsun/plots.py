@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from gearsun import paper
 from gearsun.errors import InputError
 
 if TYPE_CHECKING:
@@ -400,8 +401,6 @@ def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
 def a1_fit_figure(study: Any, path: str | Path | None = None) -> Any:
     """omega1(a1) by both readings (an ``A1Study``, or one ``A1Fit``), the fits
     of eq. (12), the paper's curve, and the residuals of each fit below."""
-    from gearsun.study.optimize_a1 import paper_eq12
-
     plt = _pyplot()
     fig, (ax, ax_r) = plt.subplots(
         2, 1, figsize=(6.4, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]}
@@ -433,7 +432,7 @@ def a1_fit_figure(study: Any, path: str | Path | None = None) -> Any:
             f"{fit.half_err:.2f}",
         )
         ax_r.plot(fit.a1, 1e3 * fit.residuals, marker, ms=4, color=color, mfc="none")
-    ax.plot(a, paper_eq12(a), "--", color="0.4", lw=1, label="paper eq. (12)")
+    ax.plot(a, paper.eq12(a), "--", color="0.4", lw=1, label="paper eq. (12)")
     if closes is not None:
         ax.axvline(
             closes["a1"], color="0.5", ls=":", lw=0.8, label=f"2T zone closes, a1 = {closes['a1']:.0f}"
@@ -519,8 +518,7 @@ def multistability_figure(mmap: Any, path: str | Path | None = None) -> Any:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     top = max(int(mmap.counts.max()), 1)
-    cmap = plt.get_cmap("viridis", top + 1).copy()
-    cmap.set_bad("lightgrey")  # a failed chunk's row (count -1)
+    cmap = plt.get_cmap("viridis", top + 1).with_extremes(bad="lightgrey")  # a failed chunk's row (count -1)
     mesh = ax.pcolormesh(
         mmap.omega,
         mmap.f_e,
@@ -650,6 +648,15 @@ def response_curve_figure(
     return finish(fig, path) if own or path is not None else fig
 
 
+#: Regime codes of an operating map and their names, in the order of
+#: increasing violence (drawn in that order by :func:`regime_figure`).
+NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED, CHAOTIC, FAILED = 0, 1, 2, 3, -1
+REGIMES = {
+    NO_IMPACT: "no impact",
+    SINGLE_SIDED: "single-sided impact",
+    DOUBLE_SIDED: "double-sided impact",
+    CHAOTIC: "chaotic",
+}
 #: Colours of the impact regimes, from calm to violent.
 _REGIME_COLORS = ("#2e86c1", "#27ae60", "#f39c12", "#c0392b")
 
@@ -659,8 +666,6 @@ def regime_figure(rmap: Any, path: str | Path | None = None) -> Any:
     drive torque, the gear's rated point starred."""
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.ticker import MaxNLocator
-
-    from gearsun.regimes import REGIMES
 
     plt = _pyplot()
     fig, (ax_r, ax_k) = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True)

@@ -21,18 +21,23 @@ from gearsun.errors import SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, GearPair
 from gearsun.physical import physical_response
+from gearsun.plots import CHAOTIC, DOUBLE_SIDED, FAILED, NO_IMPACT, REGIMES, SINGLE_SIDED
 from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.store import open_store
 from gearsun.sweep import failure_lines, resolve_workers, run_chunks
 
-#: Regime codes and their names, in the order of increasing violence.
-NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED, CHAOTIC, FAILED = 0, 1, 2, 3, -1
-REGIMES = {
-    NO_IMPACT: "no impact",
-    SINGLE_SIDED: "single-sided impact",
-    DOUBLE_SIDED: "double-sided impact",
-    CHAOTIC: "chaotic",
-}
+# The regime codes and names are defined beside the figure that draws them.
+__all__ = [
+    "CHAOTIC",
+    "DOUBLE_SIDED",
+    "FAILED",
+    "NO_IMPACT",
+    "REGIMES",
+    "SINGLE_SIDED",
+    "RegimeMap",
+    "classify",
+    "regimes",
+]
 
 
 def classify(min_x: float, exponent: float) -> int:

@@ -175,7 +175,7 @@ def test_other_parameters_and_stops():
         step=1.0,
         max_step=20.0,
     )
-    assert b.stop == "parameter bound" and b.values.max() > 200.0
+    assert b.stop == "parameter bound" and b.values.max() == pytest.approx(200.0, abs=1e-12)  # on the bound
     with pytest.raises(InputError, match="parameter"):
         continuation(DZ, parameter="mu")
     with pytest.raises(InputError, match="outside"):

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -591,3 +592,150 @@ def test_c_double_free_of_a_handle_is_ignored():
         cwd=tempfile.gettempdir(),
     )
     assert res.returncode == 0 and "survived" in res.stdout, res.stderr
+
+
+# -- summaries, stats and reprs that say what they mean -------------------------------
+
+
+def test_dead_zone_stats_count_the_closed_forms_and_agree_with_the_kinks():
+    from gearsun import simulate
+
+    traj = simulate(ModelParams.paper(), Backlash.deadzone(), periods=300, transient=200)
+    s = traj.stats
+    assert s["steps"] == 0 and s["closed_form_steps"] > 1000  # no integrator step, but work done
+    assert s["kinks"] == traj.kink_times.size  # the recorded window's
+    assert s["kinks_with_transient"] > s["kinks"]
+    assert "restarts" in s and "reinits" not in s
+    quiet = simulate(ModelParams.paper(), Backlash.deadzone(), periods=300, transient=200, kinks=False)
+    assert quiet.kink_times.size == 0 and quiet.stats["kinks"] == s["kinks"]
+
+
+def test_long_series_are_summarised_by_their_range(capsys):
+    from gearsun.cli.common import print_text
+
+    print_text({"npsi": [1] * 5 + [101] + [1] * 54})
+    assert "min 1, max 101" in capsys.readouterr().out
+
+
+def test_every_result_has_a_short_repr():
+    from gearsun import continuation, lyapunov, simulate
+
+    b = continuation(Backlash.deadzone(), bounds=(0.45, 0.55), start=0.45)
+    text = repr(b)
+    assert len(text) < 300 and "period=1" in text and "fold" in text and "stop='parameter bound'" in text
+    assert len(repr(b.children)) < 300
+    t = simulate(ModelParams.paper(), Backlash.deadzone(), periods=100)
+    assert len(repr(t)) < 1000 and "<array 6401 float64>" in repr(t)
+    assert len(repr(lyapunov(ModelParams.paper(), Backlash.deadzone(), transient=10, average=10))) < 1000
+
+
+def test_spectrum_json_names_its_peaks_and_the_history_figure_is_announced(tmp_path, capsys):
+    plot = tmp_path / "s.png"
+    args = ["spectrum", "--transient", "10", "--window", "40", "--peaks", "2", "--plot", str(plot)]
+    assert main([*args, "--json", "--history", "5"]) == 0
+    out = capsys.readouterr()
+    peaks = json.loads(out.out)["peaks"]["deadzone"]
+    assert set(peaks[0]) == {"frequency", "amplitude"}
+    assert "s-history.png" in out.err and (tmp_path / "s-history.png").exists()
+
+
+def test_spectrum_result_plots(tmp_path):
+    from gearsun import spectrum
+
+    s = spectrum(ModelParams.paper(), Backlash.deadzone(), window=40, transient=10)
+    s.plot(tmp_path / "s.png")
+    assert (tmp_path / "s.png").stat().st_size > 5000
+
+
+def test_the_comparison_table_defines_its_marks():
+    from gearsun.study.compare import TABLE_MARKS, Comparison
+
+    table = Comparison("deadzone", [], {}).table()
+    assert TABLE_MARKS in table and "`*`" in TABLE_MARKS
+
+
+def test_one_rtol_range_in_help_and_error():
+    res = _cli("simulate", "--help")
+    assert "[1e-14, 0.01]" in " ".join(res.stdout.split())
+    bad = _cli("simulate", "--rtol", "1")
+    assert bad.returncode == 2 and "[1e-14, 0.01]" in bad.stderr
+
+
+def test_hysteresis_is_a_parameter_sweep_not_a_continuation():
+    res = _cli("hysteresis", "--help")
+    assert "continuation" not in res.stdout and "state carried" in " ".join(res.stdout.split())
+
+
+# -- first steps -----------------------------------------------------------------
+
+
+def test_every_subcommand_help_ends_with_examples_that_parse():
+    import shlex
+
+    from gearsun.cli import EXAMPLES, build_parser
+    from gearsun.cli.common import _join_negative_values
+
+    parser, commands = build_parser()
+    assert set(EXAMPLES) == set(commands)
+    for name, examples in EXAMPLES.items():
+        assert 2 <= len(examples) <= 3
+        for example in examples:
+            argv = shlex.split(example)
+            assert argv[:2] == ["gearsun", name]
+            parser.parse_args(_join_negative_values(argv[1:]))  # exits on an argument it does not know
+        res = _cli(name, "--help")
+        assert res.stdout.rstrip().splitlines()[-1].strip() == examples[-1]
+
+
+def test_the_parser_and_version_import_neither_scipy_nor_matplotlib():
+    code = (
+        "import sys; from gearsun.cli import build_parser; build_parser(); import gearsun; "
+        "gearsun.__version__; print(sorted(m for m in ('scipy', 'matplotlib', 'pywt') if m in sys.modules))"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tempfile.gettempdir()
+    )
+    assert res.returncode == 0 and res.stdout.strip() == "[]", res.stderr
+
+
+def test_the_source_tree_shadowing_the_package_says_so(tmp_path):
+    import shutil
+
+    # a copy of the source folder without its compiled core, first on the path
+    src = Path(__file__).resolve().parents[1] / "gearsun"
+    shutil.copytree(src, tmp_path / "gearsun", ignore=shutil.ignore_patterns("*.so", "__pycache__"))
+    # as from the repository's root with an ordinary install (an editable
+    # install's finder, which would take precedence, is set aside)
+    code = (
+        "import sys; sys.meta_path = [f for f in sys.meta_path if 'mesonpy' not in repr(f).lower()]; "
+        "sys.path.insert(0, ''); import gearsun"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert res.returncode == 1 and "source tree" in res.stderr and "another directory" in res.stderr
+    assert "ModuleNotFoundError" not in res.stderr
+
+
+def test_plots_reach_nothing_above_them():
+    src = (Path(__file__).resolve().parents[1] / "gearsun" / "plots.py").read_text()
+    assert "gearsun.study" not in src and "gearsun.regimes" not in src
+
+
+# -- the reproduction's estimate of the time left ------------------------------------
+
+
+def test_the_time_left_is_costed_per_kind_of_step():
+    from gearsun.study.reproduce import _Steps
+
+    now = [0.0]
+    steps = _Steps(
+        [("maps", 100.0, True), ("sections", 10.0, False), ("fig7", 50.0, True), ("probes", 20.0, False)],
+        enabled=False,
+        clock=lambda: now[0],
+    )
+    steps.next()  # maps start
+    now[0] = 200.0  # the pool's steps run at half the quiet machine's speed
+    steps.next()  # sections start: nothing serial measured yet, the pool's speed stands in
+    assert steps.remaining() == pytest.approx(2.0 * (10 + 50 + 20))
+    now[0] = 215.0  # serial steps at 1.5x their weight
+    steps.next()
+    assert steps.remaining() == pytest.approx(2.0 * 50 + 1.5 * 20)

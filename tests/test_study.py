@@ -230,13 +230,13 @@ def test_optimize_a1_cli(capsys, tmp_path):
 def test_reproduce_announces_its_steps_with_an_estimate(capsys):
     from gearsun.study.reproduce import _Steps
 
-    steps = _Steps([("first", 0.0), ("second", 1.0), ("third", 3.0)], enabled=True)
+    steps = _Steps([("first", 0.0, False), ("second", 1.0, True), ("third", 3.0, False)], enabled=True)
     for _ in range(3):
         steps.next()
     lines = capsys.readouterr().err.splitlines()
     assert lines[0].startswith("step 1 of 3: first (0:00 so far")
     assert lines[1].startswith("step 2 of 3: second") and "left" not in lines[1]  # nothing done yet to scale
     assert lines[2].startswith("step 3 of 3: third") and "left)" in lines[2]
-    quiet = _Steps([("only", 1.0)], enabled=False)
+    quiet = _Steps([("only", 1.0, False)], enabled=False)
     quiet.next()
     assert capsys.readouterr().err == ""

@@ -19,6 +19,70 @@ from gearsun.errors import GearsunError, InputError, SolverError
 __all__ = ["build_parser", "main"]
 
 
+#: Two or three examples per subcommand, shown at the end of its --help
+#: (the tests parse every one of them).
+EXAMPLES: dict[str, tuple[str, ...]] = {
+    "params": ("gearsun params --json", "gearsun params --toml examples/gear.toml"),
+    "simulate": (
+        "gearsun simulate --model log --a1 685 --omega 1.4 --plot run.png --out run.npz --json",
+        "gearsun simulate --omega 0.5 --periods 50 --transient 300 --plot phase.png",
+    ),
+    "lle": (
+        "gearsun lle --omega 1.4 --spectrum --json",
+        "gearsun lle --omega 1.4 --dead-zone integrate",
+        "gearsun lle --model log --a1 685 --method tangent --early-stop",
+    ),
+    "map": (
+        "gearsun map --omega 0.2:2.0:500 --fe 0:0.4:500 --store map-store --out map.npz --plot map.png",
+        "gearsun map --axes omega,h --x 0.2:2.0:100 --y 0.02:0.2:40 --fe 0.1 --plot map-h.png",
+        "gearsun map --omega 0.2:2.0:100 --fe 0:0.4:100 --scheduler tcp://127.0.0.1:8786",
+    ),
+    "bifurcation": (
+        "gearsun bifurcation --omega 0.2:2.0:300 --plot bif.png --out bif.npz",
+        "gearsun bifurcation --model log --parameter a1 --values 60:7000:40 --at-omega 0.45 --plot fig7.png",
+    ),
+    "spectrum": (
+        "gearsun spectrum --model log --a1 60 --with-deadzone --plot spectrum.png",
+        "gearsun spectrum --omega 1.4 --peaks 8 --json",
+    ),
+    "wavelet": (
+        "gearsun wavelet --omega 1.05 --plot wavelet.png",
+        "gearsun wavelet --model log --a1 60 --json",
+    ),
+    "poincare": (
+        "gearsun poincare --model log --a1 685 --with-deadzone --corrdim --plot poincare.png --json",
+        "gearsun poincare --omega 1.4 --plot section.png",
+    ),
+    "optimize-a1": (
+        "gearsun optimize-a1 --json --plot omega1.png",
+        "gearsun optimize-a1 --a1 30:420:12 --workers 2",
+    ),
+    "reproduce": ("gearsun reproduce --out paper --quick", "gearsun reproduce --out paper-full"),
+    "basins": (
+        "gearsun basins --omega 0.5 --x0 -2:2:40 --v0 -0.6:0.6:40 --plot basins.png",
+        "gearsun basins --omega 0.5 --store basins-store --json",
+    ),
+    "hysteresis": (
+        "gearsun hysteresis --values 0.40:0.55:31 --plot hysteresis.png --json",
+        "gearsun hysteresis --parameter f_e --values 0.05:0.2:31 --plot hysteresis-fe.png",
+    ),
+    "multistability": (
+        "gearsun multistability --omega 0.3:1.0:15 --fe 0.02:0.2:10 --plot multistability.png",
+        "gearsun multistability --axes omega,h --x 0.4:0.6:11 --y 0.05:0.1:6 --json",
+    ),
+    "continuation": (
+        "gearsun continuation --bounds 0.40:0.56 --overlay 81 --plot frc.png --out branch.npz --json",
+        "gearsun continuation --model log --a1 685 --parameter f_e --bounds 0.02:0.2 --start 0.1 --omega 0.5",
+        "gearsun continuation --direction -1 --bounds 0.40:0.56",
+    ),
+    "physical": ("gearsun physical --omega 0.5:1.5:11", "gearsun physical --rated --json"),
+    "regimes": (
+        "gearsun regimes --rpm 1000:40000:80 --torque 5:100:40 --plot regimes.png --json",
+        "gearsun regimes --model log --a1 685 --store regimes-store",
+    ),
+}
+
+
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     """The argument parser and the function of each subcommand."""
     parser = _Parser(prog="gearsun", description=__doc__.splitlines()[0] if __doc__ else None)
@@ -29,9 +93,14 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     commands: dict[str, Command] = {}
     for group in (simulate, lyapunov, analysis, study, attractors, orbits, physical):
         commands.update(group.register(sub))
-    # Each subcommand's --help opens with its one-line description.
+    # Each subcommand's --help opens with its one-line description and ends
+    # with its examples.
     for action in sub._choices_actions:
         sub.choices[action.dest].description = action.help
+        lines = EXAMPLES.get(action.dest, ())
+        sub.choices[action.dest].epilog = (
+            "examples:\n" + "\n".join(f"  {e}" for e in lines) if lines else None
+        )
     return parser, commands
 
 

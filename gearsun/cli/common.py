@@ -23,8 +23,9 @@ from gearsun.params import MODELS, Backlash, GearPair, ModelParams
 Command = Callable[[argparse.Namespace], int]
 
 
-class _HelpFormatter(argparse.HelpFormatter):
-    """Shows each option's default, unless its help already states it."""
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Shows each option's default, unless its help already states it; the
+    examples at the end keep their lines."""
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""

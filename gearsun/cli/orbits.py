@@ -11,6 +11,10 @@ import numpy as np
 from gearsun.cli.common import add_model_args, add_output_args, model_from_args, tolerances, write_outputs
 from gearsun.errors import InputError
 
+#: gearsun.orbits.branch.MEASURES, named here so that the parser does not
+#: import the continuation (and scipy) before a command needs it.
+MEASURE_NAMES = ("max_x", "min_x", "peak_to_peak", "rms")
+
 
 def _pair(text: str, name: str) -> tuple[float, float]:
     try:
@@ -96,7 +100,6 @@ def cmd_continuation(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> dict[str, Any]:
     """Add the periodic-orbit subcommands to ``sub``; returns their functions."""
-    from gearsun.orbits.branch import MEASURES
     from gearsun.params import PARAMETERS
 
     c = sub.add_parser(
@@ -121,7 +124,7 @@ def register(sub: Any) -> dict[str, Any]:
     c.add_argument("--max-step", type=float, default=0.02, help="largest arclength step (0.02)")
     c.add_argument("--min-step", type=float, default=1e-7, help="smallest step before stopping")
     c.add_argument("--doublings", type=int, default=2, help="period doublings to switch branch at (2)")
-    c.add_argument("--measure", choices=MEASURES, default="max_x", help="amplitude drawn (max_x)")
+    c.add_argument("--measure", choices=MEASURE_NAMES, default="max_x", help="amplitude drawn (max_x)")
     c.add_argument(
         "--overlay",
         type=int,

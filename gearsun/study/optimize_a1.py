@@ -171,10 +171,8 @@ def _eq12(a1: np.ndarray, asymptote: float, half: float) -> np.ndarray:
     return asymptote * a1 / (a1 + half)
 
 
-def paper_eq12(a1: Any) -> np.ndarray:
-    """The paper's eq. (12), 0.17 a1 / (0.364 a1 + 5.451)."""
-    a = np.asarray(a1, dtype=float)
-    return PAPER_EQ12["p"] * a / (PAPER_EQ12["q"] * a + PAPER_EQ12["r"])
+#: The paper's eq. (12) (in :mod:`gearsun.paper`, beside its coefficients).
+paper_eq12 = paper.eq12
 
 
 @dataclass(frozen=True)

@@ -84,27 +84,51 @@ def _zones(z: list[Any]) -> str:
 
 class _Steps:
     """Announces "step k of N: what" on stderr with the time so far and an
-    overall estimate of the time left.  The estimate weighs each step by the
-    trajectories it integrates (its points times periods) and assumes the
-    steps still to come cost what the finished ones did per trajectory; a
-    resumed run's loaded chunks make the first estimates short."""
+    overall estimate of the time left.
 
-    def __init__(self, steps: list[tuple[str, float]], enabled: bool) -> None:
-        self.steps, self.enabled = steps, enabled
-        self.total = sum(w for _, w in steps)
-        self.k, self.done, self.t0 = 0, 0.0, time.perf_counter()
+    Each step has a weight (its seconds on a quiet machine) and a kind:
+    parallel (a sweep on the worker pool) or serial.  The steps to come are
+    costed at the speed measured on the finished steps of the same kind
+    (seconds taken per weight), since a shared machine slows the two kinds
+    differently; a kind with no finished step yet takes the other kind's
+    speed.  A resumed run's loaded chunks make the first estimates short."""
+
+    def __init__(
+        self, steps: list[tuple[str, float, bool]], enabled: bool, clock: Any = time.perf_counter
+    ) -> None:
+        self.steps, self.enabled, self.clock = steps, enabled, clock
+        self.k, self.t0 = 0, clock()
+        self.started = self.t0
+        # per kind (parallel, serial): the weight finished and the seconds it took
+        self.weight = {True: 0.0, False: 0.0}
+        self.seconds = {True: 0.0, False: 0.0}
+
+    def remaining(self) -> float | None:
+        """Seconds left for the steps from the current one on, or None before any data."""
+        speed = {
+            kind: self.seconds[kind] / self.weight[kind] for kind in (True, False) if self.weight[kind] > 0
+        }
+        if not speed:
+            return None
+        left = 0.0
+        for _, w, parallel in self.steps[self.k - 1 :]:
+            left += w * speed.get(parallel, speed.get(not parallel, 0.0))
+        return left
 
     def next(self) -> None:
+        now = self.clock()
         if self.k > 0:
-            self.done += self.steps[self.k - 1][1]
+            _, w, parallel = self.steps[self.k - 1]
+            self.weight[parallel] += w
+            self.seconds[parallel] += now - self.started
+        self.started = now
         what = self.steps[self.k][0]
         self.k += 1
         if not self.enabled:
             return
-        elapsed = time.perf_counter() - self.t0
-        left = ""
-        if self.done > 0:
-            left = f", about {_minutes(elapsed * (self.total - self.done) / self.done)} left"
+        elapsed = now - self.t0
+        rest = self.remaining()
+        left = f", about {_minutes(rest)} left" if rest is not None else ""
         print(
             f"step {self.k} of {len(self.steps)}: {what} ({_minutes(elapsed)} so far{left})", file=sys.stderr
         )
@@ -136,25 +160,40 @@ def reproduce(
     # Weights: each step's seconds per unit of work (map point, diagram point,
     # Poincare point, a1 scan point) as measured on the quick run on 2 cores,
     # 2026-12-15; the estimate then scales with how fast this machine runs.
+    # The third field: the step runs on the worker pool (else in this process).
     steps = _Steps(
         [
-            ("Fig. 2, the backlash characteristics", 0.0),
+            ("Fig. 2, the backlash characteristics", 0.0, False),
             (
                 "Figs. 3-4 and the comparison: maps and bifurcation diagrams of five models",
                 5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega) + 60.0,
+                True,
             ),
             (
                 "Fig. 5, time histories, spectra and Poincare sections at omega = 1.05",
                 0.0027 * res.corrdim_points,
+                False,
             ),
-            ("Fig. 6, wavelet spectrograms", 4.0),
-            ("Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980", 0.45 * res.fig7_omega),
-            ("the a1 optimisation: the 2T zone and eq. (12)", 0.04 * n_a1 * (res.a1_scan + 36) + 40.0),
-            ("Fig. 8, Poincare sections and correlation dimensions", 0.0013 * res.corrdim_points),
-            ("Fig. 9, time histories", 3.0),
-            ("what explains the differences: probes of the chaotic zones and of the paper's algorithm", 30.0),
-            ("beyond the paper: periodic orbits by continuation, the folds of each model", 25.0),
-            ("report.md", 0.0),
+            ("Fig. 6, wavelet spectrograms", 4.0, False),
+            (
+                "Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980",
+                0.45 * res.fig7_omega,
+                True,
+            ),
+            (
+                "the a1 optimisation: the 2T zone and eq. (12)",
+                0.04 * n_a1 * (res.a1_scan + 36) + 40.0,
+                True,
+            ),
+            ("Fig. 8, Poincare sections and correlation dimensions", 0.0013 * res.corrdim_points, False),
+            ("Fig. 9, time histories", 3.0, False),
+            (
+                "what explains the differences: probes of the chaotic zones and of the paper's algorithm",
+                30.0,
+                False,
+            ),
+            ("beyond the paper: periodic orbits by continuation, the folds of each model", 25.0, False),
+            ("report.md", 0.0, False),
         ],
         progress,
     )
