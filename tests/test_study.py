@@ -201,7 +201,8 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     missing = [link for link in links if not (tmp_path / link).exists()]
     assert not missing
     assert text.index("## Methods") < text.index("## Fig. 2")
-    assert "| a1 for 1 % below the asymptote |" in text and "## Where we differ from the paper" in text
+    assert "| a1 for omega1 0.01 below the asymptote (the paper's 1 %) |" in text
+    assert "consistent with its eq. (12)" in text and "## Where we differ from the paper" in text
     assert "log(a1=60) (navy)" in text and "deadzone (red)" in text  # captions name the colours drawn
     numbers = json.loads((tmp_path / "numbers.json").read_text())
     assert numbers["a1_study"]["jump"]["asymptote"] > 0.4

@@ -39,9 +39,10 @@ def cmd_optimize_a1(args: argparse.Namespace) -> int:
             continue
         print(
             f"{title}: omega1(a1) = {f['p']:.4f} a1 / ({f['q']:.3f} a1 + {f['r']:.4f}); "
-            f"asymptote {f['asymptote']:.4f} ± {f['asymptote_err']:.4f}; a1 for 1 %: "
-            f"{f['a1_1pct']:.0f} ± {f['a1_1pct_err']:.0f}, for 0.1 %: {f['a1_01pct']:.0f} ± "
-            f"{f['a1_01pct_err']:.0f}; RMS residual {f['rms_residual']:.2g}"
+            f"asymptote {f['asymptote']:.4f} ± {f['asymptote_err']:.4f}; a1 for omega1 0.01 below it "
+            f"(the paper's 1 %): {f['a1_1pct']:.0f} ± {f['a1_1pct_err']:.0f}, 0.001 below (0.1 %): "
+            f"{f['a1_01pct']:.0f} ± {f['a1_01pct_err']:.0f} (relative 1 %: {f['a1_1pct_relative']:.0f} ± "
+            f"{f['a1_1pct_relative_err']:.0f}); RMS residual {f['rms_residual']:.2g}"
         )
     if data["zone_closes"] is not None:
         lo, hi = data["zone_closes"]["bracket"]

@@ -194,6 +194,8 @@ class A1Fit:
     half_err: float
     rules: list[str] = field(default_factory=list)
     reading: str = ""
+    #: the fit's 2 x 2 covariance of (asymptote, half); None: the diagonal of the errors above
+    covariance: tuple[tuple[float, float], tuple[float, float]] | None = None
 
     @property
     def p(self) -> float:
@@ -219,6 +221,33 @@ class A1Fit:
         """The a1 at which omega1 is ``error`` (relative) below the asymptote: c (1 - e) / e."""
         return self.half * (1.0 - error) / error
 
+    def a1_below(self, distance: float, absolute: bool = True) -> tuple[float, float]:
+        """The a1 at which omega1 lies ``distance`` below the asymptote, and its
+        standard error from the fit's full covariance (first-order propagation).
+
+        ``absolute`` (the paper's reading of its "1 %" and "0.1 %"): omega1 =
+        A - d, so a1 = c (A - d) / d; else relative: omega1 = A (1 - d), a1 =
+        c (1 - d) / d, which does not depend on A.
+
+        Examples
+        --------
+        >>> f = A1Fit(np.ones(3), np.ones(3), 0.17 / 0.364, 0.0, 5.451 / 0.364, 0.0)
+        >>> round(f.a1_below(0.01)[0], 1), round(f.a1_below(0.001)[0])
+        (684.4, 6979)
+        """
+        d = _validate.real("distance", distance, minimum=0.0, strict=True)
+        a, c = self.asymptote, self.half
+        if absolute:
+            value, grad = c * (a - d) / d, np.array([c / d, (a - d) / d])
+        else:
+            value, grad = c * (1.0 - d) / d, np.array([0.0, (1.0 - d) / d])
+        cov = (
+            np.asarray(self.covariance, dtype=float)
+            if self.covariance is not None
+            else np.diag([self.asymptote_err**2, self.half_err**2])
+        )
+        return float(value), float(np.sqrt(max(float(grad @ cov @ grad), 0.0)))
+
     def predict(self, a1: Any) -> np.ndarray:
         """omega1 at ``a1`` from the fit."""
         return _eq12(np.asarray(a1, dtype=float), self.asymptote, self.half)
@@ -237,10 +266,19 @@ class A1Fit:
             "half_err": self.half_err,
             "p_err": self.asymptote_err * self.q,
             "r_err": self.half_err * self.q,
-            "a1_1pct": self.a1_for_error(0.01),
-            "a1_1pct_err": self.half_err * 99.0,
-            "a1_01pct": self.a1_for_error(0.001),
-            "a1_01pct_err": self.half_err * 999.0,
+            # the paper's criterion: 0.01 and 0.001 in omega below the asymptote
+            # (its eq. (12) gives its 685 and 6980 so); the relative reading beside it
+            **{
+                f"a1_{name}{suffix}": value
+                for name, d in (("1pct", 0.01), ("01pct", 0.001))
+                for suffix, value in zip(("", "_err"), self.a1_below(d, absolute=True), strict=True)
+            },
+            **{
+                f"a1_{name}_relative{suffix}": value
+                for name, d in (("1pct", 0.01), ("01pct", 0.001))
+                for suffix, value in zip(("", "_err"), self.a1_below(d, absolute=False), strict=True)
+            },
+            "covariance": None if self.covariance is None else [list(r) for r in self.covariance],
             "rms_residual": float(np.sqrt(np.mean(res**2))),
             "max_residual": float(np.max(np.abs(res))),
             "points": [
@@ -254,6 +292,19 @@ class A1Fit:
 def paper_eq12_error(a1: float) -> float:
     """Relative distance of the paper's own eq. (12) from its asymptote at ``a1``."""
     return 1.0 - float(paper_eq12(a1)) / (PAPER_EQ12["p"] / PAPER_EQ12["q"])
+
+
+def paper_eq12_distance(a1: float) -> float:
+    """Absolute distance in omega of the paper's own eq. (12) below its asymptote at
+    ``a1``: 0.0100 at 685 and 0.0010 at 6980, the paper's criterion."""
+    return PAPER_EQ12["p"] / PAPER_EQ12["q"] - float(paper_eq12(a1))
+
+
+def paper_eq12_a1_below(distance: float) -> float:
+    """The a1 at which the paper's own eq. (12) lies ``distance`` in omega below
+    its asymptote: r (p/q - d) / (q d), 684.4 for 0.01 and 6979 for 0.001."""
+    p, q, r = PAPER_EQ12["p"], PAPER_EQ12["q"], PAPER_EQ12["r"]
+    return r * (p / q - distance) / (q * distance)
 
 
 def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None, reading: str = "") -> A1Fit:
@@ -275,7 +326,8 @@ def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None, read
         popt, pcov = curve_fit(_eq12, a, w, p0=guess, bounds=([0, 0], [np.inf, np.inf]), maxfev=20000)
     except RuntimeError as exc:
         raise InputError(f"eq. (12) could not be fitted: {exc}") from None
-    err = np.sqrt(np.diag(pcov)) if np.all(np.isfinite(pcov)) else np.full(2, math.nan)
+    finite = bool(np.all(np.isfinite(pcov)))
+    err = np.sqrt(np.diag(pcov)) if finite else np.full(2, math.nan)
     return A1Fit(
         a1=a,
         omega1=w,
@@ -285,6 +337,9 @@ def fit_omega1(a1: Any, omega1_values: Any, rules: list[str] | None = None, read
         half_err=float(err[1]),
         rules=list(rules or []),
         reading=reading,
+        covariance=((float(pcov[0, 0]), float(pcov[0, 1])), (float(pcov[1, 0]), float(pcov[1, 1])))
+        if finite
+        else None,
     )
 
 
@@ -328,6 +383,10 @@ class A1Study:
             "paper": PAPER_EQ12,
             "paper_eq12_error_at_685": paper_eq12_error(685.0),
             "paper_eq12_error_at_6980": paper_eq12_error(6980.0),
+            "paper_eq12_distance_at_685": paper_eq12_distance(685.0),
+            "paper_eq12_distance_at_6980": paper_eq12_distance(6980.0),
+            "paper_eq12_a1_1pct": paper_eq12_a1_below(0.01),
+            "paper_eq12_a1_01pct": paper_eq12_a1_below(0.001),
             "omega1_points": [{k: v for k, v in p.items() if not k.startswith("scan")} for p in self.points],
             "settings": self.settings,
         }

@@ -655,19 +655,32 @@ def _report(
         f"| p (q fixed at 0.364) | {both('p', '.4f', 'p_err')} | {PAPER_EQ12['p']} |",
         f"| r | {both('r', '.3f', 'r_err')} | {PAPER_EQ12['r']} |",
         f"| asymptote p/q | {both('asymptote', '.4f', 'asymptote_err')} | {PAPER_EQ12['asymptote']} |",
-        f"| a1 for 1 % below the asymptote | {both('a1_1pct', '.0f', 'a1_1pct_err')} | "
-        f"{PAPER_EQ12['a1_1pct']:.0f} |",
-        f"| a1 for 0.1 % below the asymptote | {both('a1_01pct', '.0f', 'a1_01pct_err')} | "
-        f"{PAPER_EQ12['a1_01pct']:.0f} |",
+        f"| a1 for omega1 0.01 below the asymptote (the paper's 1 %) | "
+        f"{both('a1_1pct', '.0f', 'a1_1pct_err')} | {PAPER_EQ12['a1_1pct']:.0f} |",
+        f"| a1 for omega1 0.001 below the asymptote (the paper's 0.1 %) | "
+        f"{both('a1_01pct', '.0f', 'a1_01pct_err')} | {PAPER_EQ12['a1_01pct']:.0f} |",
+        f"| a1 for omega1 1 % below the asymptote (relative, a second reading) | "
+        f"{both('a1_1pct_relative', '.0f', 'a1_1pct_relative_err')} | - |",
+        f"| a1 for omega1 0.1 % below the asymptote (relative) | "
+        f"{both('a1_01pct_relative', '.0f', 'a1_01pct_relative_err')} | - |",
         f"| RMS residual | {both('rms_residual', '.4f')} | - |",
         f"| largest residual | {both('max_residual', '.4f')} | - |",
         f"| points fitted | {len(zf['points']) if zf else 0} | {len(jf['points'])} | - |",
         f"| dead zone's amplitude jump | - | {numbers['deadzone_omega1']['jump']:.5f} | 0.467 (asymptote) |",
         "",
-        f"The paper's own eq. (12) is {100 * zone['paper_eq12_error_at_685']:.2f} % below its asymptote at "
-        f"a1 = 685 and {100 * zone['paper_eq12_error_at_6980']:.2f} % at 6980, not 1 % and 0.1 %: by its "
-        "own form the 1 % point is 99 r/q = 1483, so the a1 for 1 % above compares with 1483 as much as "
-        "with 685.",
+        'The paper\'s "1 %" and "0.1 %" are distances of 0.01 and 0.001 in omega below the '
+        f"asymptote 0.467: its own eq. (12) lies {zone['paper_eq12_distance_at_685']:.4f} below it at "
+        f"a1 = 685 and {zone['paper_eq12_distance_at_6980']:.5f} at 6980, and reaches 0.01 and 0.001 at "
+        f"a1 = {zone['paper_eq12_a1_1pct']:.1f} and {zone['paper_eq12_a1_01pct']:.0f}: the paper's 685 "
+        "and 6980, consistent with its eq. (12). The rows above compute the same criterion from each of "
+        "our fits (uncertainties from the fit's full covariance, first order), and the relative reading "
+        "(1 % and 0.1 % of the asymptote) beside it. "
+        + (
+            f"Both a1 lie beyond the a1 at which the zone closes ({closes['a1']:.0f}): there is no "
+            "omega1 to measure there, and the criterion extrapolates the fitted eq. (12) past its data."
+            if closes
+            else ""
+        ),
         "",
         "## Fig. 8: Poincaré sections and correlation dimensions",
         "",
