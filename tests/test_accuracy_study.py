@@ -52,3 +52,73 @@ def test_both_criteria_in_the_fits_json():
     assert d["a1_1pct"] == pytest.approx(684.42, abs=0.01) and d["a1_01pct"] == pytest.approx(6979, abs=0.5)
     assert d["a1_1pct_relative"] == pytest.approx(1482.5, rel=1e-3)
     assert {"a1_1pct_err", "a1_01pct_err", "a1_1pct_relative_err", "covariance"} <= set(d)
+
+
+# -- accuracy against chance ------------------------------------------------------------
+
+
+def _tiled_maps(rng, tiles=12, side=4, p=0.3, flip=0.15):
+    """Reference and model maps made of side x side tiles, each tile chaotic
+    with probability p, the model's tiles flipped with probability flip."""
+    ref_t = rng.random((tiles, tiles)) < p
+    val_t = ref_t ^ (rng.random((tiles, tiles)) < flip)
+    up = np.ones((side, side), bool)
+    return np.kron(ref_t, up).astype(bool), np.kron(val_t, up).astype(bool)
+
+
+def _true_kappa(p=0.3, flip=0.15):
+    p_o = 1 - flip
+    p_m = p * (1 - flip) + (1 - p) * flip
+    p_e = p * p_m + (1 - p) * (1 - p_m)
+    return (p_o - p_e) / (1 - p_e)
+
+
+def test_kappa_and_mcc_on_maps_of_known_agreement():
+    from gearsun.study.agreement import agreement, kappa, mcc
+
+    ref = np.zeros((40, 50), bool)
+    ref[:, :15] = True  # 30 % chaotic
+    always_periodic = np.zeros_like(ref)
+    out = agreement(ref, always_periodic, n_boot=50)
+    # the majority rule scores the chance accuracy and nothing beyond it
+    assert out["accuracy"] == out["chance_accuracy"] == pytest.approx(0.7)
+    assert out["kappa"] == 0.0 and np.isnan(out["mcc"])
+    assert kappa(ref, ref) == mcc(ref, ref) == 1.0
+    assert kappa(ref, ~ref) == pytest.approx(-0.724, abs=1e-3) and mcc(ref, ~ref) == -1.0
+    # i.i.d. pixels with known flip rate: kappa tends to its closed form
+    rng = np.random.default_rng(3)
+    big_ref = rng.random((400, 400)) < 0.3
+    big_val = big_ref ^ (rng.random((400, 400)) < 0.15)
+    assert kappa(big_ref, big_val) == pytest.approx(_true_kappa(), abs=0.01)
+
+
+def test_the_block_bootstrap_covers_the_true_kappa_where_a_pixel_bootstrap_does_not():
+    from gearsun.study.agreement import agreement
+
+    rng = np.random.default_rng(11)
+    truth = _true_kappa()
+    hits = {"blocks": 0, "pixels": 0}
+    runs = 100
+    for i in range(runs):
+        ref, val = _tiled_maps(rng, tiles=24)
+        auto = agreement(ref, val, n_boot=300, seed=i)
+        naive = agreement(ref, val, n_boot=300, seed=i, block=1)
+        assert auto["block"] >= 4  # chosen from the maps' own correlation length
+        hits["blocks"] += auto["kappa_ci"][0] <= truth <= auto["kappa_ci"][1]
+        hits["pixels"] += naive["kappa_ci"][0] <= truth <= naive["kappa_ci"][1]
+    # nominal 90 %: the blocks come close (a moving-block bootstrap is known to
+    # fall a little short), independent pixels far short
+    assert hits["blocks"] / runs >= 0.8
+    assert hits["pixels"] / runs <= 0.6
+
+
+def test_agreement_is_deterministic_and_checks_its_input():
+    from gearsun import InputError
+    from gearsun.study.agreement import agreement
+
+    ref, val = _tiled_maps(np.random.default_rng(0))
+    assert agreement(ref, val, seed=5) == agreement(ref, val, seed=5)
+    with pytest.raises(InputError):
+        agreement(ref, val[:-1])
+    with pytest.raises(InputError):
+        agreement(ref, val, level=1.5)

@@ -424,7 +424,9 @@ def test_an_archive_declaring_gigabytes_is_refused_before_reading(tmp_path):
     data[at + 24 : at + 28] = (0xFFFFFFF0).to_bytes(4, "little")
     path = tmp_path / "bomb.npz"
     path.write_bytes(bytes(data))
-    res = subprocess.run([sys.executable, "-c", _BOMB, str(path)], capture_output=True, text=True, timeout=60)
+    res = subprocess.run(
+        [sys.executable, "-c", _BOMB, str(path)], capture_output=True, text=True, timeout=60, cwd=tmp_path
+    )
     assert res.returncode == 0 and "refused:" in res.stdout and "GiB" in res.stdout, res.stderr
 
 

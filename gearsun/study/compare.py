@@ -16,6 +16,7 @@ from gearsun.errors import InputError
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import short_repr
+from gearsun.study.agreement import agreement
 from gearsun.study.uncertainty import SIGNIFICANCE, compare_values, dimension_convergence, exponent_scatter
 
 #: The paper's map compute times (section 3.1), seconds.
@@ -116,7 +117,9 @@ TABLE_MARKS = (
     "Marks: `*` after a correlation-dimension error: significant, more than twice its combined "
     "uncertainty (the model's and the dead zone's); `-`: not computed, or no value (no chaotic "
     "point, no separation); marginal points: exponents within twice one finite-time exponent's "
-    "scatter of zero, left out of the decided accuracy; `none`: no chaotic zone along F_e = 0.1."
+    "scatter of zero, left out of the decided accuracy; `none`: no chaotic zone along F_e = 0.1; "
+    "kappa and MCC: agreement of the chaotic/periodic classes beyond chance, intervals from a "
+    "moving-block bootstrap of the map (blocks three correlation lengths wide)."
 )
 
 
@@ -140,7 +143,8 @@ class Comparison:
         finite-time exponent) from zero; a dimension error is marked * where
         it is significant (more than twice its combined uncertainty)."""
         head = (
-            "| model | map accuracy: all / decided (marginal points) | chaotic IoU | corr. of lambda | "
+            "| model | map accuracy: all / decided (marginal points) | kappa (90 % CI) | MCC (90 % CI) | "
+            "chaotic IoU | corr. of lambda | "
             "RMS of lambda | zones at F_e=0.1 (map) | extrema distance | NPSI agreement | corr. dim. "
             "error 1.05 / 1.4 (± uncertainty) | separation time, chaotic / periodic (forcing periods) | "
             "map CPU s, this grid (paper, 500 x 500) |"
@@ -154,12 +158,20 @@ class Comparison:
             paper = PAPER_SECONDS.get(r["family"])
             m = r["map"]
             acc = f"{_pct(m.get('accuracy'))} / {_pct(m.get('decided_accuracy'))} ({_pct(m.get('marginal'))})"
+            ag = r.get("agreement", {})
             lines.append(
-                f"| {r['model']} | {acc} | {_num(m.get('iou'))} | "
+                f"| {r['model']} | {acc} | {_ci(ag, 'kappa')} | {_ci(ag, 'mcc')} | {_num(m.get('iou'))} | "
                 f"{_num(m.get('correlation'))} | {_num(m.get('rms'))} | {z} | "
                 f"{_num(r.get('extrema_distance'))} | {_pct(r.get('npsi_agreement'))} | {ce_s} | {st_s} | "
                 f"{r['cpu_seconds']:.1f} ({'-' if paper is None else f'{paper:,.0f}'}) |"
             )
+        chance = next((r["agreement"]["chance_accuracy"] for r in self.rows if "agreement" in r), None)
+        if chance is not None:
+            lines += [
+                "",
+                f"Chance: a map that calls every point what most of the reference is scores {_pct(chance)} "
+                "accuracy; kappa and MCC are 0 for it and 1 for a perfect map.",
+            ]
         lines += ["", TABLE_MARKS]
         return "\n".join(lines)
 
@@ -176,6 +188,13 @@ class Comparison:
 
 def _num(v: Any) -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3f}"
+
+
+def _ci(agreement: dict[str, Any], key: str) -> str:
+    if key not in agreement or agreement[key] is None or math.isnan(agreement[key]):
+        return "-"
+    lo, hi = agreement[f"{key}_ci"]
+    return f"{agreement[key]:.3f} ({lo:.3f}, {hi:.3f})"
 
 
 def _pct(v: Any) -> str:
@@ -306,6 +325,13 @@ def compare(
             "family": m.model,
             "backlash": m.to_dict(),
             "map": map_metrics(ref_map.values, mp.values, threshold, margin),
+            # beyond chance, with intervals from a spatial block bootstrap
+            # (a point where either map failed counts as periodic in both)
+            "agreement": agreement(
+                np.nan_to_num(ref_map.values, nan=-np.inf) > threshold,
+                np.where(np.isfinite(ref_map.values), np.nan_to_num(mp.values, nan=-np.inf), -np.inf)
+                > threshold,
+            ),
             "lambda": scatter[m.name],
             "zones_map": zones(omega, mp.values[row_i] > threshold),
             "zones_bifurcation": zones(bif_omega, bd.npsi > npsi_chaos),

@@ -445,6 +445,11 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "it "
         f"exceeds {SIGNIFICANCE:g} combined standard uncertainties. Trajectories separate when |x_a - x_b| > "
         f"{cmp.settings['separation_tol']:g}, from zero initial conditions; times in forcing periods T.",
+        "- **Agreement beyond chance**: a map that calls every point periodic scores the share of periodic "
+        "points as its accuracy, so each map's chaotic/periodic classes are also compared by Cohen's kappa "
+        "and the Matthews correlation (0 for chance, 1 for perfect agreement), with 90 % intervals from a "
+        "moving-block bootstrap (square blocks three correlation lengths of the maps wide, 400 resamples): "
+        "neighbouring points of a map are not independent.",
         "",
     ]
 
