@@ -49,6 +49,14 @@ STOP_BOUND, STOP_FLOOR, STOP_NEWTON, STOP_POINTS, STOP_CLOSED, STOP_REJOINED = (
 # Successive tangents further apart than this angle mean the step jumped:
 # it is retried shorter.
 _MAX_TURN = np.cos(np.radians(20.0))
+# A step is retried shorter when the multipliers move more than this between
+# its ends, or when at its midpoint they stray from the average of its ends by
+# more than half of it: a pair of crossings of -1 or +1 inside one step (a
+# short period-doubling window) leaves both ends alike, the midpoint not.
+_MAX_MULTIPLIER_MOVE = 0.2
+# ... and when the corrector moves the point further than this fraction of
+# the step from the predictor (it has converged onto another branch).
+_MAX_CORRECTION = 0.5
 # Newton iterations per corrector before the step is retried shorter.
 _CORRECTOR_ITER = 8
 
@@ -404,6 +412,52 @@ def _record_measures(fmap: StroboscopicMap, u: np.ndarray) -> tuple[dict[str, fl
     return {"max_x": hi, "min_x": lo, "peak_to_peak": hi - lo, "rms": rms}, int(rec["kink_times"].size)
 
 
+def _matched(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``b``'s two multipliers in the order that matches them closest to ``a``'s
+    (eigenvalues carry no order of their own)."""
+    straight = max(abs(a[0] - b[0]), abs(a[1] - b[1]))
+    crossed = max(abs(a[0] - b[1]), abs(a[1] - b[0]))
+    return b if straight <= crossed else b[::-1]
+
+
+def _multiplier_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """The largest distance between two pairs of multipliers, matched."""
+    return float(np.abs(a - _matched(a, b)).max())
+
+
+def _resolved(
+    c: _Continuer,
+    u: np.ndarray,
+    t: np.ndarray,
+    m: np.ndarray,
+    u_new: np.ndarray,
+    m_new: np.ndarray,
+    ds: float,
+) -> bool:
+    """Whether the step from u to u_new resolves the branch: the corrector
+    stayed near the predictor, and the multipliers moved little and nearly
+    linearly (checked at the step's midpoint), so no pair of bifurcations
+    and no other branch lies inside it."""
+    if float(np.linalg.norm(u_new - (u + ds * t))) > _MAX_CORRECTION * ds:
+        return False
+    mu_a, mu_b = multipliers(m), multipliers(m_new)
+    if _multiplier_distance(mu_a, mu_b) > _MAX_MULTIPLIER_MOVE:
+        return False
+    try:
+        _, m_mid, _ = c.at_arclength(u, t, 0.5 * float(t @ (u_new - u)))
+    except (ConvergenceError, SolverError):
+        return False
+    middle = 0.5 * (mu_a + _matched(mu_a, mu_b))
+    if _multiplier_distance(middle, multipliers(m_mid)) > 0.5 * _MAX_MULTIPLIER_MOVE:
+        return False
+    # the tests' signs: a crossing and a crossing back inside the step
+    for test in (_pd_test, _fold_test):
+        ends = np.sign(test(m)), np.sign(test(m_new))
+        if ends[0] == ends[1] and np.sign(test(m_mid)) != ends[0]:
+            return False
+    return True
+
+
 def _pd_test(m: np.ndarray) -> float:
     return float(np.linalg.det(m + np.eye(2)))
 
@@ -438,7 +492,13 @@ def _special_between(
     turns on its kT parent (then nothing else is looked for)."""
     found = []
     if t[2] != 0.0 and np.sign(t_new[2]) != np.sign(t[2]):
-        up, mp = c.locate_turn(u, t, s_end, float(np.sign(t[2])))
+        # where a multiplier crosses +1, det(M - I) changes sign along the arc:
+        # Brent on it places the fold to 1e-12 in arclength; else (a turn
+        # without that crossing) the parameter's extremum
+        if np.sign(_fold_test(m)) != np.sign(_fold_test(m_new)):
+            up, mp = c.locate(u, t, s_end, _fold_test)
+        else:
+            up, mp = c.locate_turn(u, t, s_end, float(np.sign(t[2])))
         # a 2kT branch turning where it meets its kT parent is the other end
         # of a period-doubling bubble, not a fold
         if half is not None and half(up):
@@ -516,6 +576,9 @@ def _run(
             continue
         if first:
             t_new = c.tangent(dg_new, u_new - u)
+        elif not _resolved(c, u, t, m, u_new, m_new, ds):
+            ds *= 0.5
+            continue
         past = not (bounds[0] <= u_new[2] <= bounds[1])
         if past:
             # end exactly on the bound: the orbit there, not the step past it
