@@ -141,7 +141,7 @@ class LyapunovMap:
         )
 
     def plot(self, ax: Any = None, path: str | Path | None = None) -> Any:
-        """The rainbow map of Fig. 3 with the lambda = 0 contour."""
+        """The map of Fig. 3 (diverging colours centred on lambda = 0) with its zero contour."""
         from gearsun import plots
 
         return plots.lyapunov_map_figure(self, ax=ax, path=path)

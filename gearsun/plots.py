@@ -118,7 +118,7 @@ def trajectory_figure(traj: Trajectory, path: str | Path | None = None) -> Any:
     p = traj.params
     ax_t.set_title(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
     ax_p.set_xlabel("$x$")
-    ax_p.set_ylabel(r"$\dot x$")
+    ax_p.set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)  # upright: rotated, the dot reads as "·x"
     ax_p.set_title("phase portrait")
     ax_p.legend(loc="best", fontsize=8)
     return finish(fig, path)
@@ -143,15 +143,37 @@ def backlash_figure(
     return finish(fig, path) if own or path is not None else fig
 
 
+#: Lyapunov maps: a diverging colour map, white at lambda = 0 (blue: periodic,
+#: red: chaotic), so the sign the maps are read for is the colour's side.
+LAMBDA_CMAP = "RdBu_r"
+
+
+def lambda_norm(vmin: float, vmax: float) -> Any:
+    """The colour scale of a Lyapunov map: centred on zero, each side to its own extreme."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    lo, hi = min(float(vmin), -1e-12), max(float(vmax), 1e-12)
+    return TwoSlopeNorm(vcenter=0.0, vmin=lo, vmax=hi)
+
+
 def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = None) -> Any:
-    """Rainbow map of the largest exponent over (omega, F_e) with the zero contour (Fig. 3)."""
+    """Map of the largest exponent over (omega, F_e) with the zero contour (Fig. 3), in a
+    diverging colour map centred on lambda = 0."""
     plt = _pyplot()
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
     else:
         fig = ax.figure
     values = np.ma.masked_invalid(lmap.values)
-    mesh = ax.pcolormesh(lmap.omega, lmap.f_e, values, cmap="rainbow", shading="nearest", rasterized=True)
+    mesh = ax.pcolormesh(
+        lmap.omega,
+        lmap.f_e,
+        values,
+        cmap=LAMBDA_CMAP,
+        norm=lambda_norm(values.min(), values.max()) if values.count() else None,
+        shading="nearest",
+        rasterized=True,
+    )
     if values.count() and lmap.omega.size > 1 and lmap.f_e.size > 1 and values.min() < 0 < values.max():
         ax.contour(lmap.omega, lmap.f_e, values.filled(-1.0), levels=[0.0], colors="k", linewidths=0.6)
     fig.colorbar(mesh, ax=ax, label="largest exponent " + LAMBDA_LABEL)
@@ -162,17 +184,21 @@ def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = Non
     return finish(fig, path)
 
 
-#: NPSI above this is drawn at the top of its panel, labelled "irregular".
-NPSI_TOP = 16
+#: NPSI above this counts as irregular (chaotic), as in the comparison's rule.
+NPSI_CHAOS = 20
+#: Where irregular NPSI is drawn: the top of its panel, labelled "> 20".
+NPSI_TOP = 32
 
 
 def npsi_axis(ax: Any, values: Any, counts: Any, log_x: bool = False) -> None:
-    """NPSI as steps on a base-2 axis with ticks 1, 2, 4, 8 and ">= 16" (irregular)."""
-    shown = np.clip(np.asarray(counts, dtype=float), 1, NPSI_TOP)
+    """NPSI as steps on a base-2 axis with ticks 1, 2, 4, 8, 16 and "> 20"
+    (irregular, drawn at the top)."""
+    counts = np.asarray(counts, dtype=float)
+    shown = np.where(counts > NPSI_CHAOS, NPSI_TOP, np.clip(counts, 1, NPSI_CHAOS))
     ax.step(values, shown, where="mid", color="k", lw=0.8)
     ax.set_yscale("log", base=2)
-    ticks = [1, 2, 4, 8, NPSI_TOP]
-    ax.set_yticks(ticks, [str(t) for t in ticks[:-1]] + [f"$\\geq${NPSI_TOP}"])
+    ticks = [1, 2, 4, 8, 16, NPSI_TOP]
+    ax.set_yticks(ticks, [str(t) for t in ticks[:-1]] + [f"> {NPSI_CHAOS}"])
     ax.minorticks_off()
     ax.set_ylim(0.8, NPSI_TOP * 1.25)
     ax.set_ylabel("NPSI")
@@ -273,7 +299,7 @@ def poincare_figure(
             label += f", $D_2$ = {d.value:.3f} ± {d.uncertainty:.3f}"
         ax.plot(s.points[:, 0], s.points[:, 1], ".", ms=1.2, color=c, label=label)
     ax.set_xlabel("$x$")
-    ax.set_ylabel(r"$\dot x$")
+    ax.set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)  # upright: rotated, the dot reads as "·x"
     p = sections[0].params
     ax.set_title(rf"$\omega$={p.omega:g}, $F_e$={p.f_e:g}", loc="right", fontsize=9)
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.14), fontsize=7, markerscale=6, frameon=False)
@@ -378,10 +404,9 @@ def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
             m.omega,
             m.f_e,
             np.ma.masked_invalid(m.values),
-            cmap="rainbow",
+            cmap=LAMBDA_CMAP,
+            norm=lambda_norm(vmin, vmax),
             shading="nearest",
-            vmin=vmin,
-            vmax=vmax,
             rasterized=True,
         )
         if m.omega.size > 1 and m.f_e.size > 1 and np.nanmin(m.values) < 0 < np.nanmax(m.values):
@@ -422,20 +447,24 @@ def a1_fit_figure(study: Any, path: str | Path | None = None) -> Any:
         ax.plot(
             fit.a1, fit.omega1, marker, ms=4, color=color, mfc="none", label=f"{fit.reading or 'measured'}"
         )
+        # solid over the fitted a1, dashed where it extrapolates
+        inside = (a >= fit.a1.min()) & (a <= fit.a1.max())
         ax.plot(
-            a,
-            fit.predict(a),
+            a[inside],
+            fit.predict(a[inside]),
             "-",
             color=color,
             lw=1,
             label=f"fit: asymptote {fit.asymptote:.4f} ± {fit.asymptote_err:.4f}, r/q = {fit.half:.2f} ± "
-            f"{fit.half_err:.2f}",
+            f"{fit.half_err:.2f} (dashed: extrapolated)",
         )
+        for part in (a < fit.a1.min(), a > fit.a1.max()):
+            ax.plot(a[part], fit.predict(a[part]), "--", color=color, lw=0.8, alpha=0.7)
         ax_r.plot(fit.a1, 1e3 * fit.residuals, marker, ms=4, color=color, mfc="none")
-    ax.plot(a, paper.eq12(a), "--", color="0.4", lw=1, label="paper eq. (12)")
+    ax.plot(a, paper.eq12(a), ":", color="0.3", lw=1.2, label="paper eq. (12)")
     if closes is not None:
         ax.axvline(
-            closes["a1"], color="0.5", ls=":", lw=0.8, label=f"2T zone closes, a1 = {closes['a1']:.0f}"
+            closes["a1"], color="0.5", ls="-.", lw=0.8, label=f"2T zone closes, a1 = {closes['a1']:.0f}"
         )
     ax.set_xscale("log")
     ax.set_ylabel(r"$\omega_1$")
@@ -481,7 +510,7 @@ def basin_figure(bmap: Any, path: str | Path | None = None) -> Any:
         handles.append(Patch(color=colors[0], label="unstable orbit"))
     ax.legend(handles=handles, fontsize=7, loc="upper right")
     ax.set_xlabel("$x_0$")
-    ax.set_ylabel(r"$\dot x_0$")
+    ax.set_ylabel(r"$\dot{x}_0$", rotation=0, labelpad=14)
     p = bmap.params
     ax.set_title(rf"basins of attraction, {bmap.backlash.name}, $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
     return finish(fig, path)

@@ -122,3 +122,26 @@ def test_agreement_is_deterministic_and_checks_its_input():
         agreement(ref, val[:-1])
     with pytest.raises(InputError):
         agreement(ref, val, level=1.5)
+
+
+# -- dimensions -------------------------------------------------------------------
+
+
+def test_kaplan_yorke_dimension_from_known_exponents():
+    from gearsun import Backlash, ModelParams
+    from gearsun.study.uncertainty import kaplan_yorke, kaplan_yorke_scatter
+
+    assert kaplan_yorke([0.1, -0.4]) == 1.25 and kaplan_yorke([-0.4, 0.1]) == 1.25
+    assert kaplan_yorke([-0.1, -0.2]) == 0.0 and kaplan_yorke([0.3, -0.1]) == 2.0
+    p = ModelParams.paper()
+    # the linear oscillator: both exponents -h, a point attractor
+    lin = kaplan_yorke_scatter(p, Backlash.linear(), starts=2, transient=20, average=50)
+    assert lin["value"] == 0.0 and lin["std"] == 0.0
+    # the dead zone's chaotic attractor at omega = 1.05: lambda2 = -2h - lambda1,
+    # so D_KY = 1 + lambda1 / (2h + lambda1), about 1.28 beside its D2 of about 1.28
+    dz = kaplan_yorke_scatter(p, Backlash.deadzone(), starts=3)
+    assert 1.2 < dz["value"] < 1.35 and dz["std"] < 0.03
+    from gearsun import lyapunov
+
+    r = lyapunov(p, Backlash.deadzone(), spectrum=True)
+    assert kaplan_yorke(r.spectrum) == pytest.approx(1 + r.spectrum[0] / (2 * p.h + r.spectrum[0]), abs=1e-6)

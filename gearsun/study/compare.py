@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from gearsun import _validate, paper
+from gearsun import _validate, paper, plots
 from gearsun.analysis.bifurcation import BifurcationDiagram, bifurcation
 from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
 from gearsun.errors import InputError
@@ -177,8 +177,6 @@ class Comparison:
 
     def plot(self, path: str | Path | None = None) -> Any:
         """The maps side by side with their zero contours."""
-        from gearsun import plots
-
         return plots.comparison_figure(self, path)
 
     def to_dict(self) -> dict[str, Any]:
@@ -234,7 +232,7 @@ def compare(
     corrdim_points: int = 3000,
     separation_omegas: tuple[float, float] = (1.05, 0.5),
     separation_tol: float = 0.05,
-    npsi_chaos: int = 20,
+    npsi_chaos: int = plots.NPSI_CHAOS,
     executor: Any = None,
     store: str | Path | None = None,
     progress: bool = True,

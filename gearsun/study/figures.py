@@ -118,10 +118,10 @@ def zone_figure(
         mins = tr.extrema_x[~tr.extrema_is_max]
         ax_b.plot(mins, np.zeros_like(mins), "x", color=c, ms=7)
     ax_b.plot([], [], "o", color="k", mfc="none", label="stroboscopic points")
-    ax_b.plot([], [], "x", color="k", label=r"minima ($\dot x$ = 0, $-$ to $+$)")
+    ax_b.plot([], [], "x", color="k", label=r"minima ($\dot{x}$ = 0, $-$ to $+$)")
     ax_b.axhline(0.0, color="0.6", lw=0.5)
     ax_b.set_xlabel("$x$")
-    ax_b.set_ylabel(r"$\dot x$")
+    ax_b.set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)  # upright: rotated, the dot reads as "·x"
     ax_b.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7, frameon=False)
     colors = plots.model_colors(labels)
     for scan, model, c in zip(scans, labels, colors, strict=True):

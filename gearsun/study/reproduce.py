@@ -23,11 +23,16 @@ from gearsun.analysis.spectra import spectrogram, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
-from gearsun.study.compare import PAPER_ZONES, compare
+from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare
 from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import JUMP_RULE, PAPER_EQ12, ZONE_RULE, omega1, optimize_a1
 from gearsun.study.probes import PROBE_STARTS, paper_algorithm_cost, zone_probe
-from gearsun.study.uncertainty import SIGNIFICANCE, compare_values, dimension_convergence
+from gearsun.study.uncertainty import (
+    SIGNIFICANCE,
+    compare_values,
+    dimension_convergence,
+    kaplan_yorke_scatter,
+)
 
 #: The a1 of the paper's Fig. 7 panels.
 FIG7_A1 = (60.0, 420.0, 685.0, 6980.0)
@@ -309,6 +314,11 @@ def reproduce(
             fig8[w][f"vs_{key}"] = compare_values(
                 c["value"], c["uncertainty"], conv[0]["value"], conv[0]["uncertainty"]
             )
+        # the Kaplan-Yorke dimension from the exponent spectrum, beside D2
+        tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
+        fig8[w]["kaplan_yorke"] = {
+            m.name: kaplan_yorke_scatter(base.replace(omega=w), m, **tol) for m in (DEADZONE, LOG685, LOG6980)
+        }
     paper_figures.fig8(fig8_sections, figs / "fig8.png")
     numbers["corrdim"] = {f"{k:g}": v for k, v in fig8.items()}
 
@@ -637,9 +647,9 @@ def _report(
         "",
         "![omega1 fit](figures/omega1-fit.png)",
         "",
-        "*omega1 against a1 (log axis) by each reading with its fit of eq. (12), the paper's eq. (12) "
-        "dashed, "
-        "the a1 where the zone closes dotted; residuals below.*",
+        "*omega1 against a1 (log axis) by each reading with its fit of eq. (12) (solid over the fitted "
+        "a1, dashed where extrapolated), the paper's eq. (12) dotted, the a1 where the zone closes "
+        "dash-dotted; residuals below.*",
         "",
         "| quantity | 2T zone (the paper's reading) | amplitude jump | paper |",
         "|---|---|---|---|",
@@ -704,6 +714,18 @@ def _report(
             f"| {w:g} | {_pm(f8[DEADZONE.name])} | {_pm(f8[LOG685.name])} | {_pm(f8[LOG6980.name])} | "
             f"{_rel(f8['vs_685'])} | {_rel(f8['vs_6980'])} | {paper_dims[w]} |"
         )
+    lines += [
+        "",
+        "The Kaplan-Yorke dimension 1 + lambda1 / |lambda2| of each section, from the exponent spectrum "
+        "(tangent method, mean ± standard deviation over six starts x0 = 0, 1e-4, ..., 5e-4):",
+        "",
+        "| omega | dead zone D_KY | log a1 = 685 D_KY | log a1 = 6980 D_KY |",
+        "|---|---|---|---|",
+    ]
+    for w, f8 in fig8.items():
+        ky = f8["kaplan_yorke"]
+        cells = [f"{ky[m.name]['value']:.4f} ± {ky[m.name]['std']:.4f}" for m in (DEADZONE, LOG685, LOG6980)]
+        lines.append(f"| {w:g} | " + " | ".join(cells) + " |")
     counts = [b["n"] for b in fig8[1.05][DEADZONE.name]["by_points"]]
     lines += [
         "",

@@ -51,6 +51,44 @@ def exponent_scatter(
     }
 
 
+def kaplan_yorke(spectrum: Any) -> float:
+    """The Kaplan-Yorke (Lyapunov) dimension of a stroboscopic map's attractor
+    from its exponents: 1 + lambda1 / |lambda2| when lambda1 >= 0 > lambda1 +
+    lambda2 (a strange attractor of a dissipative map in the plane), 0 when
+    both are negative (a periodic orbit), 2 when their sum is not negative.
+
+    Examples
+    --------
+    >>> kaplan_yorke([0.1, -0.4])
+    1.25
+    >>> kaplan_yorke([-0.1, -0.2])
+    0.0
+    """
+    l1, l2 = sorted((float(v) for v in spectrum), reverse=True)[:2]
+    if l1 < 0:
+        return 0.0
+    if l1 + l2 >= 0:
+        return 2.0
+    return 1.0 + l1 / abs(l2)
+
+
+def kaplan_yorke_scatter(
+    params: ModelParams, backlash: Backlash, starts: int = 6, offset: float = 1e-4, **options: Any
+) -> dict[str, Any]:
+    """The Kaplan-Yorke dimension from the exponent spectrum (tangent method),
+    its mean and standard deviation over the starts of :func:`exponent_scatter`
+    (``options`` go to :func:`gearsun.lyapunov`; the method is the tangent one)."""
+    if starts < 2:
+        raise InputError(f"starts must be at least 2 to measure a scatter, got {starts}")
+    opts = {**options, "method": "tangent", "spectrum": True}
+    dims = []
+    for k in range(starts):
+        r = lyapunov(params, backlash, x0=k * offset, v0=0.0, **opts)
+        dims.append(kaplan_yorke(r.spectrum))
+    values = np.array(dims)
+    return {"value": float(values.mean()), "std": float(values.std(ddof=1)), "values": values.tolist()}
+
+
 def dimension_convergence(
     points: np.ndarray,
     fractions: tuple[float, ...] = (0.25, 0.5, 1.0),
