@@ -408,12 +408,14 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "- **Model**: eq. (5) with the parameters of Table 2 (below), zero initial conditions "
         "x0 = 0, x0' = 0 everywhere, as in the paper. The dead zone (eq. 6) is integrated exactly, region by "
         "region (every kink |x| = 1 root-located; free flight in closed form; contact phases from a Floquet "
-        "basis); the smooth models (eqs. 7-10) adaptively with SUNDIALS.",
+        "basis); the approximations (eqs. 7-10) adaptively with SUNDIALS: the cubic and the log model "
+        "are smooth, the modified cubic of eq. (9) has kinks at |x| = 1/a2, which are root-located as the "
+        "dead zone's are.",
         f"- **Lyapunov exponents (Fig. 3, the comparison)**: the paper uses the two-trajectory method of eq. "
         f"(11), renormalised every period. The maps here use the tangent method with early stop (`method="
         f"{lo['method']}`, `early_stop={lo['early_stop']}`: once the stroboscopic point repeats with period "
         f"k <= 16 to 1e-8, the exponent is the Floquet exponent of that orbit's monodromy matrix), "
-        f"`solver={lo['solver']}` (ARKODE Dormand-Prince 5(4) for the smooth models; the dead zone's exact "
+        f"`solver={lo['solver']}` (ARKODE Dormand-Prince 5(4) for the approximations; the dead zone's exact "
         f"path ignores it), rtol {lo['rtol']:g}, atol {lo['atol']:g}, 200 transient + 300 averaging periods. "
         "On periodic points the two methods agree to 1e-5 (the package's tests); on chaotic points any two "
         "correct computations differ by the finite-time scatter measured below. The cost comparison with the "
@@ -427,7 +429,10 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "number of phase-stream intersections: the crossings of x' = 0 from negative to positive (the "
         "minima), "
         f"counted as distinct values within 1e-5 over the record window; NPSI > {cmp.settings['npsi_chaos']} "
-        "counts as irregular.",
+        "counts as irregular. **NPSI agreement**: the share of the diagram's frequencies at which a model's "
+        "NPSI equals the dead zone's, every irregular NPSI counting as one class. **Extrema distance**: at "
+        "each frequency the symmetric Hausdorff distance between the model's and the dead zone's sets of "
+        "maxima of x (dimensionless, as plotted), averaged over the frequencies.",
         f"- **Correlation dimension**: Grassberger-Procaccia sum (scipy cKDTree) of {res.corrdim_points} "
         "stroboscopic points after 200 transient periods, 40 log-spaced radii, the fitted scaling region the "
         "10 consecutive radii with C(r) in (1e-4, 0.1) whose local slopes vary least. Uncertainty: the "
@@ -516,7 +521,7 @@ def _report(
         "*Largest exponent over (omega, F_e) from zero initial conditions, one colour scale, the zero "
         "contour "
         "in black: (a) dead zone, (b) cubic, (c) modified cubic, (d) log a1 = 60, (e) log a1 = 685. "
-        "Exponents by the tangent method with early stop and ERK for the smooth models (Methods), not the "
+        "Exponents by the tangent method with early stop and ERK for the approximations (Methods), not the "
         "paper's two-trajectory eq. (11); the same exponents on periodic points, within the scatter below on "
         "chaotic ones.*",
         "",
