@@ -145,3 +145,45 @@ def test_kaplan_yorke_dimension_from_known_exponents():
 
     r = lyapunov(p, Backlash.deadzone(), spectrum=True)
     assert kaplan_yorke(r.spectrum) == pytest.approx(1 + r.spectrum[0] / (2 * p.h + r.spectrum[0]), abs=1e-6)
+
+
+# -- the noise floor, the margin where the sign test is decided ---------------------
+
+
+def test_contour_points_lie_next_to_the_zero_contour():
+    from gearsun.study.compare import contour_points
+
+    v = np.full((10, 12), -1.0)
+    v[:, 7:] = 1.0
+    pts = contour_points(v, 6)
+    assert len(pts) == 6 and all(c in (6, 7) for _, c in pts)
+    assert len({r for r, _ in pts}) >= 3  # spread along the contour
+    assert contour_points(np.full((4, 4), -1.0), 5) == []
+
+
+def test_the_comparison_has_a_noise_floor_and_a_margin_from_the_contour():
+    from gearsun import Backlash
+    from gearsun.study.compare import compare
+
+    c = compare(
+        [Backlash.log(685.0)],
+        omega=np.linspace(0.8, 1.6, 8),
+        f_e=np.linspace(0.05, 0.3, 5),
+        bifurcation_omega=np.linspace(0.9, 1.5, 4),
+        corrdim_points=300,
+        contour_sample=4,
+        progress=False,
+        workers=1,
+    )
+    s = c.settings
+    assert s["margin_from"] == "contour" and len(s["contour_scatter"]) == 4
+    assert s["margin"] == pytest.approx(2 * max(a["std"] for a in s["contour_scatter"]))
+    floor = s["noise_floor"]
+    assert floor["map"]["accuracy"] >= 0.8 and floor["agreement"]["kappa"] > 0.5
+    d = floor["tangent_minus_eq11"]
+    assert d["points"] >= 1 and d["expected_std"] > 0
+    table = c.table()
+    assert "recomputed by eq. (11): the noise floor" in table
+    # every row has the header's number of cells
+    rows = [line for line in table.splitlines() if line.startswith("| ")]
+    assert len({line.count("|") for line in rows}) == 1

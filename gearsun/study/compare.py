@@ -67,6 +67,34 @@ def map_metrics(
     }
 
 
+def contour_points(values: np.ndarray, n: int, threshold: float = 0.0) -> list[tuple[int, int]]:
+    """Up to ``n`` grid points (row, column) of a map next to its lambda =
+    ``threshold`` contour (a neighbour to the right or above has the other
+    sign), spread evenly along the list of such points: where the sign test
+    is decided, so where its uncertainty matters.
+
+    Examples
+    --------
+    >>> contour_points(np.array([[-1.0, 1.0], [-1.0, -1.0]]), 5)
+    [(0, 0), (0, 1)]
+    """
+    v = np.asarray(values, dtype=float)
+    side = np.where(np.isfinite(v), v > threshold, False)
+    near = np.zeros(v.shape, dtype=bool)
+    right = side[:, 1:] != side[:, :-1]
+    up = side[1:, :] != side[:-1, :]
+    near[:, :-1] |= right
+    near[:, 1:] |= right
+    near[:-1, :] |= up
+    near[1:, :] |= up
+    near &= np.isfinite(v)
+    idx = np.argwhere(near)
+    if idx.shape[0] <= n:
+        return [(int(r), int(c)) for r, c in idx]
+    pick = np.linspace(0, idx.shape[0] - 1, n).round().astype(int)
+    return [(int(idx[i, 0]), int(idx[i, 1])) for i in pick]
+
+
 def zones(omega: np.ndarray, chaotic: np.ndarray) -> list[tuple[float, float]]:
     """The omega intervals of the runs of ``chaotic`` (True) values, with their
     ends half-way to the neighbouring samples.
@@ -106,6 +134,32 @@ def extrema_distance(a: np.ndarray, b: np.ndarray) -> float:
         return float(near.max())
 
     return max(one_way(a, b), one_way(b, a))
+
+
+def _noise_floor(
+    first: np.ndarray, again: np.ndarray, threshold: float, margin: float, scatter: list[float]
+) -> dict[str, Any]:
+    """The reference against itself recomputed by eq. (11): the map metrics
+    and agreement (the floor any model is read against), and on the points
+    both call chaotic the differences of the exponents, tangent method minus
+    eq. (11), beside the finite-time scatter."""
+    chaotic = np.isfinite(first) & np.isfinite(again) & (first > threshold) & (again > threshold)
+    diff = (first - again)[chaotic]
+    return {
+        "map": map_metrics(first, again, threshold, margin),
+        "agreement": agreement(
+            np.nan_to_num(first, nan=-np.inf) > threshold, np.nan_to_num(again, nan=-np.inf) > threshold
+        ),
+        "tangent_minus_eq11": {
+            "points": int(diff.size),
+            "mean": float(diff.mean()) if diff.size else math.nan,
+            "std": float(diff.std(ddof=1)) if diff.size > 1 else math.nan,
+            "median_abs": float(np.median(np.abs(diff))) if diff.size else math.nan,
+            "p90_abs": float(np.percentile(np.abs(diff), 90)) if diff.size else math.nan,
+            # two independent finite-time samples differ by sqrt(2) times one's scatter
+            "expected_std": float(math.sqrt(2.0) * max(scatter)),
+        },
+    }
 
 
 def _npsi_class(n: int, chaos: int) -> int:
@@ -150,6 +204,16 @@ class Comparison:
             "map CPU s, this grid (paper, 500 x 500) |"
         )
         lines = [head, "|" + "---|" * (head.count("|") - 1)]
+        floor = self.settings.get("noise_floor")
+        if floor:
+            m, ag = floor["map"], floor["agreement"]
+            acc = f"{_pct(m.get('accuracy'))} / {_pct(m.get('decided_accuracy'))} ({_pct(m.get('marginal'))})"
+            cells = ["-"] * (head.count("|") - 8)
+            lines.append(
+                f"| {self.reference}, recomputed by eq. (11): the noise floor | {acc} | {_ci(ag, 'kappa')} | "
+                f"{_ci(ag, 'mcc')} | {_num(m.get('iou'))} | {_num(m.get('correlation'))} | "
+                f"{_num(m.get('rms'))} | " + " | ".join(cells) + " |"
+            )
         for r in self.rows:
             z = ", ".join(f"({a:.3g}, {b:.3g})" for a, b in r["zones_map"]) or "none"
             ce_s = " / ".join(_dim_error(r, k) for k in ("1.05", "1.4"))
@@ -233,6 +297,8 @@ def compare(
     separation_omegas: tuple[float, float] = (1.05, 0.5),
     separation_tol: float = 0.05,
     npsi_chaos: int = plots.NPSI_CHAOS,
+    contour_sample: int = 12,
+    noise_floor: bool = True,
     executor: Any = None,
     store: str | Path | None = None,
     progress: bool = True,
@@ -250,6 +316,15 @@ def compare(
     chaotic); correlation-dimension errors of the Poincaré sections at
     ``corrdim_omegas``; the time after which the time histories separate by
     ``separation_tol`` at a chaotic and a periodic omega; compute times.
+
+    The margin of the sign test is twice the largest scatter of a finite-time
+    exponent (six perturbed starts) at ``contour_sample`` points of the
+    reference map next to its lambda = 0 contour, where the test is
+    decided.  With ``noise_floor`` the reference is computed a second time
+    by the paper's two-trajectory algorithm (eq. 11, no early stop): its
+    agreement with the first computation is what any model's agreement is
+    to be read against, and its exponents at the chaotic points measure the
+    tangent method against eq. (11).
     """
     reference = reference or Backlash.deadzone()
     base = base if base is not None else ModelParams.paper()
@@ -304,7 +379,33 @@ def compare(
         m.name: {f"{w:g}": exponent_scatter(base.replace(omega=w), m, **lopts) for w in corrdim_omegas}
         for m in everything
     }
-    margin = SIGNIFICANCE * max(s["std"] for s in scatter[reference.name].values())
+    # ... and where the sign test is decided: next to the reference's contour
+    ref_values = maps[reference.name].values
+    at_contour = []
+    for r, c in contour_points(ref_values, contour_sample, threshold):
+        p = base.replace(omega=float(omega[c]), f_e=float(f_e[r]))
+        sc = exponent_scatter(p, reference, **lopts)
+        at_contour.append(
+            {"omega": float(omega[c]), "f_e": float(f_e[r]), "lambda": sc["mean"], "std": sc["std"]}
+        )
+    contour_stds = [a["std"] for a in at_contour]
+    fallback = max(s["std"] for s in scatter[reference.name].values())
+    margin = SIGNIFICANCE * (max(contour_stds) if contour_stds else fallback)
+    floor = None
+    if noise_floor:
+        sub = None if store is None else Path(store) / f"map-{reference.slug}-eq11"
+        again = lyapunov_map(
+            reference,
+            omega,
+            f_e,
+            base=base,
+            executor=executor,
+            store=sub,
+            progress=progress,
+            workers=workers,
+            **{**lopts, "method": "benettin", "early_stop": False},
+        )
+        floor = _noise_floor(ref_values, again.values, threshold, margin, contour_stds or [fallback])
 
     def history(model: Backlash, w: float) -> Any:
         return time_histories(base.replace(omega=w), [model], periods=200, transient=0)[0]
@@ -378,5 +479,8 @@ def compare(
         "corrdim_points": corrdim_points,
         "separation_tol": separation_tol,
         "base": base.to_dict(),
+        "margin_from": "contour" if contour_stds else "chaotic points",
+        "contour_scatter": at_contour,
+        "noise_floor": floor,
     }
     return Comparison(reference=reference.name, rows=rows, maps=maps, diagrams=diagrams, settings=settings)

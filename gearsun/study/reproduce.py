@@ -456,7 +456,9 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "- **Detection rules and uncertainties**: a point is chaotic when lambda > 0. The scatter of one "
         "finite-time exponent is the standard deviation over 6 starts x0 = 0, 1e-4, ..., 5e-4 computed as a "
         f"map point is; the maps' decided accuracy leaves out points within {cmp.settings['margin']:.3g} "
-        f"(= {SIGNIFICANCE:g} x the dead zone's largest scatter) of zero. A difference is significant when "
+        f"of zero (= {SIGNIFICANCE:g} x the dead zone's largest scatter at "
+        f"{len(cmp.settings.get('contour_scatter', []))} points of its map next to the lambda = 0 contour, "
+        "where the sign test is decided). A difference is significant when "
         "it "
         f"exceeds {SIGNIFICANCE:g} combined standard uncertainties. Trajectories separate when |x_a - x_b| > "
         f"{cmp.settings['separation_tol']:g}, from zero initial conditions; times in forcing periods T.",
@@ -465,6 +467,28 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "and the Matthews correlation (0 for chance, 1 for perfect agreement), with 90 % intervals from a "
         "moving-block bootstrap (square blocks three correlation lengths of the maps wide, 400 resamples): "
         "neighbouring points of a map are not independent.",
+        "",
+    ]
+
+
+def _noise_floor_text(cmp: Any) -> list[str]:
+    """The paragraph on the noise floor and the tangent method against eq. (11)."""
+    floor = cmp.settings.get("noise_floor")
+    if not floor:
+        return []
+    m, ag, d = floor["map"], floor["agreement"], floor["tangent_minus_eq11"]
+    return [
+        "**Noise floor.** The dead zone's map computed a second time on the same grid by the paper's "
+        "two-trajectory algorithm (eq. 11, no early stop) agrees with the first on "
+        f"{100 * m['accuracy']:.1f} % of the points (kappa {ag['kappa']:.3f}, MCC {ag['mcc']:.3f}): a "
+        "model whose agreement with the dead zone reaches this is as close as the exact model is to its "
+        "own recomputation, and a difference below it means nothing. On the "
+        f"{d['points']} points both call chaotic, the tangent method minus eq. (11) is {d['mean']:+.4f} ± "
+        f"{d['std']:.4f} (median |difference| {d['median_abs']:.4f}, 90 % below {d['p90_abs']:.4f}), against "
+        f"{d['expected_std']:.4f} expected between two independent finite-time samples (sqrt 2 x the scatter "
+        "at the contour). The tangent method is valid for the dead zone: f is continuous at |x| = 1 (only "
+        "its slope jumps), so the saltation matrix at a kink is the identity and the tangent equations need "
+        "no jump there.",
         "",
     ]
 
@@ -527,6 +551,7 @@ def _report(
         "",
         cmp.table(),
         "",
+        *_noise_floor_text(cmp),
         "The scatter of one map point's exponent (6 starts, computed as the maps compute a point):",
         "",
         "| model | lambda at omega = 1.05 | lambda at omega = 1.4 |",
