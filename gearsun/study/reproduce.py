@@ -171,7 +171,10 @@ def reproduce(
             ("Fig. 2, the backlash characteristics", 0.0, False),
             (
                 "Figs. 3-4 and the comparison: maps and bifurcation diagrams of five models",
-                5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega) + 60.0,
+                # five models' maps and diagrams, and the dead zone's map again by eq. (11)
+                5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega)
+                + 0.0022 * res.map_omega * res.map_fe
+                + 60.0,
                 True,
             ),
             (
