@@ -187,3 +187,47 @@ def test_the_comparison_has_a_noise_floor_and_a_margin_from_the_contour():
     # every row has the header's number of cells
     rows = [line for line in table.splitlines() if line.startswith("| ")]
     assert len({line.count("|") for line in rows}) == 1
+
+
+# -- work-precision ------------------------------------------------------------------
+
+
+def test_work_precision_on_the_linear_model_against_its_closed_form(tmp_path):
+    from gearsun import Backlash
+    from gearsun.study.work_precision import work_precision, work_precision_figure, work_precision_table
+
+    # the linear oscillator's exponent is -h at every point; with early stop it is
+    # the Floquet exponent, so its error falls with the tolerance
+    wp = work_precision(
+        Backlash.linear(),
+        n_points=4,
+        rtols=(1e-6, 1e-8, 1e-10),
+        exact=lambda p: -p.h,
+        method="tangent",
+        early_stop=True,
+    )
+    assert wp.periodic.all() and np.all(wp.seconds > 0)
+    assert wp.error[0] > wp.error[1] > wp.error[2] and wp.error[2] < 1e-9
+    assert wp.seconds[2] > wp.seconds[0]  # tighter costs more
+    # the harness's error is what an independent computation of the same exponents gives
+    from gearsun import ModelParams, lyapunov
+
+    p = ModelParams.paper().replace(omega=float(wp.points[0, 0]), f_e=float(wp.points[0, 1]))
+    direct = lyapunov(
+        p,
+        Backlash.linear(),
+        rtol=1e-8,
+        atol=1e-10,
+        method="tangent",
+        early_stop=True,
+        transient=200,
+        average=300,
+    ).value
+    assert abs(direct + p.h) <= wp.error_max[1] + 1e-15
+    # the paper's algorithm on the dead zone: a reference at a tighter tolerance
+    dz = work_precision(Backlash.deadzone(), n_points=4, rtols=(1e-6, 1e-9), seed=1)
+    assert dz.settings["reference"] == "rtol 1e-13" and dz.label == "deadzone (basis)"
+    table = work_precision_table([wp])
+    assert "rtol 1e-10" in table and "4 of 4" in table
+    work_precision_figure([wp, dz], tmp_path / "wp.png")
+    assert (tmp_path / "wp.png").stat().st_size > 10000
