@@ -85,19 +85,73 @@ def fig6(spectrograms: list[Any], path: str | Path) -> Any:
 
 
 def fig8(sections: dict[float, tuple[list[Any], list[Any]]], path: str | Path) -> Any:
-    """Fig. 8: Poincaré sections with their correlation dimensions, one panel per omega."""
-    fig, axes = _grid(len(sections), 2, (5.6, 5.4))
-    for ax, (secs, dims) in zip(axes, sections.values(), strict=True):
-        plots.poincare_figure(secs, dimensions=dims, ax=ax)
+    """Fig. 8: Poincaré sections with their correlation dimensions, a row per
+    omega and a panel per model side by side on shared axes (overlaid, the
+    last-drawn points hide the others)."""
+    plt = plots._pyplot()
+    n_rows, n_cols = len(sections), max(len(secs) for secs, _ in sections.values())
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(4.0 * n_cols, 4.2 * n_rows), squeeze=False)
+    k = 0
+    for row, (secs, dims) in zip(axes, sections.values(), strict=True):
+        colors = plots.model_colors([s.backlash for s in secs])
+        for ax, sec, dim, color in zip(row, secs, dims, colors, strict=True):
+            ax.plot(sec.points[:, 0], sec.points[:, 1], ".", ms=1.0, color=color)
+            p = sec.params
+            title = f"{sec.backlash.name}, $\\omega$={p.omega:g}"
+            ax.set_title(f"{title}\n$D_2$ = {dim.value:.3f} ± {dim.uncertainty:.3f}", fontsize=8)
+            ax.set_xlabel("$x$")
+            plots.panel_letter(ax, "abcdefghij"[k])
+            k += 1
+        row[0].set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)
+        for ax in row[1:]:
+            ax.sharex(row[0])
+            ax.sharey(row[0])
+            ax.tick_params(labelleft=False)
     return plots.finish(fig, path)
 
 
 def fig9(histories: list[tuple[list[Any], float]], path: str | Path) -> Any:
-    """Fig. 9: time histories from zero initial conditions, one panel per
-    (model, omega), with the time at which the two separate marked."""
-    fig, axes = _grid(len(histories), 2, (6.2, 2.9))
-    for ax, (trajs, sep) in zip(axes, histories, strict=True):
-        plots.time_history_figure(trajs, ax=ax, mark=sep)
+    """Fig. 9: time histories from zero initial conditions, a row per (model,
+    omega): x(t) of both models (the dead zone drawn on top, thinner, so both
+    show) with the separation time marked, and beside it log10 |x_a - x_b|,
+    whose straight rise is the exponential growth of the difference."""
+    plt = plots._pyplot()
+    n = len(histories)
+    fig, axes = plt.subplots(
+        n, 2, figsize=(12.5, 2.5 * n), squeeze=False, gridspec_kw={"width_ratios": [2, 1]}
+    )
+    for k, ((trajs, sep), (ax, ax_d)) in enumerate(zip(histories, axes, strict=True)):
+        colors = plots.model_colors([tr.backlash for tr in trajs])
+        # approximations first and wider, the dead zone over them
+        order = sorted(range(len(trajs)), key=lambda i: trajs[i].backlash.model == "deadzone")
+        for i in order:
+            tr = trajs[i]
+            dz = tr.backlash.model == "deadzone"
+            ax.plot(tr.t / tr.period, tr.x, color=colors[i], lw=0.7 if dz else 1.6, label=tr.backlash.name)
+        a, b = trajs[0], trajs[1]
+        diff = np.abs(a.x - b.x)
+        ax_d.semilogy(a.t / a.period, np.maximum(diff, 1e-16), color="0.2", lw=0.7)
+        ax_d.axhline(0.05, color="0.5", ls="--", lw=0.7, label="separation threshold 0.05")
+        for axis in (ax, ax_d):
+            if np.isfinite(sep):
+                axis.axvline(sep, color="0.4", ls=":", lw=0.9)
+        p = a.params
+        sep_text = f"separate at {sep:.1f} T" if np.isfinite(sep) else "do not separate"
+        ax.set_title(
+            f"{b.backlash.name} against the dead zone, $\\omega$={p.omega:g}: {sep_text}",
+            loc="left",
+            fontsize=8,
+            x=0.04,
+        )
+        ax.set_ylabel("$x$")
+        ax_d.set_ylabel(r"$|x_a - x_b|$")
+        plots.panel_letter(ax, "abcdefghijklmnop"[2 * k])
+        plots.panel_letter(ax_d, "abcdefghijklmnop"[2 * k + 1])
+        if k == 0:
+            ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.12), ncol=3, fontsize=7, frameon=False)
+            ax_d.legend(loc="lower left", bbox_to_anchor=(0.0, 1.12), fontsize=7, frameon=False)
+    for axis in axes[-1]:
+        axis.set_xlabel(plots.TIME_LABEL)
     return plots.finish(fig, path)
 
 

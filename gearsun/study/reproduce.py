@@ -12,6 +12,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -237,12 +238,15 @@ def reproduce(
     sections: dict[tuple[float, Backlash], tuple[Any, Any]] = {}
 
     def section(w: float, model: Backlash) -> tuple[Any, Any]:
-        """Poincaré section and its dimension, computed once for Figs. 5 and 8."""
+        """Poincaré section and its dimension, computed once for Figs. 5 and 8;
+        the dimension as the tables give it (value and combined uncertainty),
+        so that the figures' legends and the tables agree."""
         if (w, model) not in sections:
             sec = poincare_section(base.replace(omega=w), model, n_points=res.corrdim_points)
             dim = sec.correlation_dimension()
             sections[w, model] = (sec, dim, dimension_convergence(sec.points, full=dim))
-        return sections[w, model][:2]
+        sec, _, conv = sections[w, model]
+        return sec, SimpleNamespace(value=conv["value"], uncertainty=conv["uncertainty"])
 
     # Fig. 5: time histories, spectra, Poincaré sections at omega = 1.05
     steps.next()
@@ -325,7 +329,7 @@ def reproduce(
     paper_figures.fig8(fig8_sections, figs / "fig8.png")
     numbers["corrdim"] = {f"{k:g}": v for k, v in fig8.items()}
 
-    # Fig. 9: from zero initial conditions, where the curves still agree
+    # Fig. 9: from zero initial conditions, until and after the curves separate
     steps.next()
     panels, seps = [], {}
     for a1 in (685.0, 6980.0):
@@ -734,7 +738,8 @@ def _report(
         "",
         "![Fig. 8](figures/fig8.png)",
         "",
-        "*Poincaré sections at (a) omega = 1.05 and (b) omega = 1.4: "
+        "*Poincaré sections side by side, each with its correlation dimension as the table gives it: "
+        "(a-c) omega = 1.05 and (d-f) omega = 1.4, "
         f"{plots.color_caption([DEADZONE, LOG685, LOG6980])}.*",
         "",
         "| omega | dead zone D2 | log a1 = 685 D2 | log a1 = 6980 D2 | difference 685 | difference 6980 | "
@@ -777,10 +782,11 @@ def _report(
         "",
         "![Fig. 9](figures/fig9.png)",
         "",
-        f"*x over the first {FIG9_PERIODS} forcing periods from zero initial conditions, where the curves "
-        "still agree, with the time at which they separate by 0.05 dotted; dead zone (red) against log "
-        "a1 = 685 (navy) at (a) omega = 1.05, (b) 1.4, (c) 0.7, and against a1 = 6980 (navy) at (d) 1.05, "
-        "(e) 1.4, (f) 0.7.*",
+        f"*x over the first {FIG9_PERIODS} forcing periods from zero initial conditions (left), the dead "
+        "zone (red, thin, on top) against the log model (navy), and log |x_a - x_b| (right), whose "
+        "straight rise is the exponential growth of their difference, with the time at which they "
+        "separate by 0.05 dotted. Rows: log a1 = 685 at omega = 1.05 (a, b), 1.4 (c, d), 0.7 (e, f); "
+        "a1 = 6980 at 1.05 (g, h), 1.4 (i, j), 0.7 (k, l).*",
         "",
         "| pair, omega | separation time (forcing periods) |",
         "|---|---|",
