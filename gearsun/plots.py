@@ -334,20 +334,34 @@ def corrdim_figure(dim: Any, ax: Any = None, path: str | Path | None = None) -> 
     return finish(fig, path)
 
 
-def _cwt_panel(sg: Any, ax: Any) -> Any:
+def _cwt_panel(sg: Any, ax: Any, vmax: float | None = None) -> Any:
+    """The wavelet power map with its cone of influence: outside it (within one
+    period of a frequency from the window's ends) the wavelet reaches past the
+    data, and the power there is shaded.  ``vmax``: the top of the colour
+    scale, shared by the panels of one figure."""
     from matplotlib.colors import LogNorm
 
     T = sg.params.period
-    power = np.maximum(sg.power, sg.power.max() * 1e-6)
+    top = float(vmax) if vmax is not None else float(sg.power.max())
+    power = np.maximum(sg.power, top * 1e-6)
     mesh = ax.pcolormesh(
         sg.t / T,
         sg.frequency,
         power,
         shading="nearest",
         cmap="jet",
-        norm=LogNorm(vmin=power.max() * 1e-4, vmax=power.max()),
+        norm=LogNorm(vmin=top * 1e-4, vmax=top),
         rasterized=True,
     )
+    start, end = sg.t[0] / T, sg.t[-1] / T
+    f = sg.frequency
+    left, right = np.minimum(start + 1.0 / f, end), np.maximum(end - 1.0 / f, start)
+    ax.fill_betweenx(f, start, left, color="white", alpha=0.55, lw=0)
+    ax.fill_betweenx(f, right, end, color="white", alpha=0.55, lw=0)
+    inside = left < right  # below that frequency no time lies inside the cone
+    ax.plot(np.where(inside, left, np.nan), f, color="k", lw=0.6, ls="--")
+    ax.plot(np.where(inside, right, np.nan), f, color="k", lw=0.6, ls="--")
+    ax.set_xlim(start, end)
     ax.set_yscale("log")
     ax.set_xlabel(TIME_LABEL)
     ax.set_ylabel(r"frequency / $\omega$")
@@ -355,14 +369,17 @@ def _cwt_panel(sg: Any, ax: Any) -> Any:
     return mesh
 
 
-def spectrogram_figure(sg: Any, path: str | Path | None = None, ax: Any = None) -> Any:
-    """Wavelet power map (left) and STFT magnitude (right), frequency in units of
-    omega (Fig. 6); with ``ax``, the wavelet map alone in it."""
+def spectrogram_figure(
+    sg: Any, path: str | Path | None = None, ax: Any = None, vmax: float | None = None
+) -> Any:
+    """Wavelet power map (left, its cone of influence dashed and shaded outside)
+    and STFT magnitude (right), frequency in units of omega (Fig. 6); with
+    ``ax``, the wavelet map alone in it, on a colour scale up to ``vmax``."""
     plt = _pyplot()
     from matplotlib.colors import LogNorm
 
     if ax is not None:
-        mesh = _cwt_panel(sg, ax)
+        mesh = _cwt_panel(sg, ax, vmax)
         ax.figure.colorbar(mesh, ax=ax, label="wavelet power")
         return finish(ax.figure, path) if path is not None else ax.figure
     fig, (ax_w, ax_s) = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)

@@ -77,10 +77,12 @@ def fig5(
 
 
 def fig6(spectrograms: list[Any], path: str | Path) -> Any:
-    """Fig. 6: wavelet power of each model, one panel each (a-d)."""
+    """Fig. 6: wavelet power of each model, one panel each (a-d), on one colour
+    scale, each with its cone of influence."""
     fig, axes = _grid(len(spectrograms), 2, (6.2, 3.8))
+    top = max(float(sg.power.max()) for sg in spectrograms)
     for ax, sg in zip(axes, spectrograms, strict=True):
-        plots.spectrogram_figure(sg, ax=ax)
+        plots.spectrogram_figure(sg, ax=ax, vmax=top)
     return plots.finish(fig, path)
 
 

@@ -612,8 +612,10 @@ def _report(
         "",
         "![Fig. 6](figures/fig6.png)",
         "",
-        "*Wavelet power over time and frequency (units of omega): (a) dead zone, (b) log a1 = 60, (c) log "
-        "a1 = 370, (d) log a1 = 685.*",
+        "*Wavelet power over time and frequency (units of omega), one colour scale for all panels: (a) "
+        "dead zone, (b) log a1 = 60, (c) log a1 = 370, (d) log a1 = 685. Dashed, and shaded outside: the "
+        "cone of influence, within one period of a frequency from the window's ends, where the wavelet "
+        "reaches past the data (left out of the band below).*",
         "",
         "| model | band of the harmonics (units of omega) | all power >= 10 % of the peak | paper |",
         "|---|---|---|---|",
