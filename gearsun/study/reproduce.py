@@ -185,8 +185,8 @@ def reproduce(
             ),
             ("Fig. 6, wavelet spectrograms", 4.0, False),
             (
-                "Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980",
-                0.45 * res.fig7_omega,
+                "Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980 and the dead zone",
+                0.5 * res.fig7_omega,
                 True,
             ),
             (
@@ -278,16 +278,17 @@ def reproduce(
 
     # Fig. 7: bifurcation diagrams over omega for a series of a1
     steps.next()
+    # the log model's panels, and the exact dead zone as the reference they tend to
     fig7 = [
         bifurcation(
-            Backlash.log(a1),
+            model,
             omega=np.linspace(0.3, 0.6, res.fig7_omega),
             base=base,
-            store=store / f"fig7-{a1:g}",
+            store=store / f"fig7-{model.slug}",
             progress=progress,
             workers=workers,
         )
-        for a1 in FIG7_A1
+        for model in [*(Backlash.log(a1) for a1 in FIG7_A1), DEADZONE]
     ]
     paper_figures.bifurcation_panels(fig7, figs / "fig7.png", cols=2)
 
@@ -642,7 +643,7 @@ def _report(
         "![Fig. 7](figures/fig7.png)",
         "",
         "*Maxima (navy) and minima (red) of x with NPSI below, log model: (a) a1 = 60, (b) a1 = 420, (c) "
-        "a1 = 685, (d) a1 = 6980.*",
+        "a1 = 685, (d) a1 = 6980; (e) the exact dead zone, the reference the panels tend to.*",
         "",
         "## Section 3.3: the 2T zone, omega1 and eq. (12)",
         "",
