@@ -231,3 +231,20 @@ def test_work_precision_on_the_linear_model_against_its_closed_form(tmp_path):
     assert "rtol 1e-10" in table and "4 of 4" in table
     work_precision_figure([wp, dz], tmp_path / "wp.png")
     assert (tmp_path / "wp.png").stat().st_size > 10000
+
+
+def test_sliced_wasserstein_distance_of_sections():
+    from gearsun import InputError
+    from gearsun.analysis.poincare import sliced_wasserstein
+
+    rng = np.random.default_rng(2)
+    p = rng.normal(size=(3000, 2))
+    assert sliced_wasserstein(p, p) == 0.0
+    # a shift by d along x: the mean of |d cos(theta)| over the half circle, 2 d / pi
+    assert sliced_wasserstein(p, p + [0.5, 0.0]) == pytest.approx(1.0 / np.pi, rel=1e-3)
+    q = rng.normal(size=(1000, 2)) * 2.0
+    assert sliced_wasserstein(p, q) == pytest.approx(sliced_wasserstein(q, p), rel=1e-9)
+    # two samples of one distribution are closer than a sample and its scaled copy
+    assert sliced_wasserstein(p, rng.normal(size=(3000, 2))) < 0.1 * sliced_wasserstein(p, q)
+    with pytest.raises(InputError):
+        sliced_wasserstein(p, [[np.nan, 0.0], [0.0, 0.0]])

@@ -10,6 +10,7 @@ import numpy as np
 
 from gearsun import _validate
 from gearsun.analysis.corrdim import CorrelationDimension, correlation_dimension, relative_error
+from gearsun.errors import InputError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.simulate import Trajectory, simulate
@@ -115,6 +116,37 @@ def compare_sections(
             }
         )
     return {"reference": {"model": reference.name, "section": ref, "dimension": ref_dim}, "models": rows}
+
+
+def sliced_wasserstein(a: Any, b: Any, projections: int = 200, seed: int = 0) -> float:
+    """The sliced Wasserstein-1 distance between two point clouds in the plane
+    (e.g. two Poincaré sections): the mean, over ``projections`` directions
+    spread evenly over the half circle (offset by ``seed``), of the 1-D
+    Wasserstein distance between the projected points, compared by their
+    quantiles.  In the units of the points; 0 for the same distribution.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> p = rng.normal(size=(4000, 2))
+    >>> round(sliced_wasserstein(p, p + [0.3, 0.0]), 2)  # a shift d along x: mean |d cos| = 2d/pi
+    0.19
+    """
+    pa, pb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    for name, pts in (("a", pa), ("b", pb)):
+        if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2 or not np.isfinite(pts).all():
+            raise InputError(f"{name} must be an (n, 2) array of finite points, n >= 2")
+    projections = _validate.count("projections", projections, minimum=1, maximum=100000)
+    offset = np.random.default_rng(seed).uniform(0, np.pi / projections)
+    angles = offset + np.pi * np.arange(projections) / projections
+    dirs = np.column_stack([np.cos(angles), np.sin(angles)])
+    q = np.linspace(0.0, 1.0, max(pa.shape[0], pb.shape[0]))
+    total = 0.0
+    for d in dirs:
+        qa = np.quantile(pa @ d, q)
+        qb = np.quantile(pb @ d, q)
+        total += float(np.mean(np.abs(qa - qb)))
+    return total / projections
 
 
 def time_histories(

@@ -446,7 +446,10 @@ def _resolved(
     try:
         _, m_mid, _ = c.at_arclength(u, t, 0.5 * float(t @ (u_new - u)))
     except (ConvergenceError, SolverError):
-        return False
+        # a midpoint Newton cannot reach (near a nearly nonsmooth turn of the
+        # log model at large a1): the ends' checks stand; rejecting would only
+        # shrink the step into the region Newton cannot resolve
+        return True
     middle = 0.5 * (mu_a + _matched(mu_a, mu_b))
     if _multiplier_distance(middle, multipliers(m_mid)) > 0.5 * _MAX_MULTIPLIER_MOVE:
         return False

@@ -19,7 +19,7 @@ import numpy as np
 
 from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
-from gearsun.analysis.poincare import poincare_section, separation_time, time_histories
+from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
 from gearsun.analysis.spectra import spectrogram, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
@@ -322,6 +322,15 @@ def reproduce(
             fig8[w][f"vs_{key}"] = compare_values(
                 c["value"], c["uncertainty"], conv[0]["value"], conv[0]["uncertainty"]
             )
+        # the distance between the sections' point distributions, beside the
+        # dimensions, and its floor: the dead zone against its own section from
+        # another start (another sample of the same attractor)
+        again = poincare_section(base.replace(omega=w), DEADZONE, n_points=res.corrdim_points, x0=1e-4)
+        fig8[w]["sliced_wasserstein"] = {
+            "685": sliced_wasserstein(s[0].points, s[1].points),
+            "6980": sliced_wasserstein(s[0].points, s[2].points),
+            "deadzone_again": sliced_wasserstein(s[0].points, again.points),
+        }
         # the Kaplan-Yorke dimension from the exponent spectrum, beside D2
         tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
         fig8[w]["kaplan_yorke"] = {
@@ -767,6 +776,18 @@ def _report(
         ky = f8["kaplan_yorke"]
         cells = [f"{ky[m.name]['value']:.4f} ± {ky[m.name]['std']:.4f}" for m in (DEADZONE, LOG685, LOG6980)]
         lines.append(f"| {w:g} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "The sliced Wasserstein distance between each section's points and the dead zone's (200 "
+        "directions, in units of x and x'), and its floor: the dead zone's section from another start "
+        "(x0 = 1e-4), another sample of the same attractor:",
+        "",
+        "| omega | log a1 = 685 | log a1 = 6980 | dead zone, another start (floor) |",
+        "|---|---|---|---|",
+    ]
+    for w, f8 in fig8.items():
+        sw = f8["sliced_wasserstein"]
+        lines.append(f"| {w:g} | {sw['685']:.4f} | {sw['6980']:.4f} | {sw['deadzone_again']:.4f} |")
     counts = [b["n"] for b in fig8[1.05][DEADZONE.name]["by_points"]]
     lines += [
         "",
