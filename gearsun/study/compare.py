@@ -136,6 +136,13 @@ def extrema_distance(a: np.ndarray, b: np.ndarray) -> float:
     return max(one_way(a, b), one_way(b, a))
 
 
+def _chaotic_pair(a: np.ndarray, b: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """The chaotic points of two maps; a point where either failed (NaN) counts
+    as periodic in both, so that it neither agrees nor disagrees by chance."""
+    failed = ~(np.isfinite(a) & np.isfinite(b))
+    return (np.where(failed, False, a > threshold), np.where(failed, False, b > threshold))
+
+
 def _noise_floor(
     first: np.ndarray, again: np.ndarray, threshold: float, margin: float, scatter: list[float]
 ) -> dict[str, Any]:
@@ -147,9 +154,7 @@ def _noise_floor(
     diff = (first - again)[chaotic]
     return {
         "map": map_metrics(first, again, threshold, margin),
-        "agreement": agreement(
-            np.nan_to_num(first, nan=-np.inf) > threshold, np.nan_to_num(again, nan=-np.inf) > threshold
-        ),
+        "agreement": agreement(*_chaotic_pair(first, again, threshold)),
         "tangent_minus_eq11": {
             "points": int(diff.size),
             "mean": float(diff.mean()) if diff.size else math.nan,
@@ -339,9 +344,10 @@ def compare(
     bopts = {"transient": 300, "record": 100, **(bifurcation_options or {})}
     everything = [reference, *models]
     maps, diagrams = {}, {}
-    for m in everything:
-        sub = None if store is None else Path(store) / f"map-{m.slug}"
-        maps[m.name] = lyapunov_map(
+
+    def study_map(m: Backlash, suffix: str = "", **changes: Any) -> LyapunovMap:
+        sub = None if store is None else Path(store) / f"map-{m.slug}{suffix}"
+        return lyapunov_map(
             m,
             omega,
             f_e,
@@ -350,8 +356,11 @@ def compare(
             store=sub,
             progress=progress,
             workers=workers,
-            **lopts,
+            **{**lopts, **changes},
         )
+
+    for m in everything:
+        maps[m.name] = study_map(m)
         sub = None if store is None else Path(store) / f"bifurcation-{m.slug}"
         diagrams[m.name] = bifurcation(
             m,
@@ -393,18 +402,7 @@ def compare(
     margin = SIGNIFICANCE * (max(contour_stds) if contour_stds else fallback)
     floor = None
     if noise_floor:
-        sub = None if store is None else Path(store) / f"map-{reference.slug}-eq11"
-        again = lyapunov_map(
-            reference,
-            omega,
-            f_e,
-            base=base,
-            executor=executor,
-            store=sub,
-            progress=progress,
-            workers=workers,
-            **{**lopts, "method": "benettin", "early_stop": False},
-        )
+        again = study_map(reference, "-eq11", method="benettin", early_stop=False)
         floor = _noise_floor(ref_values, again.values, threshold, margin, contour_stds or [fallback])
 
     def history(model: Backlash, w: float) -> Any:
@@ -425,12 +423,7 @@ def compare(
             "backlash": m.to_dict(),
             "map": map_metrics(ref_map.values, mp.values, threshold, margin),
             # beyond chance, with intervals from a spatial block bootstrap
-            # (a point where either map failed counts as periodic in both)
-            "agreement": agreement(
-                np.nan_to_num(ref_map.values, nan=-np.inf) > threshold,
-                np.where(np.isfinite(ref_map.values), np.nan_to_num(mp.values, nan=-np.inf), -np.inf)
-                > threshold,
-            ),
+            "agreement": agreement(*_chaotic_pair(ref_map.values, mp.values, threshold)),
             "lambda": scatter[m.name],
             "zones_map": zones(omega, mp.values[row_i] > threshold),
             "zones_bifurcation": zones(bif_omega, bd.npsi > npsi_chaos),
