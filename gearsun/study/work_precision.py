@@ -174,12 +174,12 @@ def work_precision_figure(results: Sequence[WorkPrecision], path: str | Path | N
     from gearsun import plots
 
     plt = plots._pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig, ax = plt.subplots(figsize=(8.4, 4.6))
     for wp in results:
         ok = np.isfinite(wp.error) & (wp.error > 0)
         ax.loglog(1e3 * wp.seconds[ok], wp.error[ok], "o-", ms=3, lw=1, label=wp.label)
     ax.set_xlabel("CPU time per point (ms)")
     ax.set_ylabel(r"median $|\lambda - \lambda_{ref}|$, periodic points")
-    ax.legend(fontsize=7, frameon=False)
+    ax.legend(fontsize=7, frameon=False, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.set_title("work-precision: rtol 1e-6 ... 1e-12 (left to right)", fontsize=9)
     return plots.finish(fig, path)
