@@ -241,7 +241,7 @@ def test_sliced_wasserstein_distance_of_sections():
     p = rng.normal(size=(3000, 2))
     assert sliced_wasserstein(p, p) == 0.0
     # a shift by d along x: the mean of |d cos(theta)| over the half circle, 2 d / pi
-    assert sliced_wasserstein(p, p + [0.5, 0.0]) == pytest.approx(1.0 / np.pi, rel=1e-3)
+    assert sliced_wasserstein(p, p + np.array([0.5, 0.0])) == pytest.approx(1.0 / np.pi, rel=1e-3)
     q = rng.normal(size=(1000, 2)) * 2.0
     assert sliced_wasserstein(p, q) == pytest.approx(sliced_wasserstein(q, p), rel=1e-9)
     # two samples of one distribution are closer than a sample and its scaled copy

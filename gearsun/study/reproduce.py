@@ -163,45 +163,50 @@ def reproduce(
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
     n_a1 = len(res.a1_values)
-    # Weights: each step's seconds per unit of work (map point, diagram point,
-    # Poincare point, a1 scan point) as measured on the quick run on 2 cores,
-    # 2026-12-15; the estimate then scales with how fast this machine runs.
-    # The third field: the step runs on the worker pool (else in this process).
+    # Weights: each step's seconds on this project's 2-core machine, quiet,
+    # scaled by its amount of work (map and diagram points, Poincare points,
+    # a1 scan points), from the quick run of 2026-12-16 (Debian's SUNDIALS
+    # 6.4); the estimate rescales them by the speed measured as it goes. The
+    # third field: the step runs on the worker pool (else in this process).
     steps = _Steps(
         [
             ("Fig. 2, the backlash characteristics", 0.0, False),
             (
                 "Figs. 3-4 and the comparison: maps and bifurcation diagrams of five models",
                 # five models' maps and diagrams, and the dead zone's map again by eq. (11)
-                5 * (0.0169 * res.map_omega * res.map_fe + 0.082 * res.bif_omega)
+                5 * (0.0035 * res.map_omega * res.map_fe + 0.02 * res.bif_omega)
                 + 0.0022 * res.map_omega * res.map_fe
-                + 60.0,
+                + 5.0,
                 True,
             ),
             (
                 "Fig. 5, time histories, spectra and Poincare sections at omega = 1.05",
-                0.0027 * res.corrdim_points,
+                0.0003 * res.corrdim_points + 0.1,
                 False,
             ),
-            ("Fig. 6, wavelet spectrograms", 4.0, False),
+            ("Fig. 6, wavelet spectrograms", 2.0, False),
             (
                 "Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980 and the dead zone",
-                0.5 * res.fig7_omega,
+                0.13 * res.fig7_omega,
                 True,
             ),
             (
                 "the a1 optimisation: the 2T zone and eq. (12)",
-                0.04 * n_a1 * (res.a1_scan + 36) + 40.0,
+                0.03 * n_a1 * (res.a1_scan + 36) + 2.0,
                 True,
             ),
-            ("Fig. 8, Poincare sections and correlation dimensions", 0.0013 * res.corrdim_points, False),
-            ("Fig. 9, time histories", 3.0, False),
             (
-                "what explains the differences: probes of the chaotic zones and of the paper's algorithm",
-                30.0,
+                "Fig. 8, Poincare sections, correlation and Kaplan-Yorke dimensions",
+                0.005 * res.corrdim_points + 2.0,
                 False,
             ),
-            ("beyond the paper: periodic orbits by continuation, the folds of each model", 25.0, False),
+            ("Fig. 9, time histories", 1.0, False),
+            (
+                "what explains the differences: probes of the chaotic zones and of the paper's algorithm",
+                2.0,
+                False,
+            ),
+            ("beyond the paper: periodic orbits by continuation, the folds of each model", 9.0, False),
             ("report.md", 0.0, False),
         ],
         progress,
@@ -501,9 +506,11 @@ def _noise_floor_text(cmp: Any) -> list[str]:
         "model whose agreement with the dead zone reaches this is as close as the exact model is to its "
         "own recomputation, and a difference below it means nothing. On the "
         f"{d['points']} points both call chaotic, the tangent method minus eq. (11) is {d['mean']:+.4f} ± "
-        f"{d['std']:.4f} (median |difference| {d['median_abs']:.4f}, 90 % below {d['p90_abs']:.4f}), against "
-        f"{d['expected_std']:.4f} expected between two independent finite-time samples (sqrt 2 x the scatter "
-        "at the contour). The tangent method is valid for the dead zone: f is continuous at |x| = 1 (only "
+        f"{d['std']:.4f} (median |difference| {d['median_abs']:.4g}, 90 % below {d['p90_abs']:.4g}). Both "
+        "follow the same reference trajectory from the same start, so they average the same finite-time "
+        "sample: their difference is the methods' own, to be read against the "
+        f"{d['expected_std']:.4f} by which two independent samples differ (sqrt 2 x the scatter at the "
+        "contour). The tangent method is valid for the dead zone: f is continuous at |x| = 1 (only "
         "its slope jumps), so the saltation matrix at a kink is the identity and the tangent equations need "
         "no jump there.",
         "",
