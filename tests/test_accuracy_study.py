@@ -248,3 +248,16 @@ def test_sliced_wasserstein_distance_of_sections():
     assert sliced_wasserstein(p, rng.normal(size=(3000, 2))) < 0.1 * sliced_wasserstein(p, q)
     with pytest.raises(InputError):
         sliced_wasserstein(p, [[np.nan, 0.0], [0.0, 0.0]])
+
+
+def test_the_band_of_the_harmonics_over_several_windows():
+    from gearsun import Backlash, ModelParams
+    from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram
+
+    p = ModelParams.paper()
+    sc = harmonic_band_scatter(p, Backlash.deadzone(), windows=3, window=100, transient=200, n=512)
+    assert len(sc["bands"]) == 3 and sc["lower_std"] >= 0 and sc["upper_std"] >= 0
+    # the first window of the one continuous run is the spectrogram of that window
+    alone = spectrogram(p, Backlash.deadzone(), window=100, transient=200, n=512).harmonic_band()
+    assert sc["bands"][0] == pytest.approx(list(alone), rel=1e-9)
+    assert sc["lower"] == pytest.approx(np.mean([b[0] for b in sc["bands"]]))

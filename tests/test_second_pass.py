@@ -148,7 +148,8 @@ def _start_map(store):
     )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
-        if len(_children(proc.pid)) >= 2 and any(p.name.startswith("chunk_") for p in store.iterdir()):
+        # a finished chunk (written to a temporary name, then renamed to chunk_NNNNNN.npz)
+        if len(_children(proc.pid)) >= 2 and any(store.glob("chunk_*.npz")):
             return proc, _children(proc.pid)
         time.sleep(0.05)
     proc.kill()

@@ -167,19 +167,24 @@ def test_map_metrics_margin_sets_aside_undecidable_points():
 
 
 def test_harmonic_band_leaves_out_the_forcing_line():
-    from gearsun.analysis.spectra import Spectrogram
+    from gearsun.analysis.spectra import Spectrogram, cwt_spectrogram
 
     base = GearPair.paper().dimensionless()
-    f = np.geomspace(0.01, 2.56, 120)
-    t = np.linspace(0, 400 * base.period, 800)
-    # a strong forcing line at 1, harmonics between 0.2 and 0.5
-    mean = np.where((f > 0.2) & (f < 0.5), 1.0, 1e-3) + 5.0 * np.exp(-(((f - 1.0) / 0.15) ** 2))
-    power = np.repeat(mean[:, None], t.size, axis=1)
+    w = base.omega
+    t = np.linspace(0, 400 * base.period, 2048, endpoint=False)
+    # a strong forcing line at omega with a harmonic, and a band of weaker
+    # components from 0.25 to 0.7 omega (above the old fixed exclusion's 0.63)
+    rng = np.random.default_rng(1)
+    band = np.linspace(0.25, 0.7, 40)
+    x = 0.5 * np.cos(w * t) + 0.05 * np.cos(2 * w * t)
+    x += sum(0.03 * np.cos(b * w * t + rng.uniform(0, 2 * np.pi)) for b in band)
+    f = np.geomspace(0.01, 2.56, 160)
+    power = cwt_spectrogram(x, t[1] - t[0], w, f, "cmor1.5-1.0")
     sg = Spectrogram(
         base,
         Backlash.deadzone(),
         t=t,
-        x=np.zeros(t.size),
+        x=x,
         frequency=f,
         power=power,
         stft_t=t,
@@ -188,8 +193,11 @@ def test_harmonic_band_leaves_out_the_forcing_line():
         settings={"wavelet": "cmor1.5-1.0"},
     )
     lo, hi = sg.harmonic_band()
-    assert 0.19 < lo < 0.21 and 0.47 < hi < 0.5  # the grid steps by 4.8 %
+    assert 0.2 < lo < 0.3 and 0.65 < hi < 0.8  # reaches past 0.63: the line is left out by its leakage
     assert sg.active_band()[1] > 1.0  # the 10 %-of-peak band reaches the line
+    # the lines' own leakage is what a pure line would show
+    leak = sg.line_leakage()
+    assert np.nanargmax(leak) == np.argmin(np.abs(f - 1.0))
 
 
 def test_reproduce_tiny_writes_every_linked_file(tmp_path):

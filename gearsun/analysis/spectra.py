@@ -6,6 +6,7 @@ the mesh frequency, 0.5 its first subharmonic).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -188,27 +189,39 @@ class Spectrogram:
                 mean[i] = self.power[i, inside].mean()
         return mean
 
+    def line_leakage(self, harmonics: int = 4) -> np.ndarray:
+        """Time-averaged wavelet power that the response's periodic part alone
+        (its components at omega, 2 omega, ..., ``harmonics`` omega, fitted to
+        x by least squares) spreads to each frequency: what the forcing lines
+        leak into their neighbourhood through the wavelet's bandwidth."""
+        w = self.params.omega
+        cols = [np.ones_like(self.t)]
+        for k in range(1, harmonics + 1):
+            cols += [np.cos(k * w * self.t), np.sin(k * w * self.t)]
+        basis = np.column_stack(cols)
+        coef = np.linalg.lstsq(basis, self.x, rcond=None)[0]
+        lines = basis[:, 1:] @ coef[1:]
+        dt = float(self.t[1] - self.t[0])
+        power = cwt_spectrogram(lines, dt, w, self.frequency, self.settings["wavelet"])
+        return dataclasses.replace(self, power=power).mean_power()
+
     def harmonic_band(
-        self, fraction: float = 0.25, line_width: float | None = None, edge_octaves: float = 0.5
+        self, fraction: float = 0.25, leak_factor: float = 2.0, edge_octaves: float = 0.5
     ) -> tuple[float, float]:
         """The band (units of omega) where the response's own harmonics are
-        active, as the paper's text reads Fig. 6: the time-averaged power with
-        the forcing line and its multiples (within ``line_width`` k of k omega;
-        default: twice the wavelet's relative bandwidth, how far a pure line
-        spreads in the transform)
-        and ``edge_octaves`` at each end of the frequency grid left out, the
-        band runs from the lowest to the highest frequency below the forcing
-        line whose power is above ``fraction`` of the largest that remains
+        active, as the paper's text reads Fig. 6: of the time-averaged power
+        below the forcing line, the frequencies where it exceeds
+        ``leak_factor`` times what the forcing lines alone leak there
+        (:meth:`line_leakage`, so the lines are left out by their measured
+        spread, not by a fixed width that would cap the band), ``edge_octaves``
+        at each end of the grid left out; the band runs from the lowest to the
+        highest of those whose power is above ``fraction`` of the largest
         (0.25: half the largest amplitude, the power being its square)."""
         f = self.frequency
         mean = self.mean_power()
-        if line_width is None:
-            line_width = 2.0 * wavelet_bandwidth(self.settings["wavelet"])
-        # the nearest multiple of omega (the forcing line and its harmonics)
-        k = np.maximum(np.round(f), 1.0)
-        near_line = np.abs(f - k) <= line_width * k
+        leak = self.line_leakage()
         lo_edge, hi_edge = f.min() * 2**edge_octaves, f.max() / 2**edge_octaves
-        keep = ~near_line & (f >= lo_edge) & (f <= hi_edge) & (f < 1.0 - line_width) & np.isfinite(mean)
+        keep = (mean > leak_factor * leak) & (f >= lo_edge) & (f <= hi_edge) & (f < 1.0) & np.isfinite(mean)
         if not keep.any():
             return (math.nan, math.nan)
         on = keep & (mean >= fraction * np.nanmax(np.where(keep, mean, np.nan)))
@@ -340,6 +353,23 @@ def spectrogram(
             f"cgau2), got {wavelet!r}"
         ) from None
     t_fine, x_fine = _window_samples(params, backlash, transient, window, rtol, atol)
+    settings = {"window": window, "transient": transient, "rtol": rtol, "atol": atol}
+    return _spectrogram_of(params, backlash, t_fine, x_fine, n, wavelet, f_min, f_max, n_freqs, settings)
+
+
+def _spectrogram_of(
+    params: ModelParams,
+    backlash: Backlash,
+    t_fine: np.ndarray,
+    x_fine: np.ndarray,
+    n: int,
+    wavelet: str,
+    f_min: float,
+    f_max: float | None,
+    n_freqs: int,
+    settings: dict[str, Any],
+) -> Spectrogram:
+    """The spectrograms of one window of samples (64 a period), resampled to n."""
     t = np.linspace(t_fine[0], t_fine[-1], n, endpoint=False)
     x = CubicSpline(t_fine, x_fine)(t)
     dt = t[1] - t[0]
@@ -352,13 +382,46 @@ def spectrogram(
     power = cwt_spectrogram(x, dt, params.omega, freqs, wavelet)
     segment = min(256, n // 4)
     st_t, st_f, st_s = stft_spectrogram(x, dt, params.omega, segment=segment, hop=max(1, segment // 16))
-    settings = {
-        "window": window,
-        "n": n,
-        "transient": transient,
-        "wavelet": wavelet,
-        "rtol": rtol,
-        "atol": atol,
-        "stft_segment": segment,
-    }
+    settings = {**settings, "n": n, "wavelet": wavelet, "stft_segment": segment}
     return Spectrogram(params, backlash, t, x, freqs, power, st_t + t[0], st_f, st_s, settings)
+
+
+def harmonic_band_scatter(
+    params: ModelParams,
+    backlash: Backlash,
+    windows: int = 4,
+    window: int = 400,
+    transient: int = 200,
+    **kw: Any,
+) -> dict[str, Any]:
+    """The band of the harmonics (:meth:`Spectrogram.harmonic_band`) over
+    ``windows`` consecutive windows of ``window`` periods after ``transient``:
+    each window's band, and the mean and standard deviation of each edge (a
+    chaotic motion's band is read from a finite-time sample). ``kw`` go to
+    :func:`spectrogram`."""
+    windows = _validate.count("windows", windows, minimum=2, maximum=100)
+    window = _validate.count("window", window, minimum=2)
+    transient = _validate.count("transient", transient, minimum=0)
+    n = _validate.count("n", kw.pop("n", 2**11), minimum=64, maximum=2**22)
+    wavelet = kw.pop("wavelet", "cmor1.5-1.0")
+    rtol, atol = kw.pop("rtol", 1e-9), kw.pop("atol", 1e-11)
+    if kw:
+        raise InputError(f"unknown option(s): {', '.join(sorted(kw))}")
+    # one run through all the windows (the motion goes on, it is not restarted)
+    t_all, x_all = _window_samples(params, backlash, transient, windows * window, rtol, atol)
+    per = window * _FINE_SAMPLES
+    bands = []
+    for k in range(windows):
+        sl = slice(k * per, (k + 1) * per + 1)
+        settings = {"window": window, "transient": transient + k * window, "rtol": rtol, "atol": atol}
+        sg = _spectrogram_of(params, backlash, t_all[sl], x_all[sl], n, wavelet, 0.01, None, 160, settings)
+        bands.append(sg.harmonic_band())
+    lo, hi = np.array(bands).T
+    return {
+        "bands": [list(b) for b in bands],
+        "lower": float(np.nanmean(lo)),
+        "lower_std": float(np.nanstd(lo, ddof=1)),
+        "upper": float(np.nanmean(hi)),
+        "upper_std": float(np.nanstd(hi, ddof=1)),
+        "windows": windows,
+    }

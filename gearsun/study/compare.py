@@ -76,7 +76,7 @@ def contour_points(values: np.ndarray, n: int, threshold: float = 0.0) -> list[t
     Examples
     --------
     >>> contour_points(np.array([[-1.0, 1.0], [-1.0, -1.0]]), 5)
-    [(0, 0), (0, 1)]
+    [(0, 0), (0, 1), (1, 1)]
     """
     v = np.asarray(values, dtype=float)
     side = np.where(np.isfinite(v), v > threshold, False)

@@ -20,7 +20,7 @@ import numpy as np
 from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
 from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
-from gearsun.analysis.spectra import spectrogram, spectrum, wavelet_bandwidth
+from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
@@ -184,7 +184,7 @@ def reproduce(
                 0.0003 * res.corrdim_points + 0.1,
                 False,
             ),
-            ("Fig. 6, wavelet spectrograms", 2.0, False),
+            ("Fig. 6, wavelet spectrograms and the bands over five windows", 10.0, False),
             (
                 "Fig. 7, bifurcation diagrams over omega for a1 = 60, 420, 685, 6980 and the dead zone",
                 0.13 * res.fig7_omega,
@@ -273,7 +273,14 @@ def reproduce(
     for model in (DEADZONE, LOG60, Backlash.log(370.0), LOG685):
         sg = spectrogram(p105, model, window=400, n=res.wavelet_n)
         grams.append(sg)
-        bands[model.name] = {"harmonic": sg.harmonic_band(), "ten_percent": sg.active_band()}
+        bands[model.name] = {
+            "harmonic": sg.harmonic_band(),
+            "ten_percent": sg.active_band(),
+            # the same band over four later windows: its scatter
+            "scatter": harmonic_band_scatter(
+                p105, model, windows=4, window=400, transient=600, n=res.wavelet_n
+            ),
+        }
     paper_figures.fig6(grams, figs / "fig6.png")
     numbers["wavelet_bands"] = bands
     numbers["wavelet"] = {
@@ -465,10 +472,11 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "exponential. The paper says a Gaussian wavelet; the complex Morlet is that Gaussian window with a "
         "carrier, whose modulus gives the power without the real wavelet's oscillation. n = 2^11 samples "
         "over 400 forcing periods. Band of the harmonics: the time-averaged power inside the cone of "
-        f"influence, the forcing line and its multiples left out (within {2 * wav['bandwidth']:.2f} k of "
-        "k omega, twice the wavelet's relative bandwidth) and half an octave at each end of the frequency "
-        "grid; the band runs from the lowest to the highest frequency below the forcing line with at least a "
-        "quarter of the largest power left (half its amplitude).",
+        "influence, at the frequencies below the forcing line where it exceeds twice what the forcing lines "
+        "alone leak there (the response's components at omega, ..., 4 omega, fitted to x by least squares "
+        "and transformed with the same wavelet), half an octave at each end of the frequency grid left out; "
+        "the band runs from the lowest to the highest such frequency with at least a quarter of the largest "
+        "power left (half its amplitude). Its scatter: the same band over four later 400-period windows.",
         f"- **The 2T zone and omega1**: a frequency is in the paper's 2T zone when {ZONE_RULE}; per a1, a "
         f"scan of {st['n_scan']} frequencies over {st['omega_range'][0]:g}-{st['omega_range'][1]:g}; the "
         "widest run of such points is the zone, and both edges are refined by bisection to "
@@ -634,8 +642,9 @@ def _report(
         "cone of influence, within one period of a frequency from the window's ends, where the wavelet "
         "reaches past the data (left out of the band below).*",
         "",
-        "| model | band of the harmonics (units of omega) | all power >= 10 % of the peak | paper |",
-        "|---|---|---|---|",
+        "| model | band of the harmonics (units of omega) | over four later windows (mean ± std) | "
+        "all power >= 10 % of the peak | paper |",
+        "|---|---|---|---|---|",
     ]
     paper_bands = {
         DEADZONE.name: "(0.082, 0.657)",
@@ -643,16 +652,20 @@ def _report(
         LOG685.name: "(0.084, 0.669)",
     }
     for name, b in bands.items():
-        h, t = b["harmonic"], b["ten_percent"]
+        h, t, sc = b["harmonic"], b["ten_percent"], b["scatter"]
+        spread = f"({sc['lower']:.3f} ± {sc['lower_std']:.3f}, {sc['upper']:.3f} ± {sc['upper_std']:.3f})"
         lines.append(
-            f"| {name} | ({h[0]:.3f}, {h[1]:.3f}) | ({t[0]:.3f}, {t[1]:.3f}) | {paper_bands.get(name, '-')} |"
+            f"| {name} | ({h[0]:.3f}, {h[1]:.3f}) | {spread} | ({t[0]:.3f}, {t[1]:.3f}) | "
+            f"{paper_bands.get(name, '-')} |"
         )
     lines += [
         "",
         "The 10 %-of-peak band runs from the bottom of the frequency grid to past the forcing line for every "
         "model (the chaotic response is broadband), so it cannot tell the models apart; the band of the "
         "harmonics (Methods) can. Its ends are read from one 400-period window of a chaotic motion, itself a "
-        "finite-time sample.",
+        "finite-time sample; the next column gives them over four later windows. The forcing lines are "
+        "left out by their own measured leakage, so the band can reach up to the line (a fixed exclusion of "
+        "twice the wavelet's bandwidth would have capped it at 0.63 omega, below the paper's 0.657).",
         "",
         "## Fig. 7: bifurcation diagrams over omega for a1 = 60, 420, 685, 6980",
         "",
