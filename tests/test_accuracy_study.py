@@ -261,3 +261,32 @@ def test_the_band_of_the_harmonics_over_several_windows():
     alone = spectrogram(p, Backlash.deadzone(), window=100, transient=200, n=512).harmonic_band()
     assert sc["bands"][0] == pytest.approx(list(alone), rel=1e-9)
     assert sc["lower"] == pytest.approx(np.mean([b[0] for b in sc["bands"]]))
+
+
+# -- omega1: an honest uncertainty, the upper edge's cause ------------------------------
+
+
+def test_the_bootstrap_of_the_fit_against_curve_fit():
+    rng = np.random.default_rng(4)
+    a = np.geomspace(30, 400, 14)
+    # independent noise about the right curve: both uncertainties agree
+    fit = fit_omega1(a, paper_eq12(a) + rng.normal(0, 0.003, a.size))
+    b = fit.bootstrap(n=400)
+    assert 0.5 < b["asymptote_std"] / fit.asymptote_err < 2.0
+    # points exactly on the curve: every resample gives the same fit
+    exact = fit_omega1(a, paper_eq12(a)).bootstrap(n=50)
+    assert exact["asymptote_std"] < 1e-7 and exact["a1_1pct_median"] == pytest.approx(684.42, abs=0.01)
+
+
+def test_the_superharmonic_resonance_of_the_linearised_contact():
+    from gearsun import Backlash, ModelParams
+    from gearsun.study.optimize_a1 import superharmonic_resonance
+
+    f_av = ModelParams.paper().f_av
+    for a1 in (30.0, 80.0, 685.0):
+        log = Backlash.log(a1)
+        # the static deflection: f(x_s) = F_av, and the stiffness there
+        xs = np.linspace(0.9, 1.2, 300001)
+        x_s = xs[np.argmin(np.abs(log(xs) - f_av))]
+        stiffness = float(np.asarray(log.derivative(np.array([x_s])))[0])
+        assert float(superharmonic_resonance(a1, f_av)) == pytest.approx(0.5 * np.sqrt(stiffness), rel=1e-3)

@@ -248,6 +248,34 @@ class A1Fit:
         )
         return float(value), float(np.sqrt(max(float(grad @ cov @ grad), 0.0)))
 
+    def bootstrap(self, n: int = 1000, seed: int = 0) -> dict[str, Any]:
+        """The fit's uncertainty by resampling its (a1, omega1) points with
+        replacement and fitting again, ``n`` times: where eq. (12)'s form does
+        not fit exactly (systematic residuals), curve_fit's errors, which
+        assume independent noise about the right curve, understate it.
+        Standard deviations of the asymptote, r/q and the criterion's a1."""
+        n = _validate.count("n", n, minimum=20, maximum=100000)
+        rng = np.random.default_rng(seed)
+        rows = []
+        for _ in range(n):
+            idx = rng.integers(0, self.a1.size, self.a1.size)
+            if np.unique(self.a1[idx]).size < 3:
+                continue
+            try:
+                f = fit_omega1(self.a1[idx], self.omega1[idx])
+            except InputError:
+                continue
+            rows.append(
+                [f.asymptote, f.half, f.a1_below(0.01)[0], f.a1_below(0.001)[0], f.a1_below(0.01, False)[0]]
+            )
+        arr = np.array(rows)
+        keys = ("asymptote", "half", "a1_1pct", "a1_01pct", "a1_1pct_relative")
+        return {
+            "resamples": int(arr.shape[0]),
+            **{f"{k}_std": float(np.std(arr[:, i], ddof=1)) for i, k in enumerate(keys)},
+            **{f"{k}_median": float(np.median(arr[:, i])) for i, k in enumerate(keys)},
+        }
+
     def predict(self, a1: Any) -> np.ndarray:
         """omega1 at ``a1`` from the fit."""
         return _eq12(np.asarray(a1, dtype=float), self.asymptote, self.half)
@@ -292,6 +320,16 @@ class A1Fit:
 def paper_eq12_error(a1: float) -> float:
     """Relative distance of the paper's own eq. (12) from its asymptote at ``a1``."""
     return 1.0 - float(paper_eq12(a1)) / (PAPER_EQ12["p"] / PAPER_EQ12["q"])
+
+
+def superharmonic_resonance(a1: Any, f_av: float) -> np.ndarray:
+    """The 2:1 superharmonic resonance of the log model's contact linearised
+    about its static deflection: f(x_s) = F_av gives the stiffness
+    f'(x_s) = 1 - exp(-a1 F_av), its natural frequency sqrt of that, and
+    the resonance at half of it, 0.5 sqrt(1 - exp(-a1 F_av)), where the
+    response's second harmonic is resonant and a second minimum appears."""
+    a = np.asarray(a1, dtype=float)
+    return 0.5 * np.sqrt(1.0 - np.exp(-a * float(f_av)))
 
 
 def paper_eq12_distance(a1: float) -> float:

@@ -26,7 +26,14 @@ from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
 from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare
 from gearsun.study.folds import fold_convergence
-from gearsun.study.optimize_a1 import JUMP_RULE, PAPER_EQ12, ZONE_RULE, omega1, optimize_a1
+from gearsun.study.optimize_a1 import (
+    JUMP_RULE,
+    PAPER_EQ12,
+    ZONE_RULE,
+    omega1,
+    optimize_a1,
+    superharmonic_resonance,
+)
 from gearsun.study.probes import PROBE_STARTS, paper_algorithm_cost, zone_probe
 from gearsun.study.uncertainty import (
     SIGNIFICANCE,
@@ -320,6 +327,8 @@ def reproduce(
     example = time_histories(base.replace(omega=ZONE_OMEGA), [DEADZONE, LOG60], periods=4, transient=300)
     paper_figures.zone_figure(example, [dz_scan, log60_scan], [DEADZONE, LOG60], figs / "zone-2T.png")
     numbers["a1_study"] = study.to_dict()
+    # the fit's honest uncertainty: its residuals are systematic
+    numbers["a1_study"]["zone_bootstrap"] = study.zone_fit.bootstrap() if study.zone_fit else None
     numbers["deadzone_omega1"] = {k: v for k, v in dz_scan.items() if not k.startswith("scan")}
 
     # Fig. 8: Poincaré sections and correlation dimensions at 1.05 and 1.4
@@ -497,6 +506,21 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "and the Matthews correlation (0 for chance, 1 for perfect agreement), with 90 % intervals from a "
         "moving-block bootstrap (square blocks three correlation lengths of the maps wide, 400 resamples): "
         "neighbouring points of a map are not independent.",
+        "",
+    ]
+
+
+def _bootstrap_lines(boot: dict[str, Any] | None, fit: dict[str, Any] | None) -> list[str]:
+    """The zone fit's uncertainty from resampling its points, beside curve_fit's."""
+    if not boot or not fit:
+        return []
+    return [
+        f"The zone fit's residuals are systematic, so curve_fit's errors understate its uncertainty: "
+        f"resampling its {len(fit['points'])} (a1, omega1) points ({boot['resamples']} resamples) gives "
+        f"the asymptote ± {boot['asymptote_std']:.4f} (curve_fit ± {fit['asymptote_err']:.4f}), r/q ± "
+        f"{boot['half_std']:.2f} (± {fit['half_err']:.2f}), the a1 for 0.01 below the asymptote ± "
+        f"{boot['a1_1pct_std']:.0f} (± {fit['a1_1pct_err']:.0f}) and for 0.001 ± {boot['a1_01pct_std']:.0f} "
+        f"(± {fit['a1_01pct_err']:.0f}).",
         "",
     ]
 
@@ -689,14 +713,26 @@ def _report(
         "stroboscopic map, which is why a search for period 2 finds nothing; it is what the paper's NPSI "
         "diagrams show as 2 and its text calls 2T-periodic. The dead zone has NPSI = 1 over the whole scan.",
         "",
-        "| a1 | 2T zone: lower edge | upper edge | all runs on the scan | amplitude jump |",
-        "|---|---|---|---|---|",
+        "| a1 | 2T zone: lower edge | upper edge | 2:1 superharmonic 0.5 sqrt(1 - exp(-a1 F_av)) | "
+        "all runs on the scan | amplitude jump |",
+        "|---|---|---|---|---|---|",
     ]
+    f_av = base.f_av
     for p in zone["omega1_points"]:
         runs = ", ".join(f"({a:.3f}, {b:.3f})" for a, b in p["zone_pieces"]) or "none"
         lo_e = _fmt(p["zone_lower"], 5) if p["has_zone"] else "-"
         hi_e = _fmt(p["zone_upper"], 5) if p["has_zone"] else "-"
-        lines.append(f"| {p['a1']:g} | {lo_e} | {hi_e} | {runs} | {p['jump']:.5f} |")
+        sup = float(superharmonic_resonance(p["a1"], f_av))
+        lines.append(f"| {p['a1']:g} | {lo_e} | {hi_e} | {sup:.5f} | {runs} | {p['jump']:.5f} |")
+    lines += [
+        "",
+        "The upper edge is where the 2:1 superharmonic resonance of the linearised contact (stiffness "
+        "f'(x_s) = 1 - exp(-a1 F_av) at the static deflection, resonance at half its natural frequency) "
+        "makes the second harmonic resonant, as long as that lies below the jump of the primary resonance; "
+        "from there on (a1 above about 80 here) the zone ends at that jump, near the dead zone's 0.470. The "
+        "lower edge has no such closed form here: the zone opens where the second minimum of the T-periodic "
+        "waveform appears, which is not a bifurcation of the orbit.",
+    ]
     dist = zone["settings"]["edge_rms_to_paper_eq12"]
     edge = zone["zone_edge"]
     other = "upper" if edge == "lower" else "lower"
@@ -752,6 +788,7 @@ def _report(
         f"| points fitted | {len(zf['points']) if zf else 0} | {len(jf['points'])} | - |",
         f"| dead zone's amplitude jump | - | {numbers['deadzone_omega1']['jump']:.5f} | 0.467 (asymptote) |",
         "",
+        *_bootstrap_lines(numbers["a1_study"].get("zone_bootstrap"), zf),
         'The paper\'s "1 %" and "0.1 %" are distances of 0.01 and 0.001 in omega below the '
         f"asymptote 0.467: its own eq. (12) lies {zone['paper_eq12_distance_at_685']:.4f} below it at "
         f"a1 = 685 and {zone['paper_eq12_distance_at_6980']:.5f} at 6980, and reaches 0.01 and 0.001 at "
