@@ -290,3 +290,27 @@ def test_the_superharmonic_resonance_of_the_linearised_contact():
         x_s = xs[np.argmin(np.abs(log(xs) - f_av))]
         stiffness = float(np.asarray(log.derivative(np.array([x_s])))[0])
         assert float(superharmonic_resonance(a1, f_av)) == pytest.approx(0.5 * np.sqrt(stiffness), rel=1e-3)
+
+
+# -- model error apart from basin shifts ---------------------------------------------
+
+
+def test_attractors_by_initial_state_in_the_bistable_band():
+    from gearsun import Backlash
+    from gearsun.study.attractor_compare import attractor_comparison, attractor_table
+
+    rows = attractor_comparison([Backlash.log(685.0), Backlash.log(60.0)], omegas=(0.50,), grid=6)
+    (entry,) = rows
+    dz, log685, log60 = (m["attractors"] for m in entry["models"])
+    assert len(dz) == 2 and all(a["period"] == 1 and a["distance"] == 0.0 for a in dz)  # bistable
+    # a1 = 685: the same two attractors, the same basins
+    assert len(log685) == 2 and {a["match"] for a in log685} == {0, 1}
+    for a in log685:
+        assert a["distance"] < 2e-3 and a["basin_fraction"] == pytest.approx(
+            a["reference_basin_fraction"], abs=0.06
+        )
+    # a1 = 60: its attractors moved, and the sum of the basins is still one
+    assert sum(a["basin_fraction"] for a in log60) == pytest.approx(1.0)
+    assert max(a["distance"] for a in log60) > max(a["distance"] for a in log685)
+    table = attractor_table(rows)
+    assert len(table) == 2 + len(dz) + len(log685) + len(log60)

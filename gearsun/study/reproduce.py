@@ -24,6 +24,7 @@ from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram, spectru
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
+from gearsun.study.attractor_compare import attractor_comparison, attractor_table
 from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare
 from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import (
@@ -62,12 +63,14 @@ class Resolution:
     corrdim_points: int
     fig7_omega: int
     wavelet_n: int = 2**11
+    #: initial states per side of the grid the attractors are compared on
+    attractor_grid: int = 9
 
     @classmethod
     def full(cls) -> Resolution:
         """The paper's resolution: 500 x 500 maps."""
         a1 = (20, 25, 30, 40, 50, 60, 80, 100, 125, 150, 200, 250, 300, 350, 400, 420, 450, 685, 1200, 6980)
-        return cls(500, 500, 500, a1, 101, 10000, 300)
+        return cls(500, 500, 500, a1, 101, 10000, 300, attractor_grid=15)
 
     @classmethod
     def quick(cls) -> Resolution:
@@ -213,7 +216,11 @@ def reproduce(
                 2.0,
                 False,
             ),
-            ("beyond the paper: periodic orbits by continuation, the folds of each model", 9.0, False),
+            (
+                "beyond the paper: continuation, the folds of each model, attractors by initial state",
+                9.0 + 0.25 * res.attractor_grid**2,
+                False,
+            ),
             ("report.md", 0.0, False),
         ],
         progress,
@@ -401,6 +408,8 @@ def reproduce(
         "sweep_jumps": {"up": sweep.jumps_up, "down": sweep.jumps_down},
         "special": [p.to_dict() for p in conv["branch"].special],
     }
+    # model error apart from basin shifts: attractors by initial state in the bistable band
+    numbers["attractors"] = attractor_comparison([LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid)
 
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
@@ -874,9 +883,27 @@ def _report(
         *[f"| log a1 = {k} | {_fmt(v, 3)} |" for k, v in seps.items()],
         "",
         *_folds_section(numbers["folds"]),
+        *_attractors_section(numbers["attractors"], res),
         *_differences(rows, err60, fig8, bands, probes, res),
     ]
     return "\n".join(lines) + "\n"
+
+
+def _attractors_section(rows: list[dict[str, Any]], res: Resolution) -> list[str]:
+    """Beyond the paper: the attractors of each model over a grid of initial states."""
+    return [
+        "## Beyond the paper: attractors by initial state",
+        "",
+        "From zero initial conditions a model can land on another attractor because its basins moved, not "
+        "because its attractors differ. In the dead zone's bistable band (between its folds at omega = "
+        f"0.4636 and 0.5317, F_e = 0.1), every model from a {res.attractor_grid} x {res.attractor_grid} grid "
+        "of initial states over x0 in [-2, 2], x0' in [-0.6, 0.6]: each attractor with its basin fraction "
+        "and exponent, and the dead zone's attractor of the same period nearest to it (the distance between "
+        "their stroboscopic points, and that attractor's basin fraction):",
+        "",
+        *attractor_table(rows),
+        "",
+    ]
 
 
 def _folds_section(f: dict[str, Any]) -> list[str]:

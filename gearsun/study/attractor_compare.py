@@ -1,0 +1,113 @@
+"""Model error separated from basin shifts: the backlash models compared
+attractor by attractor over a grid of initial states, not from zero initial
+conditions alone.
+
+Where the dead zone has coexisting attractors (the bistable band between
+its folds at omega = 0.4636 and 0.5317), a model can reach another
+attractor from rest because its basins moved, while its attractors are the
+dead zone's; or it can have different attractors.  Each model's attractors
+are matched to the dead zone's of the same period by the distance between
+their stroboscopic points, and their basin fractions and exponents set side
+by side.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from gearsun import _validate
+from gearsun.coexistence.attractors import Attractor, attractors
+from gearsun.params import Backlash, ModelParams
+
+#: The dead zone's bistable band at F_e = 0.1 (its folds), and frequencies in it.
+BISTABLE_OMEGAS = (0.48, 0.50, 0.52)
+
+
+def _distance(a: Attractor, b: Attractor) -> float:
+    """How far apart two attractors' stroboscopic points lie: the largest
+    distance from one's points to the other's nearest (symmetric)."""
+    pa, pb = np.asarray(a.points, dtype=float), np.asarray(b.points, dtype=float)
+    da, _ = cKDTree(pb).query(pa)
+    db, _ = cKDTree(pa).query(pb)
+    return float(max(da.max(), db.max()))
+
+
+def attractor_comparison(
+    models: Sequence[Backlash],
+    omegas: Sequence[float] = BISTABLE_OMEGAS,
+    base: ModelParams | None = None,
+    reference: Backlash | None = None,
+    grid: int = 9,
+    x_range: tuple[float, float] = (-2.0, 2.0),
+    v_range: tuple[float, float] = (-0.6, 0.6),
+    transient: int = 300,
+    record: int = 64,
+) -> list[dict[str, Any]]:
+    """At each omega, the attractors of ``reference`` (the dead zone) and of
+    each model reached from a ``grid`` x ``grid`` set of initial states over
+    ``x_range`` x ``v_range``: each attractor's period, basin fraction and
+    exponent, and for a model's attractor the reference attractor of the same
+    period nearest to it (``match``, its index, and ``distance``, None when
+    the reference has none of that period)."""
+    base = base if base is not None else ModelParams.paper()
+    reference = reference or Backlash.deadzone()
+    grid = _validate.count("grid", grid, minimum=2, maximum=200)
+    xs, vs = np.meshgrid(np.linspace(*x_range, grid), np.linspace(*v_range, grid))
+    ics = np.c_[xs.ravel(), vs.ravel()]
+    rows = []
+    for w in omegas:
+        p = base.replace(omega=float(w))
+        ref = attractors(p, reference, ics, transient=transient, record=record).attractors
+        entry: dict[str, Any] = {"omega": float(w), "models": []}
+        for m in [reference, *models]:
+            found = (
+                ref
+                if m == reference
+                else attractors(p, m, ics, transient=transient, record=record).attractors
+            )
+            described = []
+            for a in found:
+                same = [(i, _distance(a, r)) for i, r in enumerate(ref) if r.period == a.period]
+                i, d = min(same, key=lambda x: x[1]) if same else (None, None)
+                described.append(
+                    {
+                        "label": a.label,
+                        "period": a.period,
+                        "basin_fraction": a.basin_fraction,
+                        "exponent": a.exponent,
+                        "match": i,
+                        "distance": d,
+                        "reference_basin_fraction": ref[i].basin_fraction if i is not None else None,
+                    }
+                )
+            entry["models"].append({"model": m.name, "attractors": described})
+        rows.append(entry)
+    return rows
+
+
+def attractor_table(rows: list[dict[str, Any]]) -> list[str]:
+    """Markdown lines: per omega and model, each attractor with its basin
+    fraction, exponent and distance to the dead zone's of the same period."""
+    lines = [
+        "| omega | model | attractor | basin fraction | exponent | nearest dead-zone attractor: distance, "
+        "its basin fraction |",
+        "|---|---|---|---|---|---|",
+    ]
+    for entry in rows:
+        for m in entry["models"]:
+            for a in m["attractors"]:
+                near = (
+                    "-"
+                    if a["distance"] is None
+                    else f"{a['distance']:.2g}, {100 * a['reference_basin_fraction']:.0f} %"
+                )
+                lines.append(
+                    f"| {entry['omega']:g} | {m['model']} | {a['label']} | "
+                    f"{100 * a['basin_fraction']:.0f} % | "
+                    f"{a['exponent']:.4f} | {near} |"
+                )
+    return lines
