@@ -20,20 +20,14 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-from gearsun import Backlash
 from gearsun.study.compare import MAP_OPTIONS
-from gearsun.study.work_precision import RTOLS, work_precision, work_precision_figure, work_precision_table
-
-CASES = [
-    (Backlash.deadzone(), "basis"),
-    (Backlash.deadzone(), "flight"),
-    (Backlash.deadzone(), "integrate"),
-    (Backlash.cubic(), "basis"),
-    (Backlash.modcubic(), "basis"),
-    (Backlash.log(60.0), "basis"),
-    (Backlash.log(685.0), "basis"),
-    (Backlash.log(6980.0), "basis"),
-]
+from gearsun.study.work_precision import (
+    CASES,
+    RTOLS,
+    work_precision,
+    work_precision_figure,
+    work_precision_table,
+)
 
 
 def main() -> int:

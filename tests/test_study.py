@@ -201,11 +201,23 @@ def test_harmonic_band_leaves_out_the_forcing_line():
 
 
 def test_reproduce_tiny_writes_every_linked_file(tmp_path):
-    res = Resolution(8, 4, 10, (20.0, 60.0, 150.0, 300.0, 685.0), 21, 600, 6, 512)
+    res = Resolution(
+        8,
+        4,
+        10,
+        (20.0, 60.0, 150.0, 300.0, 685.0),
+        21,
+        600,
+        6,
+        512,
+        attractor_grid=4,
+        work_precision_points=3,
+    )
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
     links = re.findall(r"\]\(([^)]+)\)", text)
-    assert len(links) == 11  # one file per paper figure, the 2T zone, the fit and the continuation
+    # one file per paper figure, the 2T zone, the fit, the continuation and the work-precision diagram
+    assert len(links) == 12
     missing = [link for link in links if not (tmp_path / link).exists()]
     assert not missing
     assert text.index("## Methods") < text.index("## Fig. 2")

@@ -42,11 +42,19 @@ from gearsun.study.uncertainty import (
     dimension_convergence,
     kaplan_yorke_scatter,
 )
+from gearsun.study.work_precision import (
+    one_integrator_ratio,
+    study_work_precision,
+    work_precision_figure,
+    work_precision_table,
+)
 
 #: The a1 of the paper's Fig. 7 panels.
 FIG7_A1 = (60.0, 420.0, 685.0, 6980.0)
 #: A frequency inside log a1 = 60's 2T zone, for the figure of its motion.
 ZONE_OMEGA = 0.40
+#: The tolerances of the study's work-precision diagram (atol = rtol / 100).
+WP_RTOLS = (1e-6, 1e-8, 1e-10, 1e-12)
 #: Fig. 9's window from zero initial conditions, forcing periods.
 FIG9_PERIODS = 120
 
@@ -65,12 +73,14 @@ class Resolution:
     wavelet_n: int = 2**11
     #: initial states per side of the grid the attractors are compared on
     attractor_grid: int = 9
+    #: random map points per model of the work-precision diagram
+    work_precision_points: int = 10
 
     @classmethod
     def full(cls) -> Resolution:
         """The paper's resolution: 500 x 500 maps."""
         a1 = (20, 25, 30, 40, 50, 60, 80, 100, 125, 150, 200, 250, 300, 350, 400, 420, 450, 685, 1200, 6980)
-        return cls(500, 500, 500, a1, 101, 10000, 300, attractor_grid=15)
+        return cls(500, 500, 500, a1, 101, 10000, 300, attractor_grid=15, work_precision_points=100)
 
     @classmethod
     def quick(cls) -> Resolution:
@@ -212,8 +222,9 @@ def reproduce(
             ),
             ("Fig. 9, time histories", 1.0, False),
             (
-                "what explains the differences: probes of the chaotic zones and of the paper's algorithm",
-                2.0,
+                "what explains the differences: probes of the chaotic zones, the paper's algorithm, "
+                "work-precision",
+                2.0 + 0.5 * res.work_precision_points,
                 False,
             ),
             (
@@ -393,6 +404,14 @@ def reproduce(
         },
     }
     numbers["probes"] = probes
+    # cost against accuracy: every model and dead-zone path on the same random points
+    wp = study_work_precision(n_points=res.work_precision_points, rtols=WP_RTOLS)
+    work_precision_figure(wp, figs / "work-precision.png")
+    numbers["work_precision"] = {
+        "results": [w.to_dict() for w in wp],
+        "table": work_precision_table(wp),
+        "one_integrator": one_integrator_ratio(wp),
+    }
 
     # beyond the paper: the branches of periodic orbits and where they fold
     steps.next()
@@ -885,8 +904,30 @@ def _report(
         *_folds_section(numbers["folds"]),
         *_attractors_section(numbers["attractors"], res),
         *_differences(rows, err60, fig8, bands, probes, res),
+        *_work_precision_text(numbers["work_precision"], res),
     ]
     return "\n".join(lines) + "\n"
+
+
+def _work_precision_text(wp: dict[str, Any], res: Resolution) -> list[str]:
+    """The work-precision diagram and the paper's cost ratio with one integrator for both."""
+    r = wp["one_integrator"]
+    return [
+        "- **Work-precision** (like for like): over "
+        f"{res.work_precision_points} random map points per model, at rtol {r['rtol']:g}, the dead zone "
+        "integrated throughout by CVODE (one general-purpose integrator for both, as the paper had) costs "
+        f"{r['integrate_over_log685']:.1f} times log a1 = 685 per point, against the paper's "
+        f"{r['paper']:.1f}; by its closed forms and contact basis "
+        f"{r['basis_over_log685']:.2f} times. Each cell: CPU time per point, median error of the exponent on "
+        "the periodic points against rtol 1e-13:",
+        "",
+        wp["table"],
+        "",
+        "![work-precision](figures/work-precision.png)",
+        "",
+        "*Median error of the largest exponent on periodic points against CPU time per point, rtol 1e-6 "
+        "... 1e-12 from left to right, every model and every path of the dead zone.*",
+    ]
 
 
 def _attractors_section(rows: list[dict[str, Any]], res: Resolution) -> list[str]:
@@ -1005,8 +1046,8 @@ def _differences(
         f"For log a1 = 60 at 1.05: {_rel(err60)} against the paper's 3.5 %.",
         f"- **Wavelet bands**: ours are ({h_dz[0]:.3f}, {h_dz[1]:.3f}) for the dead zone and ({h_60[0]:.3f}, "
         f"{h_60[1]:.3f}) for log a1 = 60 against the paper's (0.082, 0.657) and (0.167, 0.669); the upper "
-        "ends stop where the forcing line's spread in the complex Morlet transform begins (the paper gives "
-        "neither its wavelet's width nor its threshold).",
+        "ends are where the power falls below a quarter of the band's largest, the forcing lines left out by "
+        "their measured leakage (the paper gives neither its wavelet's width nor its threshold).",
         "- **Cost**: with the paper's algorithm (two trajectories renormalised every period, rtol 1e-8) one "
         f"point costs {1e3 * pa_dz['per_point']:.1f} ms for the dead zone and "
         f"{1e3 * pa_log['per_point']:.1f} "

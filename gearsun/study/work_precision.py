@@ -32,6 +32,17 @@ from gearsun.results import short_repr
 RTOLS = (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 #: The paper's algorithm: two trajectories, eq. (11), 200 + 300 periods.
 PAPER_ALGORITHM = {"method": "benettin", "early_stop": False, "transient": 200, "average": 300}
+#: Every model and every path of the dead zone: (model, dead-zone path).
+CASES = (
+    (Backlash.deadzone(), "basis"),
+    (Backlash.deadzone(), "flight"),
+    (Backlash.deadzone(), "integrate"),
+    (Backlash.cubic(), "basis"),
+    (Backlash.modcubic(), "basis"),
+    (Backlash.log(60.0), "basis"),
+    (Backlash.log(685.0), "basis"),
+    (Backlash.log(6980.0), "basis"),
+)
 #: A point is periodic (its error is measured) when its reference exponent is below this.
 PERIODIC_BELOW = -1e-3
 
@@ -183,3 +194,32 @@ def work_precision_figure(results: Sequence[WorkPrecision], path: str | Path | N
     ax.legend(fontsize=7, frameon=False, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.set_title("work-precision: rtol 1e-6 ... 1e-12 (left to right)", fontsize=9)
     return plots.finish(fig, path)
+
+
+def study_work_precision(
+    n_points: int = 100, rtols: Sequence[float] = RTOLS, seed: int = 0, **lyapunov_options: Any
+) -> list[WorkPrecision]:
+    """:func:`work_precision` of every case of :data:`CASES` on the same random points."""
+    return [
+        work_precision(m, n_points=n_points, rtols=rtols, seed=seed, dead_zone=path, **lyapunov_options)
+        for m, path in CASES
+    ]
+
+
+def one_integrator_ratio(results: Sequence[WorkPrecision], rtol: float = 1e-8) -> dict[str, float]:
+    """Cost per point at ``rtol`` of the dead zone integrated throughout (one
+    general-purpose integrator, as the paper had) and by its closed forms,
+    each against log a1 = 685: the paper's 41,000 s / 10,000 s is 4.1."""
+    by = {wp.label: wp for wp in results}
+
+    def cost(label: str) -> float:
+        wp = by[label]
+        return float(wp.seconds[int(np.argmin(np.abs(np.log(wp.rtols / rtol))))])
+
+    log = cost("log(a1=685)")
+    return {
+        "rtol": rtol,
+        "integrate_over_log685": cost("deadzone (integrate)") / log,
+        "basis_over_log685": cost("deadzone (basis)") / log,
+        "paper": 41000.0 / 10000.0,
+    }
