@@ -224,12 +224,12 @@ def reproduce(
             (
                 "what explains the differences: probes of the chaotic zones, the paper's algorithm, "
                 "work-precision",
-                2.0 + 0.5 * res.work_precision_points,
+                2.0 + 4.4 * res.work_precision_points,
                 False,
             ),
             (
                 "beyond the paper: continuation, the folds of each model, attractors by initial state",
-                9.0 + 0.25 * res.attractor_grid**2,
+                9.0 + 0.33 * res.attractor_grid**2,
                 False,
             ),
             ("report.md", 0.0, False),
