@@ -18,7 +18,7 @@ from gearsun.lyapunov import _check_eps0, lyapunov_settings
 from gearsun.params import Backlash, ModelParams, map_axes, model_at
 from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.store import open_store, swept_base
-from gearsun.sweep import resolve_workers, run_chunks
+from gearsun.sweep import failure_lines, resolve_workers, run_chunks
 
 #: Status of points whose chunk failed twice (its worker died, or it raised).
 WORKER_FAILED = -100
@@ -264,10 +264,7 @@ def lyapunov_map(
         out["seconds"][chunk] = res["seconds"].reshape(shape)
         status[chunk] = res["status"].reshape(shape)
         periods[chunk] = res["periods_done"].reshape(shape)
-    messages = tuple(
-        f"chunk {f.index} ({y_name} rows {rows[f.index][0]}-{rows[f.index][-1]}): {f.message}"
-        for f in failures
-    )
+    messages = tuple(failure_lines(failures, lambda i: f"{y_name} rows {rows[i][0]}-{rows[i][-1]}"))
     return LyapunovMap(
         backlash=backlash,
         base=base,

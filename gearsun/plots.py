@@ -64,6 +64,11 @@ def _fig_ax(ax: Any, figsize: tuple[float, float]) -> tuple[Any, Any]:
     return _pyplot().subplots(figsize=figsize)
 
 
+def xdot_ylabel(ax: Any, text: str = r"$\dot{x}$") -> None:
+    """The x' axis label, upright: rotated, the dot over the x reads as "·x"."""
+    ax.set_ylabel(text, rotation=0, labelpad=14)
+
+
 def panel_letter(ax: Any, letter: str) -> None:
     """The paper's bold panel letter at the top left, outside the axes."""
     ax.text(-0.12, 1.04, letter, transform=ax.transAxes, fontsize=12, fontweight="bold", va="bottom")
@@ -118,7 +123,7 @@ def trajectory_figure(traj: Trajectory, path: str | Path | None = None) -> Any:
     p = traj.params
     ax_t.set_title(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
     ax_p.set_xlabel("$x$")
-    ax_p.set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)  # upright: rotated, the dot reads as "·x"
+    xdot_ylabel(ax_p)
     ax_p.set_title("phase portrait")
     ax_p.legend(loc="best", fontsize=8)
     return finish(fig, path)
@@ -299,7 +304,7 @@ def poincare_figure(
             label += f", $D_2$ = {d.value:.3f} ± {d.uncertainty:.3f}"
         ax.plot(s.points[:, 0], s.points[:, 1], ".", ms=1.2, color=c, label=label)
     ax.set_xlabel("$x$")
-    ax.set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)  # upright: rotated, the dot reads as "·x"
+    xdot_ylabel(ax)
     p = sections[0].params
     ax.set_title(rf"$\omega$={p.omega:g}, $F_e$={p.f_e:g}", loc="right", fontsize=9)
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.14), fontsize=7, markerscale=6, frameon=False)
@@ -527,7 +532,7 @@ def basin_figure(bmap: Any, path: str | Path | None = None) -> Any:
         handles.append(Patch(color=colors[0], label="unstable orbit"))
     ax.legend(handles=handles, fontsize=7, loc="upper right")
     ax.set_xlabel("$x_0$")
-    ax.set_ylabel(r"$\dot{x}_0$", rotation=0, labelpad=14)
+    xdot_ylabel(ax, r"$\dot{x}_0$")
     p = bmap.params
     ax.set_title(rf"basins of attraction, {bmap.backlash.name}, $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
     return finish(fig, path)

@@ -196,7 +196,7 @@ def run_chunks(
 
     try:
         if executor is None:
-            _run_owned_pool(fn, tasks, pending, min(n_workers, max(1, len(pending))), finished, failures)
+            _run_owned_pool(fn, tasks, pending, resolve_workers(n_workers, len(pending)), finished, failures)
         else:
             left = _run_on_executor(fn, tasks, pending, executor, finished, failures)
             if left:
@@ -205,7 +205,7 @@ def run_chunks(
                     "run on a process pool of the sweep's own",
                     stacklevel=2,
                 )
-                _run_owned_pool(fn, tasks, left, min(n_workers, len(left)), finished, failures)
+                _run_owned_pool(fn, tasks, left, resolve_workers(n_workers, len(left)), finished, failures)
     finally:
         bar.close()
     return results, failures

@@ -251,16 +251,21 @@ def test_sliced_wasserstein_distance_of_sections():
 
 
 def test_the_band_of_the_harmonics_over_several_windows():
-    from gearsun import Backlash, ModelParams
-    from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram
+    from gearsun import Backlash, InputError, ModelParams
+    from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram, spectrogram_windows
 
     p = ModelParams.paper()
-    sc = harmonic_band_scatter(p, Backlash.deadzone(), windows=3, window=100, transient=200, n=512)
+    grams = spectrogram_windows(p, Backlash.deadzone(), 3, window=100, transient=200, n=512)
+    sc = harmonic_band_scatter(grams)
     assert len(sc["bands"]) == 3 and sc["lower_std"] >= 0 and sc["upper_std"] >= 0
     # the first window of the one continuous run is the spectrogram of that window
     alone = spectrogram(p, Backlash.deadzone(), window=100, transient=200, n=512).harmonic_band()
     assert sc["bands"][0] == pytest.approx(list(alone), rel=1e-9)
     assert sc["lower"] == pytest.approx(np.mean([b[0] for b in sc["bands"]]))
+    # each later window starts where the one before ends
+    assert grams[1].t[0] == pytest.approx(grams[0].t[0] + 100 * p.period)
+    with pytest.raises(InputError):
+        harmonic_band_scatter(grams[:1])
 
 
 # -- omega1: an honest uncertainty, the upper edge's cause ------------------------------

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -339,6 +340,29 @@ def spectrogram(
     The solution is integrated at 64 samples per period and resampled to the
     n uniform samples by a cubic spline.
     """
+    return spectrogram_windows(
+        params, backlash, 1, window, n, transient, wavelet, f_min, f_max, n_freqs, rtol, atol
+    )[0]
+
+
+def spectrogram_windows(
+    params: ModelParams,
+    backlash: Backlash,
+    windows: int,
+    window: int = 400,
+    n: int = 2**11,
+    transient: int = 200,
+    wavelet: str = "cmor1.5-1.0",
+    f_min: float = 0.01,
+    f_max: float | None = None,
+    n_freqs: int = 160,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> list[Spectrogram]:
+    """The spectrograms (as :func:`spectrogram` makes them) of ``windows``
+    consecutive windows of ``window`` periods of one run after ``transient``:
+    the motion goes on from one window to the next, it is not restarted."""
+    windows = _validate.count("windows", windows, minimum=1, maximum=100)
     window = _validate.count("window", window, minimum=2)
     n = _validate.count("n", n, minimum=64, maximum=2**22)
     n_freqs = _validate.count("n_freqs", n_freqs, minimum=2, maximum=4096)
@@ -352,9 +376,18 @@ def spectrogram(
             f"wavelet must be a continuous PyWavelets wavelet (e.g. cmor1.5-1.0, gaus1, "
             f"cgau2), got {wavelet!r}"
         ) from None
-    t_fine, x_fine = _window_samples(params, backlash, transient, window, rtol, atol)
-    settings = {"window": window, "transient": transient, "rtol": rtol, "atol": atol}
-    return _spectrogram_of(params, backlash, t_fine, x_fine, n, wavelet, f_min, f_max, n_freqs, settings)
+    t_all, x_all = _window_samples(params, backlash, transient, windows * window, rtol, atol)
+    per = window * _FINE_SAMPLES
+    out = []
+    for k in range(windows):
+        sl = slice(k * per, (k + 1) * per + 1)
+        settings = {"window": window, "transient": transient + k * window, "rtol": rtol, "atol": atol}
+        out.append(
+            _spectrogram_of(
+                params, backlash, t_all[sl], x_all[sl], n, wavelet, f_min, f_max, n_freqs, settings
+            )
+        )
+    return out
 
 
 def _spectrogram_of(
@@ -386,36 +419,15 @@ def _spectrogram_of(
     return Spectrogram(params, backlash, t, x, freqs, power, st_t + t[0], st_f, st_s, settings)
 
 
-def harmonic_band_scatter(
-    params: ModelParams,
-    backlash: Backlash,
-    windows: int = 4,
-    window: int = 400,
-    transient: int = 200,
-    **kw: Any,
-) -> dict[str, Any]:
-    """The band of the harmonics (:meth:`Spectrogram.harmonic_band`) over
-    ``windows`` consecutive windows of ``window`` periods after ``transient``:
-    each window's band, and the mean and standard deviation of each edge (a
-    chaotic motion's band is read from a finite-time sample). ``kw`` go to
-    :func:`spectrogram`."""
-    windows = _validate.count("windows", windows, minimum=2, maximum=100)
-    window = _validate.count("window", window, minimum=2)
-    transient = _validate.count("transient", transient, minimum=0)
-    n = _validate.count("n", kw.pop("n", 2**11), minimum=64, maximum=2**22)
-    wavelet = kw.pop("wavelet", "cmor1.5-1.0")
-    rtol, atol = kw.pop("rtol", 1e-9), kw.pop("atol", 1e-11)
-    if kw:
-        raise InputError(f"unknown option(s): {', '.join(sorted(kw))}")
-    # one run through all the windows (the motion goes on, it is not restarted)
-    t_all, x_all = _window_samples(params, backlash, transient, windows * window, rtol, atol)
-    per = window * _FINE_SAMPLES
-    bands = []
-    for k in range(windows):
-        sl = slice(k * per, (k + 1) * per + 1)
-        settings = {"window": window, "transient": transient + k * window, "rtol": rtol, "atol": atol}
-        sg = _spectrogram_of(params, backlash, t_all[sl], x_all[sl], n, wavelet, 0.01, None, 160, settings)
-        bands.append(sg.harmonic_band())
+def harmonic_band_scatter(grams: Sequence[Spectrogram]) -> dict[str, Any]:
+    """The band of the harmonics (:meth:`Spectrogram.harmonic_band`) of each of
+    ``grams`` (e.g. consecutive windows of one run, :func:`spectrogram_windows`),
+    and the mean and standard deviation of each edge: a chaotic motion's
+    band is read from a finite-time sample."""
+    if len(grams) < 2:
+        raise InputError(f"a scatter needs at least two spectrograms, got {len(grams)}")
+    bands = [sg.harmonic_band() for sg in grams]
+    windows = len(bands)
     lo, hi = np.array(bands).T
     return {
         "bands": [list(b) for b in bands],

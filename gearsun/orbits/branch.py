@@ -23,9 +23,8 @@ from gearsun.orbits.shooting import (
     StroboscopicMap,
     check_model,
     check_newton,
-    least_period,
+    find_orbit,
     multipliers,
-    newton,
     solver_options,
     state_guess,
 )
@@ -763,17 +762,9 @@ def continuation(
     }
     has_kinks = backlash.model in ("deadzone", "modcubic")
     with StroboscopicMap(base, backlash, parameter, period, options) as fmap:
-        if z_guess is None:
-            z0 = fmap(np.zeros(2), p0, periods=transient)[0] if transient else np.zeros(2)
-        else:
-            z0 = z_guess
-        z, _, _, _ = newton(fmap, z0, p0, tol)
-        least = least_period(fmap, z, p0, tol)
-        if least < fmap.period:
-            # the orbit found has a shorter period: the branch is that orbit's
-            fmap.period = least
+        z = find_orbit(fmap, p0, z_guess, transient, tol)[0]
+        if fmap.period < period:  # the orbit found has a shorter period: the branch is that orbit's
             settings["period_asked"] = period
-            z, _, _, _ = newton(fmap, z, p0, tol)
         u0 = np.array([z[0], z[1], p0])
         c = _Continuer(fmap, (lo, hi), tol, has_kinks)
         t0 = c.tangent(c.jacobian(u0)[2], None, float(direction or 1))

@@ -261,6 +261,30 @@ def least_period(fmap: StroboscopicMap, z: np.ndarray, value: float, tol: float)
     return k
 
 
+def find_orbit(
+    fmap: StroboscopicMap,
+    value: float,
+    guess: np.ndarray | None,
+    transient: int,
+    tol: float,
+    max_iter: int = 30,
+) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """A periodic orbit of ``fmap`` at the parameter ``value``: Newton from
+    ``guess``, or (None) from the state reached after ``transient`` periods
+    from rest.  An orbit whose least period divides the map's k is refined
+    at that period, and ``fmap.period`` set to it.  Returns (z, monodromy,
+    residual, iterations)."""
+    if guess is None:
+        guess = fmap(np.zeros(2), value, periods=transient)[0] if transient else np.zeros(2)
+    z, m, r, it = newton(fmap, guess, value, tol, max_iter)
+    least = least_period(fmap, z, value, tol)
+    if least < fmap.period:
+        fmap.period = least
+        z, m, r, more = newton(fmap, z, value, tol, max_iter)
+        it += more
+    return z, m, r, it
+
+
 def solver_options(rtol: float, atol: float) -> _core.SolverOptions:
     """The integrator settings of the shooting (tight: Newton converges to
     what the flow resolves)."""
@@ -315,14 +339,8 @@ def periodic_orbit(
     z0 = state_guess(guess) if guess is not None else None
     asked = period
     with StroboscopicMap(params, backlash, "omega", period, options) as fmap:
-        if z0 is None:
-            z0 = fmap(np.zeros(2), params.omega, periods=transient)[0] if transient else np.zeros(2)
-        z, m, r, it = newton(fmap, z0, params.omega, tol, max_iter)
-        period = least_period(fmap, z, params.omega, tol)
-        if period < asked:
-            fmap.period = period
-            z, m, r, more = newton(fmap, z, params.omega, tol, max_iter)
-            it += more
+        z, m, r, it = find_orbit(fmap, params.omega, z0, transient, tol, max_iter)
+        period = fmap.period
     settings = {"tol": tol, "rtol": rtol, "atol": atol, "period_asked": asked}
     return Orbit(z, period, "omega", params.omega, m, r, it, params, backlash, settings)
 

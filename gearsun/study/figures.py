@@ -104,7 +104,7 @@ def fig8(sections: dict[float, tuple[list[Any], list[Any]]], path: str | Path) -
             ax.set_xlabel("$x$")
             plots.panel_letter(ax, "abcdefghij"[k])
             k += 1
-        row[0].set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)
+        plots.xdot_ylabel(row[0])
         for ax in row[1:]:
             ax.sharex(row[0])
             ax.sharey(row[0])
@@ -177,7 +177,7 @@ def zone_figure(
     ax_b.plot([], [], "x", color="k", label=r"minima ($\dot{x}$ = 0, $-$ to $+$)")
     ax_b.axhline(0.0, color="0.6", lw=0.5)
     ax_b.set_xlabel("$x$")
-    ax_b.set_ylabel(r"$\dot{x}$", rotation=0, labelpad=12)  # upright: rotated, the dot reads as "·x"
+    plots.xdot_ylabel(ax_b)
     ax_b.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7, frameon=False)
     colors = plots.model_colors(labels)
     for scan, model, c in zip(scans, labels, colors, strict=True):

@@ -219,7 +219,7 @@ class A1Fit:
 
     def a1_for_error(self, error: float) -> float:
         """The a1 at which omega1 is ``error`` (relative) below the asymptote: c (1 - e) / e."""
-        return self.half * (1.0 - error) / error
+        return self.a1_below(error, absolute=False)[0]
 
     def a1_below(self, distance: float, absolute: bool = True) -> tuple[float, float]:
         """The a1 at which omega1 lies ``distance`` below the asymptote, and its

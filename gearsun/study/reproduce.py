@@ -20,7 +20,7 @@ import numpy as np
 from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
 from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
-from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram, spectrum, wavelet_bandwidth
+from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
@@ -296,15 +296,13 @@ def reproduce(
     steps.next()
     bands, grams = {}, []
     for model in (DEADZONE, LOG60, Backlash.log(370.0), LOG685):
-        sg = spectrogram(p105, model, window=400, n=res.wavelet_n)
+        # the figure's window and the four after it, of one run
+        sg, *later = spectrogram_windows(p105, model, 5, window=400, n=res.wavelet_n)
         grams.append(sg)
         bands[model.name] = {
             "harmonic": sg.harmonic_band(),
             "ten_percent": sg.active_band(),
-            # the same band over four later windows: its scatter
-            "scatter": harmonic_band_scatter(
-                p105, model, windows=4, window=400, transient=600, n=res.wavelet_n
-            ),
+            "scatter": harmonic_band_scatter(later),
         }
     paper_figures.fig6(grams, figs / "fig6.png")
     numbers["wavelet_bands"] = bands

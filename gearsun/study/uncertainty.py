@@ -11,6 +11,7 @@ models can be called significant or not.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,23 @@ from gearsun.params import Backlash, ModelParams
 SIGNIFICANCE = 2.0
 
 
+def _over_starts(
+    params: ModelParams,
+    backlash: Backlash,
+    starts: int,
+    offset: float,
+    options: dict[str, Any],
+    measure: Callable[[Any], float],
+) -> np.ndarray:
+    """``measure`` of :func:`gearsun.lyapunov`'s result from each of ``starts``
+    initial states x0 = k * ``offset``, v0 = 0, k = 0..starts-1."""
+    if starts < 2:
+        raise InputError(f"starts must be at least 2 to measure a scatter, got {starts}")
+    return np.array(
+        [measure(lyapunov(params, backlash, x0=k * offset, v0=0.0, **options)) for k in range(starts)]
+    )
+
+
 def exponent_scatter(
     params: ModelParams, backlash: Backlash, starts: int = 6, offset: float = 1e-4, **options: Any
 ) -> dict[str, Any]:
@@ -37,11 +55,7 @@ def exponent_scatter(
     finite-time samples of the same attractor, and the scatter is the
     uncertainty of any one of them.
     """
-    if starts < 2:
-        raise InputError(f"starts must be at least 2 to measure a scatter, got {starts}")
-    values = np.array(
-        [lyapunov(params, backlash, x0=k * offset, v0=0.0, **options).value for k in range(starts)]
-    )
+    values = _over_starts(params, backlash, starts, offset, options, lambda r: r.value)
     return {
         "mean": float(np.mean(values)),
         "std": float(np.std(values, ddof=1)),
@@ -78,14 +92,8 @@ def kaplan_yorke_scatter(
     """The Kaplan-Yorke dimension from the exponent spectrum (tangent method),
     its mean and standard deviation over the starts of :func:`exponent_scatter`
     (``options`` go to :func:`gearsun.lyapunov`; the method is the tangent one)."""
-    if starts < 2:
-        raise InputError(f"starts must be at least 2 to measure a scatter, got {starts}")
     opts = {**options, "method": "tangent", "spectrum": True}
-    dims = []
-    for k in range(starts):
-        r = lyapunov(params, backlash, x0=k * offset, v0=0.0, **opts)
-        dims.append(kaplan_yorke(r.spectrum))
-    values = np.array(dims)
+    values = _over_starts(params, backlash, starts, offset, opts, lambda r: kaplan_yorke(r.spectrum))
     return {"value": float(values.mean()), "std": float(values.std(ddof=1)), "values": values.tolist()}
 
 
