@@ -212,6 +212,7 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
         512,
         attractor_grid=4,
         work_precision_points=3,
+        d2_points=2000,
     )
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
@@ -231,6 +232,18 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     dist = [r["distance"] for r in numbers["folds"]["log"]]
     assert all(a > b for a, b in itertools.pairwise(dist)) and dist[-1] < 1e-4
     assert "## Beyond the paper: periodic orbits by continuation" in text
+    # every disagreement with its measured test, and the zone's edges with their causes
+    for phrase in (
+        "**The second zone's start**",
+        "**Separation times**",
+        "**The block at omega > 1.955",
+        "What opens and closes the zone",
+        "one common set of radii",
+    ):
+        assert phrase in text, phrase
+    causes = numbers["a1_study"]["edge_causes"]
+    assert causes and all(c["extrema_inside"] > c["extrema_below"] for c in causes)
+    assert numbers["probes"]["paper_algorithm"]["deadzone"]["points"] == 3
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     assert again.exists()

@@ -386,9 +386,9 @@ class A1Study:
     """omega1(a1) by both readings, their eq. (12) fits and where the 2T zone closes.
 
     ``points``: one dict per a1 (its zone's edges and pieces, the jump, the
-    scan); ``zone_fit``: eq. (12) fitted to the zone edge that follows the
-    paper's curve (``zone_edge``: "lower" or "upper"; None with fewer than
-    three a1 that have a zone); ``other_edge_fit``: the same for the other
+    scan); ``zone_fit``: eq. (12) fitted to the zone edge that is the
+    paper's omega1 (``zone_edge``: "lower", see :func:`optimize_a1`; None
+    with fewer than three a1 that have a zone); ``other_edge_fit``: the same for the other
     edge; ``jump_fit``: the amplitude-jump reading; ``closes``: the a1
     bracket in which the zone disappears (None if every a1 had one or none).
     """
@@ -608,8 +608,14 @@ def optimize_a1(
     """omega1 for each a1 of the log model by both readings, the fits of eq. (12)
     and (``closing``) the a1 at which the 2T zone disappears.
 
-    The zone edge that is the paper's omega1 is the one closer (RMS over the
-    a1 that have a zone) to the paper's own eq. (12).
+    The paper's omega1 is the zone's lower edge, by what happens there: it is
+    where the 2T motion begins along the diagram as omega rises (the paper's
+    definition, the last frequency "in which a 2T-periodic solution does not
+    appear"), and the only edge that moves with a1 over the whole range:
+    above a1 of about 100 the upper edge is the primary resonance's fold,
+    within 0.002 of the same amplitude jump for every a1
+    (:mod:`gearsun.study.zone_edges` measures both). Each edge's RMS
+    distance from the paper's eq. (12) is kept as a check, not as the rule.
     """
     values = _validate.grid("a1_values", a1_values, positive=True)
     base = base if base is not None else ModelParams.paper()
@@ -632,8 +638,7 @@ def optimize_a1(
             if len(pts) >= 3
             else None
         )
-    edge = min(distance, key=lambda k: distance[k])
-    other = "upper" if edge == "lower" else "lower"
+    edge, other = "lower", "upper"
     s = {**_SETTINGS, **{k: v for k, v in options.items() if k in _SETTINGS}}
     settings = {
         **s,

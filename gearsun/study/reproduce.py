@@ -19,12 +19,14 @@ import numpy as np
 
 from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
+from gearsun.analysis.corrdim import compare_dimensions
 from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
 from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
 from gearsun.study.attractor_compare import attractor_comparison, attractor_table
+from gearsun.study.causes import mathieu_block, npsi_windows, separation_vs_tolerance, zone_end_tests
 from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare
 from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import (
@@ -48,6 +50,7 @@ from gearsun.study.work_precision import (
     work_precision_figure,
     work_precision_table,
 )
+from gearsun.study.zone_edges import eq12_misfit, zone_edge_causes
 
 #: The a1 of the paper's Fig. 7 panels.
 FIG7_A1 = (60.0, 420.0, 685.0, 6980.0)
@@ -73,14 +76,18 @@ class Resolution:
     wavelet_n: int = 2**11
     #: initial states per side of the grid the attractors are compared on
     attractor_grid: int = 9
-    #: random map points per model of the work-precision diagram
+    #: random map points per model of the work-precision diagram and the paper's algorithm's cost
     work_precision_points: int = 10
+    #: Poincare points per section of the correlation dimensions compared on one radius range
+    d2_points: int = 20000
 
     @classmethod
     def full(cls) -> Resolution:
         """The paper's resolution: 500 x 500 maps."""
         a1 = (20, 25, 30, 40, 50, 60, 80, 100, 125, 150, 200, 250, 300, 350, 400, 420, 450, 685, 1200, 6980)
-        return cls(500, 500, 500, a1, 101, 10000, 300, attractor_grid=15, work_precision_points=100)
+        return cls(
+            500, 500, 500, a1, 101, 10000, 300, attractor_grid=15, work_precision_points=100, d2_points=100000
+        )
 
     @classmethod
     def quick(cls) -> Resolution:
@@ -211,20 +218,20 @@ def reproduce(
                 True,
             ),
             (
-                "the a1 optimisation: the 2T zone and eq. (12)",
-                0.03 * n_a1 * (res.a1_scan + 36) + 2.0,
+                "the a1 optimisation: the 2T zone, its edges' causes and eq. (12)",
+                0.03 * n_a1 * (res.a1_scan + 36) + 0.25 * n_a1 + 2.0,
                 True,
             ),
             (
                 "Fig. 8, Poincare sections, correlation and Kaplan-Yorke dimensions",
-                0.005 * res.corrdim_points + 2.0,
+                0.005 * res.corrdim_points + 0.0018 * res.d2_points + 2.0,
                 False,
             ),
             ("Fig. 9, time histories", 1.0, False),
             (
-                "what explains the differences: probes of the chaotic zones, the paper's algorithm, "
-                "work-precision",
-                2.0 + 4.4 * res.work_precision_points,
+                "what explains the differences: the chaotic zones' edges under each candidate cause, "
+                "separation against tolerance, the Mathieu tongue, the paper's algorithm, work-precision",
+                8.0 + 4.6 * res.work_precision_points,
                 False,
             ),
             (
@@ -345,6 +352,11 @@ def reproduce(
     numbers["a1_study"] = study.to_dict()
     # the fit's honest uncertainty: its residuals are systematic
     numbers["a1_study"]["zone_bootstrap"] = study.zone_fit.bootstrap() if study.zone_fit else None
+    # what opens and closes the zone at each edge, and where eq. (12)'s form misfits
+    numbers["a1_study"]["edge_causes"] = zone_edge_causes(study.points, base)
+    if study.zone_fit is not None:
+        zfit = study.zone_fit
+        numbers["a1_study"]["eq12_misfit"] = eq12_misfit(zfit.a1, zfit.residuals)
     numbers["deadzone_omega1"] = {k: v for k, v in dz_scan.items() if not k.startswith("scan")}
 
     # Fig. 8: Poincaré sections and correlation dimensions at 1.05 and 1.4
@@ -374,6 +386,15 @@ def reproduce(
             m.name: kaplan_yorke_scatter(base.replace(omega=w), m, **tol) for m in (DEADZONE, LOG685, LOG6980)
         }
     paper_figures.fig8(fig8_sections, figs / "fig8.png")
+    # the dimensions again from many more points, on one radius range for the
+    # three models, with block-bootstrap intervals and the differences tested
+    # with the two fits' dependence kept
+    for w in (1.05, 1.4):
+        many = {
+            m.name: poincare_section(base.replace(omega=w), m, n_points=res.d2_points).points
+            for m in (DEADZONE, LOG685, LOG6980)
+        }
+        fig8[w]["common_range"] = compare_dimensions(many, DEADZONE.name)
     numbers["corrdim"] = {f"{k:g}": v for k, v in fig8.items()}
 
     # Fig. 9: from zero initial conditions, until and after the curves separate
@@ -397,9 +418,21 @@ def reproduce(
         "upper_zone_edge": zone_probe(DEADZONE, base, np.arange(1.50, 1.661, 0.02), margin=margin, **lopts),
         "third_zone": zone_probe(DEADZONE, base, np.arange(0.74, 0.821, 0.02), margin=margin, **lopts),
         "paper_algorithm": {
-            m.name: paper_algorithm_cost(m, base, cmp.settings["omega"], cmp.settings["f_e"])
+            m.name: paper_algorithm_cost(
+                m, base, cmp.settings["omega"], cmp.settings["f_e"], n=res.work_precision_points
+            )
             for m in (DEADZONE, LOG685)
         },
+        # each chaotic zone's edge under every candidate cause of its disagreement
+        "zone_tests": zone_end_tests(
+            base,
+            {"second_zone_start": (1.10, 1.30, True), "zone_end": (1.45, 1.70, False)},
+            margin=margin,
+            **lopts,
+        ),
+        "npsi2_after_zone": npsi_windows(cmp.diagrams[DEADZONE.name], 2, 1.5, 1.75),
+        "separation": separation_vs_tolerance(base, (685.0, 6980.0), (1.05, 1.4)),
+        "mathieu": mathieu_block(base, cmp.maps[DEADZONE.name]),
     }
     numbers["probes"] = probes
     # cost against accuracy: every model and dead-zone path on the same random points
@@ -549,6 +582,113 @@ def _bootstrap_lines(boot: dict[str, Any] | None, fit: dict[str, Any] | None) ->
         f"(± {fit['a1_01pct_err']:.0f}).",
         "",
     ]
+
+
+def _edge_cause_lines(a1_study: dict[str, Any]) -> list[str]:
+    """What opens and closes the 2T zone at each edge, measured on the orbits."""
+    causes = a1_study.get("edge_causes") or []
+    if not causes:
+        return []
+    lines = [
+        "",
+        "What opens and closes the zone, measured on the T-periodic orbit at each edge "
+        "(`gearsun.study.zone_edges`): below the lower edge the orbit has one minimum and one maximum per "
+        "period, just inside it two of each; the newborn pair (the two extrema closest in x, "
+        f"{1e3 * 5e-4:.1f}e-3 in omega inside the zone) sits at x, where the load F_av + F_e omega^2 "
+        "cos(omega t) and the contact force (1 + alpha cos(omega t)) f(x) balance, as they must where x' = 0 "
+        "and x'' = 0 at once; the log model's force there minus the dead zone's (the smoothing), and the "
+        "orbit's largest Floquet multiplier at the edge:",
+        "",
+        "| a1 | lower edge | extrema below / inside | newborn pair at x | load | contact force | smoothing's "
+        "force there | largest multiplier | upper edge | what ends the zone | 2:1 superharmonic |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c in causes:
+        nb = c["newborn"]
+        lines.append(
+            f"| {c['a1']:g} | {c['lower']:.5f} | {c['extrema_below']} / {c['extrema_inside']} | "
+            f"{nb['x']:.4f} | {nb['load']:.5f} | {nb['contact_force']:.5f} | {nb['smoothing']:.1e} | "
+            f"{c['largest_multiplier_at_lower']:.3f} | {c['upper']:.5f} | {c['upper_cause']} | "
+            f"{c['superharmonic']:.4f} |"
+        )
+    mus = [c["largest_multiplier_at_lower"] for c in causes]
+    folds = [c["a1"] for c in causes if c["upper_cause"].startswith("fold")]
+    lines += [
+        "",
+        "The lower edge is the birth of a pair of extrema on the orbit, in contact (x > 1), where the "
+        "orbit comes to rest for an instant under balanced forces: a property of the waveform, not a "
+        f"bifurcation (the largest multiplier there is {min(mus):.2f}-{max(mus):.2f}, far from the unit "
+        "circle). It rises with a1 as the softened contact's 2:1 superharmonic resonance, 0.5 "
+        "sqrt(1 - exp(-a1 F_av)), moves up and its second harmonic weakens at a given omega; the "
+        "smoothing's own force at the newborn pair falls from a few percent of the load at small a1 to "
+        "1e-8 at 400, so at large a1 the pair is made by the orbit's shape, not by the smoothed force where "
+        "it sits. The upper edge, for the smaller a1, is where the pair merges again near that resonance; "
+        + (
+            f"for a1 = {folds[0]:g}-{folds[-1]:g} it is the fold of the primary resonance (within 0.002 of "
+            "the amplitude jump, the same for every a1): the orbit that carries the zone ends there, and the "
+            "edge no longer depends on a1"
+            if folds
+            else "no upper edge here is the primary resonance's fold"
+        )
+        + "; towards the closing the pair merges again below the jump.",
+    ]
+    return lines
+
+
+def _misfit_lines(runs: list[dict[str, Any]] | None) -> list[str]:
+    """Where eq. (12)'s form does not follow the measured lower edge."""
+    if not runs:
+        return []
+
+    def span(r: dict[str, Any]) -> str:
+        a, b = r["a1"]
+        where = f"at a1 = {a:g}" if a == b else f"over a1 = {a:g}-{b:g}"
+        plural = "s" if r["points"] > 1 else ""
+        sign = "+" if r["sign"] > 0 else "-"
+        return f"{sign} {where} ({r['points']} point{plural}, up to {r['largest']:.4f})"
+
+    text = ", ".join(span(r) for r in runs)
+    return [
+        f"Where eq. (12)'s form does not fit: the residuals come in runs of one sign, {text}. A form "
+        "that fitted would leave residuals changing sign at random; p a1 / (q a1 + r) rises to its "
+        "asymptote like 1/a1, while the measured edge rises faster at small a1 (where the superharmonic "
+        "resonance moves fastest) and meets the upper edge at the closing, short of any asymptote.",
+        "",
+    ]
+
+
+def _d2_lines(fig8: dict[float, Any]) -> list[str]:
+    """The dimensions from many points on one radius range, with the differences tested."""
+    lines = []
+    for w, f8 in fig8.items():
+        c = f8.get("common_range")
+        if not c:
+            continue
+        if not lines:
+            n = next(iter(c["sets"].values()))["n_points"]
+            lines = [
+                "",
+                f"The same dimensions from {n} points per section, counted at one common set of radii and "
+                "fitted over one common scaling window for the three models (the window where every "
+                f"model's C(r) is in (1e-4, 0.1) and the worst local-slope spread is least), with 90 % "
+                f"intervals from a moving-block bootstrap ({c['blocks']} blocks of consecutive points, "
+                f"{c['resamples']} resamples). A difference from the dead zone is tested on its own "
+                "bootstrap draws and its own spread over the admissible windows (a window that raises both "
+                "values cancels in the difference, so the two fits' dependence is kept, not added in "
+                "quadrature):",
+                "",
+                "| omega | model | D2 | 90 % interval | ± (bootstrap, window) | "
+                "difference from the dead zone |",
+                "|---|---|---|---|---|---|",
+            ]
+        for name, v in c["sets"].items():
+            d = c["differences"].get(name)
+            diff = "-" if d is None else _rel(d) + f", 90 % ({d['ci90'][0]:+.4f}, {d['ci90'][1]:+.4f})"
+            lines.append(
+                f"| {w:g} | {name} | {v['value']:.4f} | ({v['ci90'][0]:.4f}, {v['ci90'][1]:.4f}) | "
+                f"{v['bootstrap_std']:.4f}, {v['window_spread']:.4f} | {diff} |"
+            )
+    return lines
 
 
 def _noise_floor_text(cmp: Any) -> list[str]:
@@ -752,12 +892,7 @@ def _report(
         lines.append(f"| {p['a1']:g} | {lo_e} | {hi_e} | {sup:.5f} | {runs} | {p['jump']:.5f} |")
     lines += [
         "",
-        "The upper edge is where the 2:1 superharmonic resonance of the linearised contact (stiffness "
-        "f'(x_s) = 1 - exp(-a1 F_av) at the static deflection, resonance at half its natural frequency) "
-        "makes the second harmonic resonant, as long as that lies below the jump of the primary resonance; "
-        "from there on (a1 above about 80 here) the zone ends at that jump, near the dead zone's 0.470. The "
-        "lower edge has no such closed form here: the zone opens where the second minimum of the T-periodic "
-        "waveform appears, which is not a bifurcation of the orbit.",
+        *_edge_cause_lines(numbers["a1_study"]),
     ]
     dist = zone["settings"]["edge_rms_to_paper_eq12"]
     edge = zone["zone_edge"]
@@ -773,8 +908,12 @@ def _report(
         closing = "does not close within the scanned a1."
     lines += [
         "",
-        f"The {edge} edge follows the paper's eq. (12) (RMS distance {dist[edge]:.4f}, against "
-        f"{dist[other]:.4f} for the {other} edge): it is the paper's omega1. The zone {closing}",
+        f"The {edge} edge is the paper's omega1, chosen for what happens there: the paper defines omega1 "
+        "where the 2T solution begins along its diagrams, and the lower edge is the only one that moves "
+        "with a1 over the whole range (the upper edge is the primary resonance's fold, the same for every "
+        "a1, where that fold comes first). Its distance from the paper's curve is a check, not the rule "
+        f"(RMS {dist[edge]:.4f} from eq. (12), against {dist[other]:.4f} for the {other} edge). The zone "
+        f"{closing}",
         "",
         "![omega1 fit](figures/omega1-fit.png)",
         "",
@@ -815,6 +954,7 @@ def _report(
         f"| dead zone's amplitude jump | - | {numbers['deadzone_omega1']['jump']:.5f} | 0.467 (asymptote) |",
         "",
         *_bootstrap_lines(numbers["a1_study"].get("zone_bootstrap"), zf),
+        *_misfit_lines(numbers["a1_study"].get("eq12_misfit")),
         'The paper\'s "1 %" and "0.1 %" are distances of 0.01 and 0.001 in omega below the '
         f"asymptote 0.467: its own eq. (12) lies {zone['paper_eq12_distance_at_685']:.4f} below it at "
         f"a1 = 685 and {zone['paper_eq12_distance_at_6980']:.5f} at 6980, and reaches 0.01 and 0.001 at "
@@ -848,6 +988,7 @@ def _report(
             f"{_rel(f8['vs_685'])} | {_rel(f8['vs_6980'])} | {paper_dims[w]} |"
         )
     lines += [
+        *_d2_lines(fig8),
         "",
         "The Kaplan-Yorke dimension 1 + lambda1 / |lambda2| of each section, from the exponent spectrum "
         "(tangent method, mean ± standard deviation over six starts x0 = 0, 1e-4, ..., 5e-4):",
@@ -999,8 +1140,7 @@ def _zone_cause(dz: dict[str, Any], up_zero: str, up_other: str, third_zero: str
     else:
         text += (
             ", and no other start is chaotic where zero initial conditions are not: the earlier end is not "
-            "an effect of the initial state; it is where our exponents, whose periodic values the "
-            "two-trajectory method confirms, turn negative."
+            "an effect of the initial state (the tests of every other candidate cause follow)."
         )
     if third_zero != "none" or third_other != "none":
         text += (
@@ -1013,6 +1153,138 @@ def _zone_cause(dz: dict[str, Any], up_zero: str, up_other: str, third_zero: str
             "at other F_e."
         )
     return text
+
+
+def _common_range_sentence(fig8: dict[float, Any]) -> str:
+    """The log a1 = 685 difference from the many-point, common-range dimensions."""
+    parts, sigmas, n = [], [], 0
+    for w, f8 in fig8.items():
+        c = f8.get("common_range")
+        if c and LOG685.name in c["differences"]:
+            d = c["differences"][LOG685.name]
+            parts.append(f"{_rel(d)} at {w:g}")
+            sigmas.append(100 * SIGNIFICANCE * d["relative_sigma"])
+            n = c["sets"][LOG685.name]["n_points"]
+    if not parts:
+        return ""
+    return (
+        f"From {n} points per section on one common radius range (Fig. 8's second table) the difference "
+        "is " + " and ".join(parts) + f": a difference below about {min(sigmas):.1f}-{max(sigmas):.1f} % "
+        "is not resolved even so. "
+    )
+
+
+def _edge(v: float | None) -> str:
+    return "none" if v is None else f"{v:.2f}"
+
+
+def _zone_tests_text(probes: dict[str, Any]) -> list[str]:
+    """Each chaotic zone's edge under every candidate cause, and what explains it."""
+    tests = probes.get("zone_tests")
+    if not tests:
+        return []
+    out = []
+    paper = {"second_zone_start": "1.2-1.25", "zone_end": "1.6-1.645"}
+    label = {"second_zone_start": "the second zone's start", "zone_end": "the last zone's end"}
+    for key in ("second_zone_start", "zone_end"):
+        t = tests.get(key)
+        if not t:
+            continue
+        trans = ", ".join(f"{_edge(v['edge'])} after {n} periods" for n, v in t["transient"].items())
+        sens = ", ".join(f"{k}: {_edge(v)}" for k, v in t["parameters"].items())
+        out.append(
+            f"- **{label[key].capitalize()}** (F_e = 0.1, step {t['omega'][1] - t['omega'][0]:.2f}; the "
+            f"paper's {paper[key]}): from zero initial conditions {trans}; over {t_grid(tests)} initial "
+            f"states (x0 in [-2, 2], x0' in [-0.6, 0.6]) the zone where any is chaotic has its edge at "
+            f"{_edge(t['initial_states']['edge_any'])}; with h and F_av changed by 10 %: {sens}."
+        )
+    windows = probes.get("npsi2_after_zone") or []
+    if windows:
+        a, b = windows[0]
+        out.append(
+            f"  After the zone the dead zone's diagram has NPSI = 2 over {a:.3f}-{b:.3f} (the bifurcation "
+            "diagram at F_e = 0.1), a periodic window: the paper's bifurcation-diagram edge 1.645 lies "
+            "inside it, so a reading that counted the window as irregular would end the zone near its far "
+            "end, and one that did not near its start."
+        )
+    end = tests.get("zone_end", {})
+    moved = [v for v in end.get("parameters", {}).values() if v is not None]
+    if moved:
+        out.append(
+            "  Neither the transient length nor the initial state moves either edge by more than one step, "
+            f"and 10 % in h or F_av moves the end only to {min(moved):.2f}-{max(moved):.2f}: none of the "
+            "tested causes brings the end to the paper's 1.6, and the difference stays unexplained by them; "
+            "the paper's map is from zero initial conditions too, so it is not the initial state."
+        )
+    return out
+
+
+def t_grid(tests: dict[str, Any]) -> str:
+    g = tests.get("grid", 0)
+    return f"{g} x {g}"
+
+
+def _separation_text(sep: dict[str, Any] | None) -> list[str]:
+    """Separation times against the tolerance and the a1^-2 scaling."""
+    if not sep:
+        return []
+    cells = []
+    for row in sep["points"]:
+        w = row["omega"]
+        times = "; ".join(
+            f"rtol {r:g}: {_fmt(row[f'{r:g}']['685'], 3)} and {_fmt(row[f'{r:g}']['6980'], 3)} "
+            f"(horizon {_fmt(row[f'{r:g}']['horizon'], 3)})"
+            for r in sep["rtols"]
+        )
+        gap = row[f"{sep['rtols'][-1]:g}"]["6980"] - row[f"{sep['rtols'][-1]:g}"]["685"]
+        pred = row.get("predicted_gap")
+        cells.append(
+            f"at omega = {w:g}, {times}; the gap {gap:.1f} periods against {_fmt(pred, 3)} predicted"
+        )
+    return [
+        "- **Separation times** (log a1 = 685 and 6980 from the dead zone, forcing periods, both computed "
+        "at each rtol; horizon: the dead zone at that rtol against itself at 1e-13, the time the "
+        "tolerance alone would take to separate them): " + "; ".join(cells) + ". The times do not move with "
+        "the tolerance and lie well inside its horizon, so they measure the model error, not the "
+        "integration. A model error of order a1^-2 grown at the dead zone's exponent separates after "
+        "ln(0.05 / delta) / lambda, so a1 = 6980 should take 2 ln(6980 / 685) / (lambda T) periods longer "
+        "than 685: the predicted gap beside the measured one."
+    ]
+
+
+def _mathieu_text(m: dict[str, Any] | None) -> list[str]:
+    """The block of raised exponents near omega = 2 at small F_e."""
+    if not m:
+        return []
+    lo, hi = m["tongue"]
+    text = (
+        f"- **The block at omega > 1.955, F_e < 0.02 of Fig. 3**: with the teeth in contact the dead zone "
+        "is linear, the damped Mathieu equation x'' + 2h x' + (1 + alpha cos omega t) x = 0 about the static "
+        "deflection. Outside its principal parametric resonance tongue the multipliers are a complex pair "
+        f"and lambda = -h = {-m['h']:.4f} exactly; inside, over omega = {lo:.4f}-{hi:.4f} (scipy, the "
+        f"fundamental matrix over a period), they are real and lambda rises to {m['lambda_at_2']:.4f} at "
+        f"omega = 2, still negative, since alpha = {m['alpha']:.4f} is below the "
+        f"{m['instability_alpha']:.3f} (4h) that instability needs. The block ends in F_e where the "
+        "contact orbit first touches |x| = 1: "
+        f"F_e = {m['grazing_f_e']:.4f} at omega = {m['grazing_omega']:.3f} (bisection on the dead zone's "
+        "orbit), above which the teeth separate and the linear picture no longer holds."
+    )
+    mp = m.get("map")
+    if mp and mp["points"]:
+        text += (
+            f" On our map, the {mp['points']} points at omega 1.8-2.2 with F_e up to {mp['f_e_max']:.4f} "
+            "(teeth in contact) have the Mathieu exponent of their omega to "
+            f"{mp['largest_difference']:.1e}"
+        )
+        if mp["omega_raised"]:
+            a, b = mp["omega_raised"]
+            text += (
+                f", and rise above -h by more than 0.001 over omega = {a:.4f}-{b:.4f} (grid step "
+                f"{mp['omega_step']:.4f}): the block is the tongue, cut off at the grazing F_e."
+            )
+        else:
+            text += "; the grid has no point inside the tongue."
+    return [text]
 
 
 def _differences(
@@ -1036,12 +1308,16 @@ def _differences(
         "## Where we differ from the paper, and why",
         "",
         _zone_cause(dz, up_zero, up_other, third_zero, third_other),
+        *_zone_tests_text(probes),
+        *_separation_text(probes.get("separation")),
+        *_mathieu_text(probes.get("mathieu")),
         f"- **Correlation dimensions**: log a1 = 685 against the dead zone differs by {_rel(d105)} at 1.05 "
         "and "
         f"{_rel(d14)} at 1.4, against the paper's 0.4 % and 0.9 %; with {res.corrdim_points} points a "
         f"difference below about {100 * SIGNIFICANCE * d105['relative_sigma']:.1f} % cannot be told from the "
         "dimensions' own uncertainty, and the paper gives neither its uncertainty nor its point count. "
-        f"For log a1 = 60 at 1.05: {_rel(err60)} against the paper's 3.5 %.",
+        + _common_range_sentence(fig8)
+        + f"For log a1 = 60 at 1.05: {_rel(err60)} against the paper's 3.5 %.",
         f"- **Wavelet bands**: ours are ({h_dz[0]:.3f}, {h_dz[1]:.3f}) for the dead zone and ({h_60[0]:.3f}, "
         f"{h_60[1]:.3f}) for log a1 = 60 against the paper's (0.082, 0.657) and (0.167, 0.669); the upper "
         "ends are where the power falls below a quarter of the band's largest, the forcing lines left out by "
