@@ -46,6 +46,8 @@ _PUBLIC = {
     "Branch": "gearsun.orbits",
     "Comparison": "gearsun.study.compare",
     "ConvergenceError": "gearsun.orbits",
+    "Curve": "gearsun.orbits",
+    "CurveSet": "gearsun.orbits",
     "CorrelationDimension": "gearsun.analysis.corrdim",
     "HysteresisSweep": "gearsun.coexistence.attractors",
     "MultistabilityMap": "gearsun.coexistence.attractors",
@@ -59,6 +61,8 @@ _PUBLIC = {
     "attractors": "gearsun.coexistence.attractors",
     "basins": "gearsun.coexistence.attractors",
     "bifurcation": "gearsun.analysis.bifurcation",
+    "bifurcation_curve": "gearsun.orbits",
+    "bifurcation_curves": "gearsun.orbits",
     "compare": "gearsun.study.compare",
     "compare_sections": "gearsun.analysis.poincare",
     "continuation": "gearsun.orbits",
@@ -120,7 +124,18 @@ if TYPE_CHECKING:  # for type checkers and editors: the names as they are
     from gearsun.errors import GearsunError, InputError, SolverError, StoreError
     from gearsun.lyapunov import LyapunovResult, lyapunov
     from gearsun.maps import LyapunovMap, lyapunov_map
-    from gearsun.orbits import Branch, ConvergenceError, Orbit, SpecialPoint, continuation, periodic_orbit
+    from gearsun.orbits import (
+        Branch,
+        ConvergenceError,
+        Curve,
+        CurveSet,
+        Orbit,
+        SpecialPoint,
+        bifurcation_curve,
+        bifurcation_curves,
+        continuation,
+        periodic_orbit,
+    )
     from gearsun.params import Backlash, GearPair, ModelParams
     from gearsun.physical import PhysicalResponse, TwoDofSolution, physical_response, physical_sweep, two_dof
     from gearsun.simulate import Trajectory, simulate
@@ -148,6 +163,8 @@ __all__ = [
     "Comparison",
     "ConvergenceError",
     "CorrelationDimension",
+    "Curve",
+    "CurveSet",
     "GearPair",
     "GearsunError",
     "HysteresisSweep",
@@ -171,6 +188,8 @@ __all__ = [
     "attractors",
     "basins",
     "bifurcation",
+    "bifurcation_curve",
+    "bifurcation_curves",
     "compare",
     "compare_sections",
     "continuation",

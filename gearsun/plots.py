@@ -759,3 +759,49 @@ def regime_figure(rmap: Any, path: str | Path | None = None) -> Any:
     panel_letter(ax_r, "a")
     panel_letter(ax_k, "b")
     return finish(fig, path)
+
+
+#: How each kind of bifurcation curve is drawn.
+CURVE_STYLE = {
+    "fold": {"color": "black", "ls": "-", "lw": 1.4},
+    "period-doubling": {"color": "#1b9e77", "ls": "-", "lw": 1.4},
+    "grazing": {"color": "#7570b3", "ls": "--", "lw": 1.2},
+}
+#: Markers of the codimension-two points.
+CODIM2_MARKER = {"cusp": "^", "fold-grazing": "o", "period-doubling-grazing": "s"}
+
+
+def curves_figure(
+    curve_set: Any, lyap_map: Any = None, path: str | Path | None = None, ax: Any = None
+) -> Any:
+    """Bifurcation curves in their parameter plane, over a Lyapunov map when given:
+    folds black, period doublings green (thinner for higher periods), grazings
+    dashed purple, codimension-two points marked."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    else:
+        fig = ax.figure
+    if lyap_map is not None:
+        lyapunov_map_figure(lyap_map, ax=ax)
+    labelled: set[str] = set()
+    for c in curve_set.curves:
+        style = dict(CURVE_STYLE[c.kind])
+        if c.kind == "period-doubling" and c.period > 1:
+            style["lw"] = style["lw"] / c.period**0.5
+        label = f"{c.kind} (period {c.period})"
+        ax.plot(c.points[:, 0], c.points[:, 1], label=None if label in labelled else label, **style)
+        labelled.add(label)
+    for p in curve_set.codim2:
+        marker = CODIM2_MARKER.get(p["kind"], "D")
+        label = p["kind"] if p["kind"] not in labelled else None
+        ax.plot(p["x"], p["y"], marker, mfc="white", mec="red", ms=6, mew=1.3, label=label)
+        labelled.add(p["kind"])
+    (x0, x1), (y0, y1) = curve_set.window
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_xlabel(PARAMETER_LABEL[curve_set.axes[0]])
+    ax.set_ylabel(PARAMETER_LABEL[curve_set.axes[1]])
+    ax.set_title(f"{curve_set.backlash.name}: bifurcation curves")
+    ax.legend(fontsize=7, loc="upper right", framealpha=0.85)
+    return finish(fig, path)

@@ -75,6 +75,11 @@ EXAMPLES: dict[str, tuple[str, ...]] = {
         "gearsun continuation --model log --a1 685 --parameter f_e --bounds 0.02:0.2 --start 0.1 --omega 0.5",
         "gearsun continuation --direction -1 --bounds 0.40:0.56",
     ),
+    "curves": (
+        "gearsun curves --x omega:0.3:0.8 --y f_e:0.02:0.3 --rows 0.1,0.2 --plot curves.png --out c.json",
+        "gearsun curves --kinds fold --rows 0.1 --json",
+        "gearsun curves --x omega:0.3:0.8 --y f_e:0.02:0.3 --overlay-map map.npz --plot explained.png",
+    ),
     "physical": ("gearsun physical --omega 0.5:1.5:11", "gearsun physical --rated --json"),
     "regimes": (
         "gearsun regimes --rpm 1000:40000:80 --torque 5:100:40 --plot regimes.png --json",

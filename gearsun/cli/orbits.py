@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -133,4 +134,107 @@ def register(sub: Any) -> dict[str, Any]:
     )
     c.add_argument("--quiet", action="store_true", help="no progress counter")
     add_output_args(c)
-    return {"continuation": cmd_continuation}
+    return {"continuation": cmd_continuation, **register_curves(sub)}
+
+
+def _axis(text: str, name: str) -> tuple[str, float, float]:
+    """NAME:LO:HI of a curve window's axis."""
+    from gearsun.params import PARAMETERS
+
+    parts = text.split(":")
+    if len(parts) != 3 or parts[0] not in PARAMETERS:
+        raise InputError(f"{name} must be NAME:LO:HI with NAME one of {', '.join(PARAMETERS)}, got {text!r}")
+    lo, hi = _pair(f"{parts[1]}:{parts[2]}", name)
+    if not lo < hi:
+        raise InputError(f"{name} must have LO < HI, got {text!r}")
+    return parts[0], lo, hi
+
+
+def cmd_curves(args: argparse.Namespace) -> int:
+    from gearsun.cli.common import failed_chunks, print_json, print_text
+    from gearsun.maps import LyapunovMap
+    from gearsun.orbits.curves import KINDS
+    from gearsun.orbits.curveset import bifurcation_curves
+
+    xn, x0, x1 = _axis(args.x, "--x")
+    yn, y0, y1 = _axis(args.y, "--y")
+    if xn == yn:
+        raise InputError("--x and --y must name two different parameters")
+    kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
+    if not kinds or set(kinds) - set(KINDS):
+        raise InputError(f"--kinds must be among {', '.join(KINDS)}, got {args.kinds!r}")
+    rows = None
+    if args.rows:
+        try:
+            rows = [float(v) for v in args.rows.split(",")]
+        except ValueError:
+            raise InputError(f"--rows must be numbers separated by commas, got {args.rows!r}") from None
+    overlay = LyapunovMap.load(args.overlay_map) if args.overlay_map else None
+    if overlay is not None and tuple(overlay.axes) != (xn, yn):
+        raise InputError(f"the map's axes {overlay.axes} are not the curves' ({xn}, {yn})")
+    base, backlash = model_from_args(args, args.omega)
+    curves = bifurcation_curves(
+        backlash,
+        axes=(xn, yn),
+        window=((x0, x1), (y0, y1)),
+        rows=rows,
+        base=base,
+        kinds=kinds,
+        workers=args.workers,
+        store=args.store,
+        progress=not args.json and not args.quiet,
+    )
+    summary = curves.summary()
+    if overlay is not None:
+        summary["contour_share"] = curves.contour_share(overlay)
+    if args.out:
+        curves.save(args.out)
+    if args.plot:
+        curves.plot(args.plot, lyap_map=overlay)
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"{len(curves.curves)} curves of {backlash.name} over {xn} x {yn}:")
+        for c in curves.curves:
+            print(f"  {c.kind}, period {c.period}: {len(c)} points, ends: {'; '.join(c.stop)}")
+        print(f"{len(curves.codim2)} codimension-two points:")
+        for p in curves.codim2:
+            print(f"  {p['kind']} (period {p['period']}) at {xn} = {p['x']:.6g}, {yn} = {p['y']:.6g}")
+        if overlay is not None:
+            print_text({"share of the lambda = 0 contour near a curve": summary["contour_share"]})
+        for what, where in (("curves", args.out), ("figure", args.plot)):
+            if where:
+                print(f"{what} written to {where}")
+    return failed_chunks(args, curves.failures)
+
+
+def register_curves(sub: Any) -> dict[str, Any]:
+    """Add ``gearsun curves``; returns its function."""
+    from gearsun import _validate
+    from gearsun.cli.common import add_workers_arg
+
+    c = sub.add_parser(
+        "curves",
+        help="bifurcation curves in two parameters (folds, period doublings, grazings) and their "
+        "codimension-two points, seeded from one-parameter runs",
+    )
+    add_model_args(c, point=False, rtol=1e-10, atol=1e-12)
+    c.add_argument("--x", default="omega:0.3:0.8", help="NAME:LO:HI of the first axis (omega:0.3:0.8)")
+    c.add_argument("--y", default="f_e:0.02:0.3", help="NAME:LO:HI of the second axis (f_e:0.02:0.3)")
+    c.add_argument("--rows", help="values of the second axis to seed from, A,B,... (three across the window)")
+    c.add_argument(
+        "--kinds",
+        default="fold,period-doubling,grazing",
+        help="curves to follow (fold,period-doubling,grazing)",
+    )
+    c.add_argument("--omega", type=float, default=0.5, help="omega when it is not an axis (0.5)")
+    c.add_argument(
+        "--overlay-map", type=Path, help="a Lyapunov map (.npz) to draw under the curves and measure"
+    )
+    c.add_argument("--store", type=Path, help="directory of finished chunks: a rerun resumes")
+    add_workers_arg(c)
+    c.add_argument("--quiet", action="store_true", help="no progress counter")
+    c.add_argument("--out", type=Path, help="write the curves (.json)")
+    c.add_argument("--plot", type=_validate.figure_path, help="write the figure (.png, .pdf, .svg)")
+    c.add_argument("--json", action="store_true", help="print a JSON summary")
+    return {"curves": cmd_curves}

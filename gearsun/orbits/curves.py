@@ -1,0 +1,534 @@
+"""Two-parameter continuation of the codimension-one bifurcations of
+kT-periodic orbits: fold curves (a multiplier at +1), period-doubling curves
+(at -1) and grazing curves (an extremum of the orbit on a kink, |x| = 1 for
+the dead zone, 1/a2 for the modified cubic), with the codimension-two points
+on them located.
+
+Each curve solves the standard extended system on the stroboscopic map,
+u = (x, v, p1, p2):
+
+    P^k(z) - z = 0,   c(z, p) = 0,
+
+with c = det(M - I) for a fold, det(M + I) for a period doubling (M the
+monodromy matrix the C core integrates with the orbit) and the distance of
+the orbit's extremum from the kink for a grazing: three equations in four
+unknowns, a curve followed by pseudo-arclength continuation in coordinates
+scaled by the window, its Jacobian by central differences.
+
+What can meet on these curves is limited by the flow's volume contraction:
+det M = exp(-2 h k T) lies in (0, 1) (Liouville: the divergence of eq. (5)
+is -2h), so two multipliers are never both on the unit circle. There is no
+Neimark-Sacker (a complex pair has modulus exp(-h k T) < 1), and no
+fold-flip, 1:1 or 1:2 resonance (their multiplier pairs (1, -1), (1, 1),
+(-1, -1) have determinants -1 and 1). What remains, and is located: cusps on
+fold curves (where the curve's projection onto the parameter plane turns
+back, its tangent's parameter part through zero) and the nonsmooth points
+where a fold or period-doubling curve meets grazing (the number of kink
+crossings per period changes along the curve)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from gearsun import _validate
+from gearsun.errors import InputError, SolverError
+from gearsun.orbits.shooting import ConvergenceError, StroboscopicMap, multipliers, solver_options
+from gearsun.params import Backlash, ModelParams, model_at, parameter_value
+from gearsun.results import short_repr
+
+FOLD, PERIOD_DOUBLING, GRAZING = "fold", "period-doubling", "grazing"
+KINDS = (FOLD, PERIOD_DOUBLING, GRAZING)
+#: Largest move of the multiplier that is not on the unit circle in one step.
+_MAX_MULTIPLIER_MOVE = 0.1
+_CORRECTOR_ITER = 8
+#: The defining condition's tolerance (det(M -+ I), or the extremum's distance from the kink).
+_CONDITION_TOL = 1e-7
+#: An extremum this close to a kink (in x) is on it.
+_AT_KINK = 1e-4
+
+
+def kink_position(backlash: Backlash) -> float | None:
+    """|x| at the kinks of f (where f' jumps), None for a smooth model."""
+    if backlash.model == "deadzone":
+        return 1.0
+    if backlash.model == "modcubic":
+        return 1.0 / float(backlash.a2)
+    return None
+
+
+@dataclass
+class Curve:
+    """A continued curve of one codimension-one bifurcation in two parameters.
+
+    ``points`` (n, 2) the (axes[0], axes[1]) values; ``states`` (n, 2) the
+    orbit's stroboscopic point at t = 0; ``multipliers`` (n, 2) complex,
+    largest modulus first; ``kinks`` kink crossings per orbit; ``special``
+    the codimension-two points located on it (kind, index, x, y, note);
+    ``stop`` why each end stopped (two reasons: the curve runs both ways
+    from its seed)."""
+
+    __repr__ = short_repr
+
+    kind: str
+    period: int
+    axes: tuple[str, str]
+    points: np.ndarray
+    states: np.ndarray
+    multipliers: np.ndarray
+    kinks: np.ndarray
+    special: list[dict[str, Any]]
+    stop: list[str]
+    backlash: Backlash
+    base: ModelParams
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.points.shape[0])
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (for JSON and :meth:`save`)."""
+        return {
+            "kind": self.kind,
+            "period": self.period,
+            "axes": list(self.axes),
+            "points": self.points.tolist(),
+            "states": self.states.tolist(),
+            "multipliers": [[[float(m.real), float(m.imag)] for m in row] for row in self.multipliers],
+            "kinks": self.kinks.tolist(),
+            "special": self.special,
+            "stop": self.stop,
+            "backlash": self.backlash.to_dict(),
+            "base": self.base.to_dict(),
+            "settings": self.settings,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Curve:
+        """The inverse of :meth:`to_dict`, with its input checked."""
+        try:
+            kind = str(d["kind"])
+            if kind not in KINDS:
+                raise InputError(f"unknown curve kind {kind!r}")
+            mu = np.array(d["multipliers"], dtype=float)
+            return cls(
+                kind=kind,
+                period=int(d["period"]),
+                axes=(str(d["axes"][0]), str(d["axes"][1])),
+                points=np.array(d["points"], dtype=float).reshape(-1, 2),
+                states=np.array(d["states"], dtype=float).reshape(-1, 2),
+                multipliers=(mu[..., 0] + 1j * mu[..., 1]).reshape(-1, 2),
+                kinks=np.array(d["kinks"], dtype=int),
+                special=list(d["special"]),
+                stop=[str(s) for s in d["stop"]],
+                backlash=Backlash.from_dict(d["backlash"]),
+                base=ModelParams(**d["base"]),
+                settings=dict(d.get("settings", {})),
+            )
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise InputError(f"not a bifurcation curve: {exc}") from exc
+
+    def save(self, path: str | Path) -> Path:
+        """Write the curve as JSON, with the parameters that made it."""
+        path = Path(path)
+        path.write_text(json.dumps(self.to_dict()))
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> Curve:
+        """Read a file written by :meth:`save`."""
+        try:
+            data = json.loads(Path(path).read_text())
+        except (OSError, ValueError) as exc:
+            raise InputError(f"cannot read a curve from {path}: {exc}") from exc
+        return cls.from_dict(data)
+
+    def plot(self, ax: Any = None, **style: Any) -> Any:
+        """Draw the curve in its parameter plane (matplotlib axes returned)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(5, 4))
+        colors = {FOLD: "black", PERIOD_DOUBLING: "tab:green", GRAZING: "tab:purple"}
+        line = "-" if self.kind != GRAZING else "--"
+        ax.plot(self.points[:, 0], self.points[:, 1], line, color=colors[self.kind], **style)
+        for s in self.special:
+            ax.plot(s["x"], s["y"], "o", mfc="white", mec="red", ms=5)
+        ax.set_xlabel(self.axes[0])
+        ax.set_ylabel(self.axes[1])
+        return ax
+
+
+class _System:
+    """The extended system of one curve and its Jacobian, in scaled coordinates
+    q = (x, v, (p1 - lo1) / w1, (p2 - lo2) / w2)."""
+
+    def __init__(
+        self,
+        base: ModelParams,
+        backlash: Backlash,
+        axes: tuple[str, str],
+        window: tuple[tuple[float, float], tuple[float, float]],
+        period: int,
+        kind: str,
+        rtol: float,
+        atol: float,
+    ) -> None:
+        self.base, self.backlash, self.axes, self.kind = base, backlash, axes, kind
+        self.window = window
+        self.fmap = StroboscopicMap(base, backlash, axes[0], period, solver_options(rtol, atol))
+        self.scale = np.array([1.0, 1.0, window[0][1] - window[0][0], window[1][1] - window[1][0]])
+        self.offset = np.array([0.0, 0.0, window[0][0], window[1][0]])
+        self.kink = kink_position(backlash)
+        if kind == GRAZING and self.kink is None:
+            raise InputError(f"{backlash.name} has no kinks: no grazing curves")
+
+    def u(self, q: np.ndarray) -> np.ndarray:
+        return self.offset + self.scale * q
+
+    def q(self, u: np.ndarray) -> np.ndarray:
+        return (u - self.offset) / self.scale
+
+    def _set_second(self, value: float) -> None:
+        # the first axis is the map's own parameter; the second is set into
+        # the map's base before each evaluation (a new handle only for a1)
+        self.fmap.base, self.fmap.backlash = model_at(self.base, self.backlash, self.axes[1], value)
+
+    def flow(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self._set_second(float(u[3]))
+        return self.fmap(u[:2], float(u[2]))
+
+    def record(self, u: np.ndarray) -> dict[str, Any]:
+        self._set_second(float(u[3]))
+        return self.fmap.record(u[:2], float(u[2]), samples_per_period=0)
+
+    def condition(self, u: np.ndarray, m: np.ndarray) -> float:
+        if self.kind == FOLD:
+            return float(np.linalg.det(m - np.eye(2)))
+        if self.kind == PERIOD_DOUBLING:
+            return float(np.linalg.det(m + np.eye(2)))
+        ext = np.abs(self.record(u)["extrema_x"])
+        if ext.size == 0:
+            raise ConvergenceError("the orbit has no extremum to graze")
+        return float(ext[np.argmin(np.abs(ext - self.kink))] - self.kink)
+
+    def residual(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        u = self.u(q)
+        if (u[2] <= 0 and self.axes[0] in ("omega", "h")) or (u[3] <= 0 and self.axes[1] in ("omega", "h")):
+            raise ConvergenceError("the curve left the parameters' range")
+        pz, m = self.flow(u)
+        return np.concatenate([pz - u[:2], [self.condition(u, m)]]), m
+
+    def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """F(q), M and dF/dq (3 x 4) by central differences."""
+        f0, m0 = self.residual(q)
+        jac = np.empty((3, 4))
+        for i in range(4):
+            d = 1e-7 * max(1.0, abs(q[i]))
+            e = np.zeros(4)
+            e[i] = d
+            jac[:, i] = (self.residual(q + e)[0] - self.residual(q - e)[0]) / (2 * d)
+        return f0, m0, jac
+
+    def grazing_distance(self, q: np.ndarray) -> float:
+        """How far the orbit's extremum nearest a kink is from it (in x)."""
+        ext = np.abs(self.record(self.u(q))["extrema_x"])
+        return float(np.min(np.abs(ext - self.kink))) if ext.size and self.kink is not None else math.inf
+
+    def kinks(self, q: np.ndarray) -> int:
+        return int(self.record(self.u(q))["kink_times"].size) if self.kink is not None else 0
+
+    def close(self) -> None:
+        self.fmap.close()
+
+
+def _tangent(jac: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
+    t = np.linalg.svd(jac)[2][-1]
+    if previous is not None and float(t @ previous) < 0:
+        t = -t
+    return t
+
+
+def _correct(
+    sys: _System, q_pred: np.ndarray, direction: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Newton on [F(q); direction . (q - q_pred)] = 0; (q, M, dF, iterations)."""
+    q = q_pred.copy()
+    for it in range(1, _CORRECTOR_ITER + 1):
+        f, m, jac = sys.jacobian(q)
+        a = np.vstack([jac, direction])
+        rhs = -np.concatenate([f, [direction @ (q - q_pred)]])
+        try:
+            dq = np.linalg.solve(a, rhs)
+        except np.linalg.LinAlgError as exc:
+            raise ConvergenceError("singular corrector matrix") from exc
+        q = q + dq
+        # the defining condition carries the integration's noise (det(M - I)
+        # from tangents integrated at rtol: about 1e-9 for a stiff log model),
+        # so it is held to its own, looser tolerance, and the step to 1e-8
+        if float(np.linalg.norm(dq)) < 1e-8:
+            f, m, jac = sys.jacobian(q)
+            if float(np.linalg.norm(f[:2])) < tol and abs(float(f[2])) < _CONDITION_TOL:
+                return q, m, jac, it
+    raise ConvergenceError("the corrector did not converge")
+
+
+def _other_multiplier(kind: str, m: np.ndarray) -> complex:
+    """The multiplier that is not the critical one (+1 for a fold, -1 for a
+    period doubling), or the larger one for a grazing."""
+    mu = multipliers(m)
+    if kind == FOLD:
+        return complex(mu[int(np.argmax(np.abs(mu - 1.0)))])
+    if kind == PERIOD_DOUBLING:
+        return complex(mu[int(np.argmax(np.abs(mu + 1.0)))])
+    return complex(mu[0])
+
+
+def _march(
+    sys: _System,
+    q0: np.ndarray,
+    t0: np.ndarray,
+    m0: np.ndarray,
+    step: float,
+    min_step: float,
+    max_step: float,
+    max_points: int,
+    tol: float,
+) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[dict[str, Any]], str]:
+    """Follow the curve from q0 along t0; the accepted points, the special
+    points between them and the stop reason."""
+    pts = [(q0, m0)]
+    special: list[dict[str, Any]] = []
+    q, t, m, ds = q0, t0, m0, step
+    k = sys.kinks(q) if sys.kink is not None else 0
+    while len(pts) < max_points:
+        try:
+            q_new, m_new, jac, it = _correct(sys, q + ds * t, t, tol)
+            ok = float(np.linalg.norm(q_new - (q + ds * t))) <= 0.5 * ds
+            ok = ok and abs(_other_multiplier(sys.kind, m_new) - _other_multiplier(sys.kind, m)) <= (
+                _MAX_MULTIPLIER_MOVE
+            )
+        except (ConvergenceError, SolverError):
+            ok = False
+        if not ok:
+            ds *= 0.5
+            if ds < min_step:
+                # a fold or period-doubling curve that meets grazing ends in a
+                # nonsmooth point: the orbit's sensitivity to the state blows up
+                # there (an extremum on the kink), and no step resolves it
+                if sys.kind != GRAZING and sys.kink is not None and sys.grazing_distance(q) < _AT_KINK:
+                    special.append(
+                        _point(
+                            sys, q, f"{sys.kind}-grazing", len(pts) - 1, f"the {sys.kind} curve meets grazing"
+                        )
+                    )
+                    return pts, special, "meets grazing (a nonsmooth codimension-two point)"
+                return pts, special, "step-size floor"
+            continue
+        t_new = _tangent(jac, t)
+        # a cusp: the tangent's parameter part turns back
+        if sys.kind == FOLD and float(t[2:] @ t_new[2:]) < 0:
+            special.append(_locate_cusp(sys, q, t, ds, tol, len(pts)))
+        if sys.kink is not None and sys.kind != GRAZING:
+            k_new = sys.kinks(q_new)
+            if k_new != k:
+                special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
+            k = k_new
+        q, t, m = q_new, t_new, m_new
+        pts.append((q, m))
+        u = sys.u(q)
+        for i, (lo, hi) in enumerate(sys.window):
+            if not lo <= u[2 + i] <= hi:
+                return pts, special, f"left the window ({sys.axes[i]} = {u[2 + i]:.6g})"
+        if len(pts) > 10 and float(np.linalg.norm(q - q0)) < 0.5 * ds:
+            return pts, special, "closed"
+        if it <= 3:
+            ds = min(1.5 * ds, max_step)
+    return pts, special, "max points"
+
+
+def _point(sys: _System, q: np.ndarray, kind: str, index: int, note: str) -> dict[str, Any]:
+    u = sys.u(q)
+    return {
+        "kind": kind,
+        "index": index,
+        "x": float(u[2]),
+        "y": float(u[3]),
+        "state": u[:2].tolist(),
+        "note": note,
+    }
+
+
+def _locate_cusp(
+    sys: _System, q: np.ndarray, t: np.ndarray, ds: float, tol: float, index: int
+) -> dict[str, Any]:
+    """Brent on the tangent's parameter part projected on the previous one."""
+    ref = t[2:].copy()
+
+    def f(s: float) -> float:
+        jac = _correct(sys, q + s * t, t, tol)[2]
+        return float(_tangent(jac, t)[2:] @ ref)
+
+    try:
+        s = brentq(f, 0.0, ds, xtol=1e-10)
+        qs = _correct(sys, q + s * t, t, tol)[0]
+    except (ValueError, ConvergenceError, SolverError):
+        qs = q
+    return _point(sys, qs, "cusp", index, "the fold curve turns back in the parameter plane")
+
+
+def _locate_grazing(
+    sys: _System, q: np.ndarray, t: np.ndarray, ds: float, tol: float, k0: int, index: int
+) -> dict[str, Any]:
+    """Bisection on the kink count along the step."""
+    lo, hi = 0.0, ds
+    q_hi = _correct(sys, q + hi * t, t, tol)[0]
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        try:
+            qm = _correct(sys, q + mid * t, t, tol)[0]
+        except (ConvergenceError, SolverError):
+            break
+        if sys.kinks(qm) == k0:
+            lo = mid
+        else:
+            hi, q_hi = mid, qm
+        if hi - lo < 1e-9:
+            break
+    kind = f"{sys.kind}-grazing"
+    return _point(sys, q_hi, kind, index, f"the {sys.kind} curve meets grazing: the kink count changes")
+
+
+def bifurcation_curve(
+    backlash: Backlash,
+    kind: str,
+    start: tuple[float, float],
+    state: Any,
+    axes: tuple[str, str] = ("omega", "f_e"),
+    window: tuple[tuple[float, float], tuple[float, float]] = ((0.2, 2.0), (0.0, 0.4)),
+    base: ModelParams | None = None,
+    period: int = 1,
+    step: float = 0.01,
+    min_step: float = 1e-6,
+    max_step: float = 0.02,
+    max_points: int = 2000,
+    tol: float = 1e-10,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> Curve:
+    """Continue one bifurcation through the parameter plane ``axes``.
+
+    Parameters
+    ----------
+    backlash, base:
+        The model (``base``: the paper's gear by default).
+    kind:
+        "fold", "period-doubling" or "grazing".
+    start:
+        (axes[0], axes[1]) of a special point found by a one-parameter run
+        (:func:`gearsun.continuation`) at the fixed axes[1], and ``state`` its
+        stroboscopic point; the seed is refined by Newton with axes[1] held.
+    window:
+        ((lo, hi), (lo, hi)) for the two axes: each end of the curve stops
+        where it leaves it. The continuation runs in coordinates scaled by it.
+    step, min_step, max_step:
+        Arclength steps in the scaled coordinates.
+    """
+    if kind not in KINDS:
+        raise InputError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    if len(axes) != 2 or axes[0] == axes[1]:
+        raise InputError(f"axes must be two different parameters, got {axes}")
+    base = base if base is not None else ModelParams.paper()
+    for a in axes:
+        parameter_value(base, backlash, a)  # validates the name for this model
+    (lo1, hi1), (lo2, hi2) = ((float(a), float(b)) for a, b in window)
+    if not (lo1 < hi1 and lo2 < hi2):
+        raise InputError(f"window must be ((lo, hi), (lo, hi)) with lo < hi, got {window}")
+    period = _validate.count("period", period, minimum=1, maximum=1024)
+    z0 = np.asarray(state, dtype=float).ravel()
+    if z0.shape != (2,) or not np.all(np.isfinite(z0)):
+        raise InputError(f"state must be a finite (x, v), got {state}")
+    sys = _System(base, backlash, axes, ((lo1, hi1), (lo2, hi2)), period, kind, rtol, atol)
+    try:
+        q0 = sys.q(np.array([z0[0], z0[1], float(start[0]), float(start[1])]))
+        # refine the seed with axes[1] held (the constraint picks q[3])
+        q0, m0, jac, _ = _correct(sys, q0, np.array([0.0, 0.0, 0.0, 1.0]), tol)
+        t0 = _tangent(jac, None)
+        ends = []
+        for sign in (1.0, -1.0):
+            ends.append(_march(sys, q0, sign * t0, m0, step, min_step, max_step, max_points, tol))
+    finally:
+        sys.close()
+    (fwd, sp_f, stop_f), (bwd, sp_b, stop_b) = ends
+    ordered = [*reversed(bwd[1:]), *fwd]
+    shift = len(bwd) - 1
+    special = [{**s, "index": shift - s["index"] + 1} for s in sp_b] + [
+        {**s, "index": shift + s["index"]} for s in sp_f
+    ]
+    us = np.array([sys.u(q) for q, _ in ordered])
+    mus = np.array([multipliers(m) for _, m in ordered])
+    sys2 = _System(base, backlash, axes, sys.window, period, kind, rtol, atol)
+    try:
+        kinks = (
+            np.array([sys2.kinks(q) for q, _ in ordered]) if sys2.kink is not None else np.zeros(len(us), int)
+        )
+    finally:
+        sys2.close()
+    return Curve(
+        kind=kind,
+        period=period,
+        axes=(axes[0], axes[1]),
+        points=us[:, 2:],
+        states=us[:, :2],
+        multipliers=mus,
+        kinks=kinks,
+        special=sorted(special, key=lambda s: s["index"]),
+        stop=[stop_b, stop_f],
+        backlash=backlash,
+        base=base,
+        settings={
+            "step": step,
+            "max_step": max_step,
+            "tol": tol,
+            "rtol": rtol,
+            "atol": atol,
+            "window": [[lo1, hi1], [lo2, hi2]],
+        },
+    )
+
+
+def curve_distance(a: Curve, b: Curve) -> float:
+    """The symmetric Hausdorff distance between two curves in their parameter
+    plane over the range of the second axis that both cover (the smoothing
+    error as a displacement of a bifurcation curve; a curve that stops early
+    is compared where it exists). Each curve is sampled densely along its
+    polyline, so the distance does not depend on where the points fell."""
+    from scipy.spatial import cKDTree
+
+    if a.axes != b.axes:
+        raise InputError("the curves lie in different parameter planes")
+    lo = max(a.points[:, 1].min(), b.points[:, 1].min())
+    hi = min(a.points[:, 1].max(), b.points[:, 1].max())
+    if not lo < hi:
+        return math.inf
+    pa, pb = (_resample(c.points, lo, hi) for c in (a, b))
+    if not (len(pa) and len(pb)):
+        return math.inf
+    return float(max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max()))
+
+
+def _resample(points: np.ndarray, lo: float, hi: float, spacing: float = 1e-5) -> np.ndarray:
+    """The polyline through ``points`` every ``spacing``, where its second coordinate is in [lo, hi]."""
+    out = []
+    for p, q in itertools.pairwise(points):
+        n = max(1, int(np.ceil(np.linalg.norm(q - p) / spacing)))
+        seg = p + (q - p) * np.linspace(0.0, 1.0, n + 1)[:, None]
+        out.append(seg[(seg[:, 1] >= lo) & (seg[:, 1] <= hi)])
+    return np.concatenate(out) if out else np.empty((0, 2))

@@ -1,0 +1,230 @@
+"""Bifurcation curves in two parameters: folds, period doublings and grazings
+of the dead zone against one-parameter runs, a Duffing cusp against harmonic
+balance, the flow's volume contraction, the CLI."""
+
+import itertools
+import json
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from gearsun import Backlash, ModelParams, continuation
+from gearsun.cli import main
+from gearsun.errors import InputError
+from gearsun.orbits.curves import Curve, bifurcation_curve, curve_distance
+from gearsun.orbits.curveset import CurveSet, bifurcation_curves, contour_midpoints
+
+DZ = Backlash.deadzone()
+WINDOW = ((0.3, 0.8), (0.02, 0.3))
+
+
+@pytest.fixture(scope="module")
+def seeds():
+    b = continuation(DZ, bounds=(0.40, 0.60), start=0.40)
+    return {(s.kind, round(s.value, 6)): s for s in b.special}
+
+
+def _at(curve, f_e):
+    """omega where the curve's polyline crosses F_e = ``f_e``."""
+    p = curve.points
+    out = []
+    for a, b in itertools.pairwise(p):
+        if (a[1] - f_e) * (b[1] - f_e) <= 0 and a[1] != b[1]:
+            out.append(a[0] + (f_e - a[1]) * (b[0] - a[0]) / (b[1] - a[1]))
+    return np.array(out)
+
+
+def _one_parameter(kind, f_e, lo=0.40, hi=0.60):
+    b = continuation(DZ, bounds=(lo, hi), start=lo, base=ModelParams.paper().replace(f_e=f_e))
+    return np.array([s.value for s in b.special if s.kind == kind])
+
+
+def test_the_dead_zones_folds_lie_on_its_fold_curves(seeds):
+    for w in (0.531709, 0.463572):
+        s = seeds["fold", w]
+        c = bifurcation_curve(DZ, "fold", (s.value, 0.1), s.state, window=WINDOW)
+        assert np.min(np.abs(_at(c, 0.1) - s.value)) < 1e-6
+        # every point's multiplier at +1; the other is det M = exp(-2 h T) in (0, 1)
+        mu = c.multipliers
+        assert np.min(np.abs(mu - 1.0), axis=1).max() < 1e-8
+        period = 2 * np.pi / c.points[:, 0]
+        np.testing.assert_allclose(
+            np.prod(mu, axis=1).real, np.exp(-2 * ModelParams.paper().h * period), rtol=1e-6
+        )
+        # a curve point at another F_e is where a one-parameter run there finds its fold
+        k = int(np.argmin(np.abs(c.points[:, 1] - 0.12)))
+        found = _one_parameter("fold", float(c.points[k, 1]))
+        assert np.min(np.abs(found - c.points[k, 0])) < 1e-7
+
+
+def test_the_upper_fold_curve_ends_where_it_meets_grazing(seeds):
+    s = seeds["fold", 0.531709]
+    c = bifurcation_curve(DZ, "fold", (s.value, 0.1), s.state, window=WINDOW)
+    assert "meets grazing (a nonsmooth codimension-two point)" in c.stop
+    (p,) = [p for p in c.special if p["kind"] == "fold-grazing"]
+    # there the orbit's extremum is on the kink |x| = 1
+    from gearsun.simulate import simulate
+
+    params = ModelParams.paper().replace(omega=p["x"], f_e=p["y"])
+    tr = simulate(params, DZ, periods=1, samples_per_period=0, x0=p["state"][0], v0=p["state"][1])
+    assert np.min(np.abs(np.abs(tr.extrema_x) - 1.0)) < 1e-4
+
+
+def test_both_period_doublings_lie_on_one_period_doubling_curve(seeds):
+    s = seeds["period-doubling", 0.515991]
+    c = bifurcation_curve(DZ, "period-doubling", (s.value, 0.1), s.state, window=WINDOW)
+    assert np.min(np.abs(c.multipliers + 1.0), axis=1).max() < 1e-8
+    # the other doubling at F_e = 0.1 seeds the same curve
+    other = seeds["period-doubling", 0.527154]
+    again = bifurcation_curve(DZ, "period-doubling", (other.value, 0.1), other.state, window=WINDOW)
+    # (up to the chords' sagitta where the curve turns: two distinct curves would be 0.01 apart here)
+    assert curve_distance(c, again) < 2e-3
+    k = int(np.argmin(np.abs(c.points[:, 1] - 0.09)))
+    found = _one_parameter("period-doubling", float(c.points[k, 1]), 0.45, 0.62)
+    assert np.min(np.abs(found - c.points[k, 0])) < 1e-7
+
+
+def test_a_grazing_curve_keeps_an_extremum_on_the_kink(seeds):
+    s = seeds["grazing", 0.439963]
+    c = bifurcation_curve(DZ, "grazing", (s.value, 0.1), s.state, window=WINDOW)
+    from gearsun.simulate import simulate
+
+    for k in range(0, len(c), max(1, len(c) // 5)):
+        params = ModelParams.paper().replace(omega=c.points[k, 0], f_e=c.points[k, 1])
+        tr = simulate(params, DZ, periods=1, samples_per_period=0, x0=c.states[k, 0], v0=c.states[k, 1])
+        assert np.min(np.abs(np.abs(tr.extrema_x) - 1.0)) < 1e-8
+    with pytest.raises(InputError):
+        bifurcation_curve(Backlash.log(60.0), "grazing", (0.44, 0.1), s.state)
+
+
+def test_a_duffing_cusp_where_harmonic_balance_puts_it():
+    # x'' + 2h x' + x + beta x^3 = F_e omega^2 cos(omega t): the cubic model with
+    # a1 = 1, a2 = beta, alpha = F_av = 0. Harmonic balance's cusp, where the two
+    # folds of the frequency response merge: omega_c^2 - sqrt(12) h omega_c - 1 = 0
+    h, beta = 0.0898, 0.1
+    wc = (math.sqrt(12) * h + math.sqrt(12 * h * h + 4)) / 2
+    a = 4 * h * wc / (beta * math.sqrt(27 / 16))  # beta A^2 at the cusp
+    y = -0.375 * beta * a
+    fec = math.sqrt((y * y + 4 * h * h * wc * wc) * a) / wc**2
+    base = ModelParams.paper().replace(h=h, alpha=0.0, f_av=0.0, f_e=1.6 * fec)
+    model = Backlash.cubic(1.0, beta)
+    b = continuation(model, bounds=(0.8, 2.0), start=0.8, base=base, max_step=0.01)
+    fold = min((s for s in b.special if s.kind == "fold"), key=lambda s: s.value)
+    c = bifurcation_curve(
+        model, "fold", (fold.value, base.f_e), fold.state, base=base, window=((0.8, 2.0), (0.0, 1.0))
+    )
+    (cusp,) = [p for p in c.special if p["kind"] == "cusp"]
+    assert cusp["x"] == pytest.approx(wc, rel=2e-3)
+    assert cusp["y"] == pytest.approx(fec, rel=1e-2)
+
+
+def test_the_linear_model_has_no_curves_and_input_is_checked():
+    cs = bifurcation_curves(
+        Backlash.linear(), window=((0.4, 0.6), (0.05, 0.2)), rows=[0.1], progress=False, workers=1
+    )
+    assert cs.curves == [] and cs.codim2 == [] and cs.failures == []
+    for bad in (
+        {"axes": ("omega", "omega")},
+        {"window": ((0.6, 0.4), (0.0, 0.1))},
+        {"rows": [0.9]},
+        {"kinds": ("hopf",)},
+        {"axes": ("omega", "a1")},  # the dead zone has no a1
+    ):
+        with pytest.raises(InputError):
+            bifurcation_curves(DZ, **bad, progress=False)
+
+
+def test_curves_save_load_and_their_distance(tmp_path, seeds):
+    s = seeds["fold", 0.463572]
+    c = bifurcation_curve(DZ, "fold", (s.value, 0.1), s.state, window=WINDOW)
+    again = Curve.load(c.save(tmp_path / "c.json"))
+    np.testing.assert_array_equal(again.points, c.points)
+    np.testing.assert_array_equal(again.multipliers, c.multipliers)
+    assert curve_distance(c, again) == 0.0
+    # the smoothing's displacement of the curve: small at large a1, larger than at the row F_e = 0.1
+    model = Backlash.log(685.0)
+    b = continuation(model, bounds=(0.40, 0.60), start=0.40)
+    f = min((p for p in b.special if p.kind == "fold"), key=lambda p: p.value)
+    log = bifurcation_curve(model, "fold", (f.value, 0.1), f.state, window=WINDOW)
+    assert abs(f.value - s.value) <= curve_distance(c, log) < 1e-3
+    (tmp_path / "bad.json").write_text("{}")
+    with pytest.raises(InputError):
+        Curve.load(tmp_path / "bad.json")
+
+
+def test_contour_share_of_a_map_whose_zero_contour_is_a_curve():
+    w = np.linspace(0.3, 0.8, 51)
+    f = np.linspace(0.02, 0.3, 29)
+    line = 0.5 * w - 0.1  # lambda changes sign across F_e = 0.5 omega - 0.1
+    lam = f[:, None] - line[None, :]
+    lmap = SimpleNamespace(values=lam, omega=w, f_e=f, axes=("omega", "f_e"))
+    pts = contour_midpoints(lmap)
+    assert np.max(np.abs(pts[:, 1] - (0.5 * pts[:, 0] - 0.1))) < 0.011
+    on = Curve(
+        "fold",
+        1,
+        ("omega", "f_e"),
+        np.c_[w, line],
+        np.zeros((51, 2)),
+        np.ones((51, 2), complex),
+        np.zeros(51, int),
+        [],
+        ["", ""],
+        DZ,
+        ModelParams.paper(),
+    )
+    off = Curve(
+        "grazing",
+        1,
+        ("omega", "f_e"),
+        np.c_[w, line + 0.1],
+        np.zeros((51, 2)),
+        np.ones((51, 2), complex),
+        np.zeros(51, int),
+        [],
+        ["", ""],
+        DZ,
+        ModelParams.paper(),
+    )
+    cs = CurveSet([on, off], [], [], ("omega", "f_e"), WINDOW, DZ, ModelParams.paper())
+    share = cs.contour_share(lmap, distance=0.05)
+    assert share["fold"] == 1.0 and share["grazing"] == 0.0 and share["any"] == 1.0
+
+
+def test_curves_cli(tmp_path, capsys):
+    store = tmp_path / "store"
+    out = tmp_path / "c.json"
+    args = [
+        "curves",
+        "--kinds",
+        "fold",
+        "--rows",
+        "0.1",
+        "--x",
+        "omega:0.4:0.6",
+        "--y",
+        "f_e:0.05:0.2",
+        "--workers",
+        "1",
+        "--store",
+        str(store),
+        "--out",
+        str(out),
+        "--plot",
+        str(tmp_path / "c.png"),
+        "--json",
+    ]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [c["kind"] for c in data["curves"]] == ["fold", "fold"]
+    assert data["codim2"][0]["kind"] == "fold-grazing"
+    assert len(CurveSet.load(out).curves) == 2 and (tmp_path / "c.png").exists()
+    chunks = sorted(p.name for p in store.rglob("chunk_*.npz"))
+    assert len(chunks) == 1 + len(CurveSet.load(out).seeds)  # one row's seeds, one chunk per seed
+    assert main(args) == 0  # resumed from the store: the same chunks, none added
+    assert sorted(p.name for p in store.rglob("chunk_*.npz")) == chunks
+    assert json.loads(capsys.readouterr().out)["curves"] == data["curves"]
+    for bad in (["--x", "omega:1:0.5"], ["--kinds", "foo"], ["--rows", "a,b"], ["--x", "q:0:1"]):
+        assert main(["curves", *bad]) == 2
