@@ -228,3 +228,55 @@ def test_curves_cli(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["curves"] == data["curves"]
     for bad in (["--x", "omega:1:0.5"], ["--kinds", "foo"], ["--rows", "a,b"], ["--x", "q:0:1"]):
         assert main(["curves", *bad]) == 2
+
+
+def test_displacement_matches_curves_by_kind_and_period():
+    from gearsun.orbits.curveset import displacement
+
+    w = np.linspace(0.3, 0.8, 51)
+
+    def curve(kind, period, y):
+        n = len(w)
+        return Curve(
+            kind,
+            period,
+            ("omega", "f_e"),
+            np.c_[w, y],
+            np.zeros((n, 2)),
+            np.ones((n, 2), complex),
+            np.zeros(n, int),
+            [],
+            ["", ""],
+            DZ,
+            ModelParams.paper(),
+        )
+
+    ref = CurveSet(
+        [curve("fold", 1, 0.1 + 0 * w), curve("period-doubling", 2, 0.2 + 0 * w)],
+        [],
+        [],
+        ("omega", "f_e"),
+        WINDOW,
+        DZ,
+        ModelParams.paper(),
+    )
+    moved = CurveSet(
+        [
+            curve("period-doubling", 2, 0.203 + 0 * w),
+            curve("fold", 1, 0.101 + 0 * w),
+            curve("fold", 2, 0.1 + 0 * w),
+        ],
+        [],
+        [],
+        ("omega", "f_e"),
+        WINDOW,
+        DZ,
+        ModelParams.paper(),
+    )
+    d = displacement(ref, moved)
+    assert [x["matched"] for x in d] == [1, 0]
+    assert d[0]["distance"] == pytest.approx(0.001) and d[1]["distance"] == pytest.approx(0.003)
+    alone = CurveSet(
+        [curve("grazing", 1, 0.1 + 0 * w)], [], [], ("omega", "f_e"), WINDOW, DZ, ModelParams.paper()
+    )
+    assert displacement(alone, moved)[0]["distance"] == math.inf

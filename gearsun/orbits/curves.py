@@ -506,29 +506,29 @@ def bifurcation_curve(
 
 def curve_distance(a: Curve, b: Curve) -> float:
     """The symmetric Hausdorff distance between two curves in their parameter
-    plane over the range of the second axis that both cover (the smoothing
-    error as a displacement of a bifurcation curve; a curve that stops early
-    is compared where it exists). Each curve is sampled densely along its
-    polyline, so the distance does not depend on where the points fell."""
+    plane over the stretch both cover (the smoothing error as a displacement
+    of a bifurcation curve; a curve that stops early is compared where it
+    exists): each curve is sampled densely along its polyline, and a point of
+    one whose nearest point on the other is that curve's end lies beyond it
+    and is left out."""
     from scipy.spatial import cKDTree
 
     if a.axes != b.axes:
         raise InputError("the curves lie in different parameter planes")
-    lo = max(a.points[:, 1].min(), b.points[:, 1].min())
-    hi = min(a.points[:, 1].max(), b.points[:, 1].max())
-    if not lo < hi:
-        return math.inf
-    pa, pb = (_resample(c.points, lo, hi) for c in (a, b))
-    if not (len(pa) and len(pb)):
-        return math.inf
-    return float(max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max()))
+    pa, pb = _resample(a.points), _resample(b.points)
+    worst = -math.inf
+    for p, q in ((pa, pb), (pb, pa)):
+        d, i = cKDTree(q).query(p)
+        inner = (i > 0) & (i < len(q) - 1)
+        if inner.any():
+            worst = max(worst, float(d[inner].max()))
+    return worst if worst >= 0 else math.inf
 
 
-def _resample(points: np.ndarray, lo: float, hi: float, spacing: float = 1e-5) -> np.ndarray:
-    """The polyline through ``points`` every ``spacing``, where its second coordinate is in [lo, hi]."""
-    out = []
+def _resample(points: np.ndarray, spacing: float = 1e-5) -> np.ndarray:
+    """The polyline through ``points``, a point every ``spacing``."""
+    out = [points[:1]]
     for p, q in itertools.pairwise(points):
         n = max(1, int(np.ceil(np.linalg.norm(q - p) / spacing)))
-        seg = p + (q - p) * np.linspace(0.0, 1.0, n + 1)[:, None]
-        out.append(seg[(seg[:, 1] >= lo) & (seg[:, 1] <= hi)])
-    return np.concatenate(out) if out else np.empty((0, 2))
+        out.append(p + (q - p) * np.linspace(0.0, 1.0, n + 1)[1:, None])
+    return np.concatenate(out)

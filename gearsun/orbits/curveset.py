@@ -391,3 +391,25 @@ def bifurcation_curves(
         base=base,
         failures=failures,
     )
+
+
+def displacement(reference: CurveSet, other: CurveSet) -> list[dict[str, Any]]:
+    """How far each of ``reference``'s curves moved in ``other`` (e.g. the dead
+    zone's against a smooth approximation's): for every reference curve, the
+    nearest curve of ``other`` of the same kind and period and their distance
+    (:func:`gearsun.orbits.curves.curve_distance`, over the range both cover);
+    inf where ``other`` has no such curve."""
+    from gearsun.orbits.curves import curve_distance
+
+    if reference.axes != other.axes:
+        raise InputError("the curve sets lie in different parameter planes")
+    out = []
+    for i, c in enumerate(reference.curves):
+        same = [
+            (j, curve_distance(c, d))
+            for j, d in enumerate(other.curves)
+            if (d.kind, d.period) == (c.kind, c.period)
+        ]
+        j, dist = min(same, key=lambda x: x[1]) if same else (None, math.inf)
+        out.append({"kind": c.kind, "period": c.period, "curve": i, "matched": j, "distance": dist})
+    return out
