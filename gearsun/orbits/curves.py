@@ -227,14 +227,18 @@ class _System:
         return np.concatenate([pz - u[:2], [self.condition(u, m)]]), m
 
     def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """F(q), M and dF/dq (3 x 4) by central differences."""
+        """F(q), M and dF/dq (3 x 4): the orbit rows' state columns are M - I
+        (the monodromy, exact), the rest forward differences (one flow per
+        column: Newton needs a good Jacobian, not an exact one; the point's
+        accuracy is the residual's)."""
         f0, m0 = self.residual(q)
         jac = np.empty((3, 4))
         for i in range(4):
             d = 1e-7 * max(1.0, abs(q[i]))
             e = np.zeros(4)
             e[i] = d
-            jac[:, i] = (self.residual(q + e)[0] - self.residual(q - e)[0]) / (2 * d)
+            jac[:, i] = (self.residual(q + e)[0] - f0) / d
+        jac[:2, :2] = m0 - np.eye(2)
         return f0, m0, jac
 
     def grazing_distance(self, q: np.ndarray) -> float:
