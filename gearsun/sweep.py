@@ -76,8 +76,11 @@ def resolve_workers(workers: int | str | None, chunks: int | None = None) -> int
 
 
 def _die_with_parent(parent: int) -> None:
-    """Worker start-up: leave SIGINT to the parent, and exit when the parent is gone."""
+    """Worker start-up: leave SIGINT to the parent, die on SIGTERM (a forked
+    worker inherits the command line's handler, which would raise), and
+    exit when the parent is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     watched = _kill_on_parent_death()
     # With a forkserver the worker's parent is the server, not ``parent``;
     # with fork, a different parent means it died before prctl took effect.

@@ -750,3 +750,28 @@ def test_the_time_left_is_costed_per_kind_of_step():
     now[0] = 215.0  # serial steps at 1.5x their weight
     steps.next()
     assert steps.remaining() == pytest.approx(2.0 * 50 + 1.5 * 20)
+
+
+def test_a_forked_worker_dies_on_sigterm_under_the_inherited_handler(tmp_path):
+    # a pool worker forked from the command line inherits its SIGTERM handler
+    # until its start-up resets it; terminated in that window, it must exit
+    # quietly (status 143), not raise the parent's clean-up exception
+    script = tmp_path / "fork.py"
+    script.write_text(
+        "import os, signal, sys, time\n"
+        "import gearsun.cli as cli\n"
+        "cli._HANDLER_PID = os.getpid()\n"
+        "signal.signal(signal.SIGTERM, cli._on_sigterm)\n"
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    time.sleep(30)\n"
+        "    os._exit(0)\n"
+        "time.sleep(0.3)\n"
+        "os.kill(pid, signal.SIGTERM)\n"
+        "_, status = os.waitpid(pid, 0)\n"
+        "print(os.waitstatus_to_exitcode(status))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=60, cwd=tmp_path, check=True
+    )
+    assert out.stdout.strip() == "143" and "Traceback" not in out.stderr

@@ -7,6 +7,7 @@ with status 1; no traceback is shown for either.
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -113,7 +114,16 @@ class _Terminated(BaseException):
     """SIGTERM, raised where the command is, so that it cleans up as on Ctrl-C."""
 
 
+#: The process that installed the SIGTERM handler: a worker forked from it
+#: inherits the handler, and must die on SIGTERM, not raise.
+_HANDLER_PID: int | None = None
+
+
 def _on_sigterm(signum: int, frame: object) -> None:
+    if os.getpid() != _HANDLER_PID:
+        # a pool worker forked before its start-up reset the signal: the
+        # parent is terminating it, and it has nothing to clean up
+        os._exit(128 + signal.SIGTERM)
     raise _Terminated
 
 
@@ -134,6 +144,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if threading.current_thread() is not threading.main_thread():  # signals go to the main thread only
         return _run(commands[args.command], args)
+    global _HANDLER_PID
+    _HANDLER_PID = os.getpid()
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return _run(commands[args.command], args)
