@@ -519,7 +519,7 @@ def curve_distance(a: Curve, b: Curve) -> float:
 
     if a.axes != b.axes:
         raise InputError("the curves lie in different parameter planes")
-    pa, pb = _resample(a.points), _resample(b.points)
+    pa, pb = resample_polyline(a.points), resample_polyline(b.points)
     worst = -math.inf
     for p, q in ((pa, pb), (pb, pa)):
         d, i = cKDTree(q).query(p)
@@ -529,7 +529,7 @@ def curve_distance(a: Curve, b: Curve) -> float:
     return worst if worst >= 0 else math.inf
 
 
-def _resample(points: np.ndarray, spacing: float = 1e-5) -> np.ndarray:
+def resample_polyline(points: np.ndarray, spacing: float = 1e-5) -> np.ndarray:
     """The polyline through ``points``, a point every ``spacing``."""
     out = [points[:1]]
     for p, q in itertools.pairwise(points):

@@ -8,7 +8,6 @@ along them measured."""
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 from concurrent.futures import Executor
@@ -19,7 +18,15 @@ from typing import Any
 import numpy as np
 
 from gearsun.errors import GearsunError, InputError
-from gearsun.orbits.curves import FOLD, GRAZING, KINDS, PERIOD_DOUBLING, Curve, bifurcation_curve
+from gearsun.orbits.curves import (
+    FOLD,
+    GRAZING,
+    KINDS,
+    PERIOD_DOUBLING,
+    Curve,
+    bifurcation_curve,
+    resample_polyline,
+)
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 from gearsun.results import short_repr
 from gearsun.store import open_store
@@ -209,7 +216,9 @@ class CurveSet:
         out: dict[str, float] = {"contour_points": float(len(pts))}
         near_any = np.zeros(len(pts), dtype=bool)
         for kind in KINDS:
-            curves = [_dense(self._scaled(c.points)) for c in self.of_kind(kind) if len(c) > 1]
+            curves = [
+                resample_polyline(self._scaled(c.points), 1e-3) for c in self.of_kind(kind) if len(c) > 1
+            ]
             if not curves or not len(pts):
                 out[kind] = 0.0
                 continue
@@ -225,15 +234,6 @@ class CurveSet:
         from gearsun import plots
 
         return plots.curves_figure(self, lyap_map=lyap_map, path=path, ax=ax)
-
-
-def _dense(pts: np.ndarray, spacing: float = 1e-3) -> np.ndarray:
-    """The polyline through ``pts`` sampled every ``spacing`` (for distances to it)."""
-    out = [pts[:1]]
-    for a, b in itertools.pairwise(pts):
-        n = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
-        out.append(a + (b - a) * np.linspace(0, 1, n + 1)[1:, None])
-    return np.concatenate(out)
 
 
 def contour_midpoints(lyap_map: Any) -> np.ndarray:
@@ -267,7 +267,7 @@ def _unique_curves(curves: list[Curve], window: Any) -> list[Curve]:
         for k in kept:
             if k.kind != c.kind or k.period != c.period:
                 continue
-            pk = _dense((k.points - lo) / w)
+            pk = resample_polyline((k.points - lo) / w, 1e-3)
             if np.quantile(cKDTree(pk).query(pc)[0], 0.9) < SAME_CURVE:
                 same = True
                 break

@@ -32,23 +32,14 @@ def _lam(params: ModelParams, backlash: Backlash = DEADZONE, **options: Any) -> 
 def chaotic_run(omega: Any, lam: Any, margin: float, first: bool) -> float | None:
     """The first (``first``) or last omega of the longest run of points with
     lambda > ``margin``: a zone's start or end on a scan, None if none is chaotic."""
+    from gearsun.study.optimize_a1 import zone_runs
+
     w = np.asarray(omega, dtype=float)
-    chaotic = np.asarray(lam, dtype=float) > margin
-    best: tuple[int, int] | None = None
-    k = 0
-    while k < w.size:
-        if chaotic[k]:
-            j = k
-            while j + 1 < w.size and chaotic[j + 1]:
-                j += 1
-            if best is None or j - k > best[1] - best[0]:
-                best = (k, j)
-            k = j + 1
-        else:
-            k += 1
-    if best is None:
+    runs = zone_runs(np.asarray(lam, dtype=float) > margin)
+    if not runs:
         return None
-    return float(w[best[0]] if first else w[best[1]])
+    first_i, last_i = runs[0]  # the widest run (the earliest of equals)
+    return float(w[first_i] if first else w[last_i])
 
 
 def zone_end_tests(
@@ -103,20 +94,12 @@ def zone_end_tests(
 def npsi_windows(diagram: Any, value: int, lo: float, hi: float) -> list[tuple[float, float]]:
     """The runs of frequencies in [lo, hi] at which a bifurcation diagram's NPSI
     equals ``value``, as (first, last) omega."""
+    from gearsun.study.optimize_a1 import zone_runs
+
     w = np.asarray(diagram.values, dtype=float)
     npsi = np.asarray(diagram.npsi)
     inside = (w >= lo) & (w <= hi) & (npsi == value)
-    runs, k = [], 0
-    while k < w.size:
-        if inside[k]:
-            j = k
-            while j + 1 < w.size and inside[j + 1]:
-                j += 1
-            runs.append((float(w[k]), float(w[j])))
-            k = j + 1
-        else:
-            k += 1
-    return runs
+    return sorted((float(w[a]), float(w[b])) for a, b in zone_runs(inside))
 
 
 def separation_vs_tolerance(
