@@ -29,19 +29,15 @@ def honour_umask(path: str | Path) -> None:
     os.chmod(path, 0o666 & ~mask)
 
 
-def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> Path:
-    """Write ``arrays`` and ``meta`` to ``path`` atomically (rename of a temporary file)."""
-    from gearsun import __version__
-
-    path = Path(path)
-    if path.suffix != ".npz":
-        path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
-    header = json.dumps({"kind": kind, "gearsun": __version__, **meta})
+def _atomic_write(path: Path, write: Any) -> Path:
+    """Call ``write(fh)`` on a temporary file beside ``path``, then rename it
+    over ``path``: a reader never sees half a file, an interrupted write
+    leaves the old one (or none) and no temporary behind."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, _meta=np.array(header), **arrays)
+            write(fh)
             fh.flush()
             os.fsync(fh.fileno())
         honour_umask(tmp)
@@ -50,6 +46,52 @@ def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def _header(kind: str, meta: dict[str, Any]) -> dict[str, Any]:
+    from gearsun import __version__
+
+    return {"kind": kind, "gearsun": __version__, **meta}
+
+
+def save_npz(path: str | Path, kind: str, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> Path:
+    """Write ``arrays`` and ``meta`` to ``path`` atomically (rename of a temporary file)."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
+    header = json.dumps(_header(kind, meta))
+    return _atomic_write(path, lambda fh: np.savez(fh, _meta=np.array(header), **arrays))
+
+
+def save_json(path: str | Path, kind: str, data: dict[str, Any]) -> Path:
+    """Write ``data`` as one JSON table headed by ``kind`` and the gearsun
+    version, atomically like :func:`save_npz` (for results that are lists of
+    unequal pieces, such as bifurcation curves)."""
+    text = json.dumps(_header(kind, data), allow_nan=True).encode()
+    return _atomic_write(Path(path), lambda fh: fh.write(text))
+
+
+def load_json(path: str | Path, kind: str, max_bytes: int = 1 << 30) -> dict[str, Any]:
+    """Read a file written by :func:`save_json`, checking that it holds a
+    ``kind``; anything else (missing, not JSON, another kind, larger than
+    ``max_bytes``) is an InputError naming the file."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise InputError(f"{path} is {size} bytes, more than a gearsun {kind} result may be")
+        data = json.loads(path.read_text())
+    except InputError:
+        raise
+    except FileNotFoundError:
+        raise InputError(f"cannot read {path}: no such file") from None
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path} is not a gearsun result: it is not a JSON table")
+    if data.get("kind") != kind:
+        raise InputError(f"{path} holds a {data.get('kind')!r} result, not a {kind!r}")
+    return data
 
 
 def load_npz(path: str | Path, kind: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:

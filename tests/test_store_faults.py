@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearsun import Backlash, ModelParams, StoreError, lyapunov_map
-from gearsun.results import save_npz
+from gearsun import Backlash, InputError, ModelParams, StoreError, lyapunov_map
+from gearsun.results import load_json, save_json, save_npz
 from gearsun.store import ChunkStore
 from gearsun.sweep import run_chunks
 
@@ -143,3 +143,31 @@ def test_results_honour_the_umask(tmp_path):
         os.umask(old)
     assert path.stat().st_mode & 0o777 == 0o644
     assert (store.path / "store.json").stat().st_mode & 0o777 == 0o644
+
+
+def test_a_json_result_is_written_atomically_and_read_only_as_its_kind(tmp_path, monkeypatch):
+    old = os.umask(0o022)
+    try:
+        path = save_json(tmp_path / "r.json", "curves", {"a": [1.0, 2.0]})
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644
+    assert load_json(path, "curves")["a"] == [1.0, 2.0]
+    with pytest.raises(InputError, match="holds a 'curves' result"):
+        load_json(path, "basins")
+    for text in ("", "[1, 2]", "{not json"):
+        (tmp_path / "bad.json").write_text(text)
+        with pytest.raises(InputError):
+            load_json(tmp_path / "bad.json", "curves")
+    with pytest.raises(InputError, match="no such file"):
+        load_json(tmp_path / "none.json", "curves")
+
+    # a write that fails half-way leaves the old file whole and no temporary behind
+    def broken(fd):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("gearsun.results.os.fsync", broken)
+    with pytest.raises(OSError):
+        save_json(path, "curves", {"a": [3.0]})
+    assert load_json(path, "curves")["a"] == [1.0, 2.0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json", "r.json"]
