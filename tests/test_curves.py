@@ -155,6 +155,8 @@ def test_curves_save_load_and_their_distance(tmp_path, seeds):
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(InputError):
         Curve.load(tmp_path / "bad.json")
+    with pytest.raises(InputError, match="not a 'bifurcation-curves'"):
+        CurveSet.load(tmp_path / "c.json")  # one curve is not a set
 
 
 def test_contour_share_of_a_map_whose_zero_contour_is_a_curve():

@@ -21,6 +21,7 @@ from gearsun.errors import InputError, SolverError
 from gearsun.orbits.shooting import (
     ConvergenceError,
     StroboscopicMap,
+    augmented_newton,
     check_model,
     check_newton,
     find_orbit,
@@ -306,25 +307,23 @@ class _Continuer:
     def correct(self, u_pred: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Newton on [G(u); direction . (u - u_pred)] = 0 from u_pred; returns
         (u, M, dG) at the converged point."""
-        u = u_pred.copy()
-        for _ in range(_CORRECTOR_ITER):
+
+        def guard(u: np.ndarray) -> None:
             if not (self.bounds[0] - 1.0 < u[2] < self.bounds[1] + 1.0) or (
                 self.fmap.parameter in ("omega", "h") and u[2] <= 0.0
             ):
                 raise ConvergenceError("the corrector left the parameter range")
-            g, m, dg = self.jacobian(u)
-            a = np.vstack([dg, direction])
-            rhs = -np.concatenate([g, [direction @ (u - u_pred)]])
-            try:
-                du = np.linalg.solve(a, rhs)
-            except np.linalg.LinAlgError as exc:
-                raise ConvergenceError("singular corrector matrix") from exc
-            u = u + du
-            if float(np.linalg.norm(du)) < 1e-9 * max(1.0, float(np.abs(u).max())):
-                g, m, dg = self.jacobian(u)
-                if float(np.linalg.norm(g)) < self.tol * max(1.0, float(np.abs(u[:2]).max())):
-                    return u, m, dg
-        raise ConvergenceError("the corrector did not converge")
+
+        u, m, dg, _ = augmented_newton(
+            self.jacobian,
+            u_pred,
+            direction,
+            step_small=lambda du, u: float(np.linalg.norm(du)) < 1e-9 * max(1.0, float(np.abs(u).max())),
+            converged=lambda g, u: float(np.linalg.norm(g)) < self.tol * max(1.0, float(np.abs(u[:2]).max())),
+            guard=guard,
+            iterations=_CORRECTOR_ITER,
+        )
+        return u, m, dg
 
     def at_arclength(
         self, u0: np.ndarray, t0: np.ndarray, s: float

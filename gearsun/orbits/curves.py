@@ -29,7 +29,6 @@ crossings per period changes along the curve)."""
 from __future__ import annotations
 
 import itertools
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,9 +39,15 @@ from scipy.optimize import brentq
 
 from gearsun import _validate
 from gearsun.errors import InputError, SolverError
-from gearsun.orbits.shooting import ConvergenceError, StroboscopicMap, multipliers, solver_options
+from gearsun.orbits.shooting import (
+    ConvergenceError,
+    StroboscopicMap,
+    augmented_newton,
+    multipliers,
+    solver_options,
+)
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
-from gearsun.results import short_repr
+from gearsun.results import load_json, save_json, short_repr
 
 FOLD, PERIOD_DOUBLING, GRAZING = "fold", "period-doubling", "grazing"
 KINDS = (FOLD, PERIOD_DOUBLING, GRAZING)
@@ -136,19 +141,16 @@ class Curve:
             raise InputError(f"not a bifurcation curve: {exc}") from exc
 
     def save(self, path: str | Path) -> Path:
-        """Write the curve as JSON, with the parameters that made it."""
-        path = Path(path)
-        path.write_text(json.dumps(self.to_dict()))
-        return path
+        """Write the curve as JSON (atomically), with the parameters that made it."""
+        return save_json(path, "bifurcation-curve", {"curve": self.to_dict()})
 
     @classmethod
     def load(cls, path: str | Path) -> Curve:
         """Read a file written by :meth:`save`."""
-        try:
-            data = json.loads(Path(path).read_text())
-        except (OSError, ValueError) as exc:
-            raise InputError(f"cannot read a curve from {path}: {exc}") from exc
-        return cls.from_dict(data)
+        data = load_json(path, "bifurcation-curve")
+        if not isinstance(data.get("curve"), dict):
+            raise InputError(f"{path} holds no curve")
+        return cls.from_dict(data["curve"])
 
     def plot(self, ax: Any = None, **style: Any) -> Any:
         """Draw the curve in its parameter plane (matplotlib axes returned)."""
@@ -214,10 +216,10 @@ class _System:
             return float(np.linalg.det(m - np.eye(2)))
         if self.kind == PERIOD_DOUBLING:
             return float(np.linalg.det(m + np.eye(2)))
-        ext = np.abs(self.record(u)["extrema_x"])
-        if ext.size == 0:
+        gap = self.kink_gap(u)
+        if gap is None:
             raise ConvergenceError("the orbit has no extremum to graze")
-        return float(ext[np.argmin(np.abs(ext - self.kink))] - self.kink)
+        return gap
 
     def residual(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u = self.u(q)
@@ -241,10 +243,20 @@ class _System:
         jac[:2, :2] = m0 - np.eye(2)
         return f0, m0, jac
 
+    def kink_gap(self, u: np.ndarray) -> float | None:
+        """|x| - kink at the orbit's extremum nearest a kink (signed: > 0 beyond
+        it); None without an extremum or a kink."""
+        if self.kink is None:
+            return None
+        ext = np.abs(self.record(u)["extrema_x"])
+        if ext.size == 0:
+            return None
+        return float(ext[np.argmin(np.abs(ext - self.kink))] - self.kink)
+
     def grazing_distance(self, q: np.ndarray) -> float:
         """How far the orbit's extremum nearest a kink is from it (in x)."""
-        ext = np.abs(self.record(self.u(q))["extrema_x"])
-        return float(np.min(np.abs(ext - self.kink))) if ext.size and self.kink is not None else math.inf
+        gap = self.kink_gap(self.u(q))
+        return math.inf if gap is None else abs(gap)
 
     def kinks(self, q: np.ndarray) -> int:
         return int(self.record(self.u(q))["kink_times"].size) if self.kink is not None else 0
@@ -264,24 +276,17 @@ def _correct(
     sys: _System, q_pred: np.ndarray, direction: np.ndarray, tol: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Newton on [F(q); direction . (q - q_pred)] = 0; (q, M, dF, iterations)."""
-    q = q_pred.copy()
-    for it in range(1, _CORRECTOR_ITER + 1):
-        f, m, jac = sys.jacobian(q)
-        a = np.vstack([jac, direction])
-        rhs = -np.concatenate([f, [direction @ (q - q_pred)]])
-        try:
-            dq = np.linalg.solve(a, rhs)
-        except np.linalg.LinAlgError as exc:
-            raise ConvergenceError("singular corrector matrix") from exc
-        q = q + dq
-        # the defining condition carries the integration's noise (det(M - I)
-        # from tangents integrated at rtol: about 1e-9 for a stiff log model),
-        # so it is held to its own, looser tolerance, and the step to 1e-8
-        if float(np.linalg.norm(dq)) < 1e-8:
-            f, m, jac = sys.jacobian(q)
-            if float(np.linalg.norm(f[:2])) < tol and abs(float(f[2])) < _CONDITION_TOL:
-                return q, m, jac, it
-    raise ConvergenceError("the corrector did not converge")
+    # the defining condition carries the integration's noise (det(M - I)
+    # from tangents integrated at rtol: about 1e-9 for a stiff log model),
+    # so it is held to its own, looser tolerance, and the step to 1e-8
+    return augmented_newton(
+        sys.jacobian,
+        q_pred,
+        direction,
+        step_small=lambda dq, q: float(np.linalg.norm(dq)) < 1e-8,
+        converged=lambda f, q: float(np.linalg.norm(f[:2])) < tol and abs(float(f[2])) < _CONDITION_TOL,
+        iterations=_CORRECTOR_ITER,
+    )
 
 
 def _other_multiplier(kind: str, m: np.ndarray) -> complex:
@@ -305,13 +310,14 @@ def _march(
     max_step: float,
     max_points: int,
     tol: float,
-) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[dict[str, Any]], str]:
-    """Follow the curve from q0 along t0; the accepted points, the special
-    points between them and the stop reason."""
-    pts = [(q0, m0)]
+) -> tuple[list[tuple[np.ndarray, np.ndarray, int]], list[dict[str, Any]], str]:
+    """Follow the curve from q0 along t0; the accepted points (q, M, kink
+    crossings per orbit), the special points between them and the stop
+    reason."""
     special: list[dict[str, Any]] = []
     q, t, m, ds = q0, t0, m0, step
-    k = sys.kinks(q) if sys.kink is not None else 0
+    k = sys.kinks(q)
+    pts = [(q0, m0, k)]
     while len(pts) < max_points:
         try:
             q_new, m_new, jac, it = _correct(sys, q + ds * t, t, tol)
@@ -340,13 +346,11 @@ def _march(
         # a cusp: the tangent's parameter part turns back
         if sys.kind == FOLD and float(t[2:] @ t_new[2:]) < 0:
             special.append(_locate_cusp(sys, q, t, ds, tol, len(pts)))
-        if sys.kink is not None and sys.kind != GRAZING:
-            k_new = sys.kinks(q_new)
-            if k_new != k:
-                special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
-            k = k_new
-        q, t, m = q_new, t_new, m_new
-        pts.append((q, m))
+        k_new = sys.kinks(q_new)
+        if sys.kink is not None and sys.kind != GRAZING and k_new != k:
+            special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
+        q, t, m, k = q_new, t_new, m_new, k_new
+        pts.append((q, m, k))
         u = sys.u(q)
         for i, (lo, hi) in enumerate(sys.window):
             if not lo <= u[2 + i] <= hi:
@@ -476,15 +480,9 @@ def bifurcation_curve(
     special = [{**s, "index": shift - s["index"] + 1} for s in sp_b] + [
         {**s, "index": shift + s["index"]} for s in sp_f
     ]
-    us = np.array([sys.u(q) for q, _ in ordered])
-    mus = np.array([multipliers(m) for _, m in ordered])
-    sys2 = _System(base, backlash, axes, sys.window, period, kind, rtol, atol)
-    try:
-        kinks = (
-            np.array([sys2.kinks(q) for q, _ in ordered]) if sys2.kink is not None else np.zeros(len(us), int)
-        )
-    finally:
-        sys2.close()
+    us = np.array([sys.u(q) for q, _, _ in ordered])
+    mus = np.array([multipliers(m) for _, m, _ in ordered])
+    kinks = np.array([k for _, _, k in ordered], dtype=int)
     return Curve(
         kind=kind,
         period=period,

@@ -28,7 +28,7 @@ from gearsun.orbits.curves import (
     resample_polyline,
 )
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
-from gearsun.results import short_repr
+from gearsun.results import load_json, save_json, short_repr
 from gearsun.store import open_store
 from gearsun.sweep import run_chunks
 
@@ -170,16 +170,14 @@ class CurveSet:
         }
 
     def save(self, path: str | Path) -> Path:
-        """Write as JSON, with the parameters that made it."""
-        path = Path(path)
-        path.write_text(json.dumps(self.to_dict()))
-        return path
+        """Write as JSON (atomically), with the parameters that made it."""
+        return save_json(path, "bifurcation-curves", self.to_dict())
 
     @classmethod
     def load(cls, path: str | Path) -> CurveSet:
         """Read a file written by :meth:`save`."""
+        d = load_json(path, "bifurcation-curves")
         try:
-            d = json.loads(Path(path).read_text())
             (a, b), (c, e) = d["window"]
             return cls(
                 curves=[Curve.from_dict(x) for x in d["curves"]],
@@ -191,7 +189,7 @@ class CurveSet:
                 base=ModelParams(**d["base"]),
                 failures=[str(f) for f in d.get("failures", [])],
             )
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+        except (ValueError, KeyError, TypeError, InputError) as exc:
             raise InputError(f"cannot read bifurcation curves from {path}: {exc}") from exc
 
     def _scaled(self, pts: np.ndarray) -> np.ndarray:

@@ -5,6 +5,7 @@ matrix) comes from the tangent columns the C core integrates with the state
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -215,6 +216,41 @@ def newton(
         f"Newton did not converge at {fmap.parameter} = {value:.10g} in {max_iter} iterations "
         f"(residual {r:.3g})"
     )
+
+
+def augmented_newton(
+    jacobian: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]],
+    u_pred: np.ndarray,
+    direction: np.ndarray,
+    step_small: Callable[[np.ndarray, np.ndarray], bool],
+    converged: Callable[[np.ndarray, np.ndarray], bool],
+    guard: Callable[[np.ndarray], None] | None = None,
+    iterations: int = 8,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The corrector of a pseudo-arclength continuation: Newton on
+    [F(u); direction . (u - u_pred)] = 0 from u_pred.
+
+    ``jacobian(u)`` gives (F, M, dF/du); the iteration stops when
+    ``step_small(du, u)`` and then, re-evaluated at the new u,
+    ``converged(F, u)``; ``guard(u)`` may raise ConvergenceError before each
+    evaluation (a parameter out of its range). Returns (u, M, dF, iterations)."""
+    u = u_pred.copy()
+    for it in range(1, iterations + 1):
+        if guard is not None:
+            guard(u)
+        f, m, jac = jacobian(u)
+        a = np.vstack([jac, direction])
+        rhs = -np.concatenate([f, [direction @ (u - u_pred)]])
+        try:
+            du = np.linalg.solve(a, rhs)
+        except np.linalg.LinAlgError as exc:
+            raise ConvergenceError("singular corrector matrix") from exc
+        u = u + du
+        if step_small(du, u):
+            f, m, jac = jacobian(u)
+            if converged(f, u):
+                return u, m, jac, it
+    raise ConvergenceError("the corrector did not converge")
 
 
 def check_newton(tol: float, max_iter: int = 30, transient: int = 0) -> tuple[float, int, int]:
