@@ -56,6 +56,13 @@ def test_common_range_dimensions_tell_a_curve_from_a_plane_and_not_from_itself()
         compare_dimensions({"a": circle_a}, "missing")
     with pytest.raises(InputError):
         compare_dimensions({"a": circle_a[:100]}, "a")
+    for bad in (0, 1, -3, 2.5):
+        with pytest.raises(InputError, match="blocks"):
+            compare_dimensions({"a": circle_a}, "a", blocks=bad)
+    with pytest.raises(InputError, match="blocks"):
+        pair_counts(circle_a, [0.1, 0.2], blocks=0)
+    with pytest.raises(InputError, match="NaN"):
+        pair_counts(np.full((10, 2), np.nan), [0.1], blocks=2)
 
 
 def test_the_difference_interval_covers_zero_for_two_samples_of_one_set():

@@ -72,13 +72,8 @@ def correlation_dimension(
     >>> abs(d.value - 1.0) < 0.05
     True
     """
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[0] < 50:
-        raise InputError(f"points must be an (n, d) array with n >= 50, got shape {pts.shape}")
-    if not np.all(np.isfinite(pts)):
-        raise InputError("points contain NaN or infinite values")
-    n_radii = _validate.count("n_radii", n_radii, minimum=8, maximum=1000)
-    window = _validate.count("window", window, minimum=3, maximum=n_radii)
+    pts = _points("points", points, 50)
+    n_radii, window = _radii_and_window(n_radii, window)
     if pts.shape[0] > max_points:
         pts = pts[np.random.default_rng(seed).choice(pts.shape[0], max_points, replace=False)]
     n = pts.shape[0]
@@ -91,22 +86,12 @@ def correlation_dimension(
     radii = np.geomspace(d_min, d_max, n_radii)
     pairs = tree.count_neighbors(tree, radii).astype(float) - n  # without the self-pairs
     counts = pairs / (n * (n - 1.0))
-    ok = (counts >= c_range[0]) & (counts <= c_range[1])
-    log_r, log_c = np.log(radii), np.log(np.where(counts > 0, counts, np.nan))
-    best: tuple[float, int] | None = None
-    for start in range(n_radii - window + 1):
-        sl = slice(start, start + window)
-        if not ok[sl].all():
-            continue
-        local = np.diff(log_c[sl]) / np.diff(log_r[sl])
-        spread = float(np.std(local))
-        if best is None or spread < best[0]:
-            best = (spread, start)
-    if best is None:
+    log_r = np.log(radii)
+    windows = _scaling_windows(log_r, [counts], c_range, window)
+    if not windows:
         raise InputError("no scaling region: too few points, or c_range excludes every radius")
-    spread, start = best
-    sl = slice(start, start + window)
-    coef, cov = np.polyfit(log_r[sl], log_c[sl], 1, cov=True)
+    spread, sl = windows[0]
+    coef, cov = np.polyfit(log_r[sl], np.log(counts[sl]), 1, cov=True)
     uncertainty = max(float(np.sqrt(cov[0, 0])), spread)
     return CorrelationDimension(
         value=float(coef[0]),
@@ -116,6 +101,36 @@ def correlation_dimension(
         fit_range=(float(radii[sl][0]), float(radii[sl][-1])),
         n_points=n,
     )
+
+
+def _points(name: str, points: Any, minimum: int) -> np.ndarray:
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[0] < minimum:
+        raise InputError(f"{name} must be an (n, d) array with n >= {minimum}, got shape {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise InputError(f"{name} contain NaN or infinite values")
+    return pts
+
+
+def _radii_and_window(n_radii: int, window: int) -> tuple[int, int]:
+    n_radii = _validate.count("n_radii", n_radii, minimum=8, maximum=1000)
+    return n_radii, _validate.count("window", window, minimum=3, maximum=n_radii)
+
+
+def _scaling_windows(
+    log_r: np.ndarray, sums: list[np.ndarray], c_range: tuple[float, float], window: int
+) -> list[tuple[float, slice]]:
+    """Every run of ``window`` consecutive radii where each C(r) in ``sums`` is
+    inside ``c_range``, with the largest spread (standard deviation) of the
+    local slopes over the sums, most constant first (ties in radius order)."""
+    out = []
+    for start in range(log_r.size - window + 1):
+        sl = slice(start, start + window)
+        if all(np.all((c[sl] >= c_range[0]) & (c[sl] <= c_range[1])) for c in sums):
+            worst = max(float(np.std(np.diff(np.log(c[sl])) / np.diff(log_r[sl]))) for c in sums)
+            out.append((worst, sl))
+    out.sort(key=lambda a: a[0])
+    return out
 
 
 def relative_error(a: CorrelationDimension, reference: CorrelationDimension) -> float:
@@ -154,7 +169,8 @@ def pair_counts(points: Any, radii: Any, blocks: int = 20) -> PairCounts:
     """:class:`PairCounts` of ``points`` (n x d, in time order) split into
     ``blocks`` runs of consecutive points (scipy cKDTree, one block pair at a
     time, so memory stays at one block's tree)."""
-    pts = np.asarray(points, dtype=float)
+    pts = _points("points", points, 1)
+    blocks = _validate.count("blocks", blocks, minimum=1, maximum=pts.shape[0])
     r = np.asarray(radii, dtype=float)
     parts = np.array_split(pts, blocks)
     trees = [cKDTree(p) for p in parts]
@@ -206,12 +222,11 @@ def compare_dimensions(
     """
     if reference not in sets:
         raise InputError(f"reference {reference!r} is not one of the sets")
-    arrays = {k: np.asarray(v, dtype=float) for k, v in sets.items()}
-    for k, v in arrays.items():
-        if v.ndim != 2 or v.shape[0] < 50 * blocks or not np.all(np.isfinite(v)):
-            raise InputError(f"set {k!r} must be a finite (n, d) array with n >= {50 * blocks}")
-    n_radii = _validate.count("n_radii", n_radii, minimum=8, maximum=1000)
-    window = _validate.count("window", window, minimum=3, maximum=n_radii)
+    blocks = _validate.count("blocks", blocks, minimum=2, maximum=1000)
+    resamples = _validate.count("resamples", resamples, minimum=2, maximum=10**6)
+    # 50 points a block at least: a block's pair counts are a sample, not noise
+    arrays = {k: _points(f"set {k!r}", v, 50 * blocks) for k, v in sets.items()}
+    n_radii, window = _radii_and_window(n_radii, window)
     rng = np.random.default_rng(seed)
     d_min = min(float(np.median(cKDTree(v).query(v[:2000], k=2)[0][:, 1])) for v in arrays.values())
     d_max = max(float(np.max(np.ptp(v, axis=0))) * np.sqrt(v.shape[1]) for v in arrays.values())
@@ -221,15 +236,9 @@ def compare_dimensions(
     log_r = np.log(radii)
     counts = {k: pair_counts(v, radii, blocks) for k, v in arrays.items()}
     sums = {k: c.correlation_sum() for k, c in counts.items()}
-    admissible = []
-    for start in range(n_radii - window + 1):
-        sl = slice(start, start + window)
-        if all(np.all((s[sl] >= c_range[0]) & (s[sl] <= c_range[1])) for s in sums.values()):
-            worst = max(float(np.std(np.diff(np.log(s[sl])) / np.diff(log_r[sl]))) for s in sums.values())
-            admissible.append((worst, sl))
+    admissible = _scaling_windows(log_r, list(sums.values()), c_range, window)
     if not admissible:
         raise InputError("no common scaling region: c_range excludes every window for some set")
-    admissible.sort(key=lambda a: a[0])
     best = admissible[0][1]
     # the windows nearly as good as the best (local-slope spread within 2x): the fit-range choices
     near = [sl for spread, sl in admissible if spread <= 2.0 * admissible[0][0] + 1e-12]

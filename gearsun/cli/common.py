@@ -225,8 +225,14 @@ def add_output_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print a JSON summary")
 
 
-def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any], figure: Any) -> None:
-    """Save, draw and print (text or ``--json``) what the command was asked for."""
+def write_outputs(
+    args: argparse.Namespace,
+    result: Any,
+    summary: dict[str, Any],
+    figure: Any,
+    text: Callable[[dict[str, Any]], None] = print_text,
+) -> None:
+    """Save, draw and print (``text(summary)``, or ``--json``) what the command was asked for."""
     if args.out:
         result.save(args.out)
     if args.plot:
@@ -234,7 +240,7 @@ def write_outputs(args: argparse.Namespace, result: Any, summary: dict[str, Any]
     if args.json:
         print_json(summary)
     else:
-        print_text(summary)
+        text(summary)
         for what, where in (("data", args.out), ("figure", args.plot)):
             if where:
                 print(f"{what} written to {where}")

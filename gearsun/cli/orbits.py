@@ -151,7 +151,7 @@ def _axis(text: str, name: str) -> tuple[str, float, float]:
 
 
 def cmd_curves(args: argparse.Namespace) -> int:
-    from gearsun.cli.common import failed_chunks, print_json, print_text
+    from gearsun.cli.common import failed_chunks, print_text, write_outputs
     from gearsun.maps import LyapunovMap
     from gearsun.orbits.curves import KINDS
     from gearsun.orbits.curveset import bifurcation_curves
@@ -187,13 +187,10 @@ def cmd_curves(args: argparse.Namespace) -> int:
     summary = curves.summary()
     if overlay is not None:
         summary["contour_share"] = curves.contour_share(overlay)
-    if args.out:
-        curves.save(args.out)
-    if args.plot:
-        curves.plot(args.plot, lyap_map=overlay)
-    if args.json:
-        print_json(summary)
-    else:
+
+    def text(summary: dict[str, Any]) -> None:
+        # a line per curve and per special point: the generic table would
+        # print every curve's points
         print(f"{len(curves.curves)} curves of {backlash.name} over {xn} x {yn}:")
         for c in curves.curves:
             print(f"  {c.kind}, period {c.period}: {len(c)} points, ends: {'; '.join(c.stop)}")
@@ -202,9 +199,8 @@ def cmd_curves(args: argparse.Namespace) -> int:
             print(f"  {p['kind']} (period {p['period']}) at {xn} = {p['x']:.6g}, {yn} = {p['y']:.6g}")
         if overlay is not None:
             print_text({"share of the lambda = 0 contour near a curve": summary["contour_share"]})
-        for what, where in (("curves", args.out), ("figure", args.plot)):
-            if where:
-                print(f"{what} written to {where}")
+
+    write_outputs(args, curves, summary, lambda path: curves.plot(path, lyap_map=overlay), text)
     return failed_chunks(args, curves.failures)
 
 

@@ -6,6 +6,7 @@ equation of the linearised contact."""
 
 from __future__ import annotations
 
+import inspect
 import math
 from typing import Any
 
@@ -13,13 +14,17 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from gearsun.analysis.poincare import separation_time, time_histories
+from gearsun.analysis.poincare import separation_time
 from gearsun.errors import SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, ModelParams
 from gearsun.simulate import simulate
 
 DEADZONE = Backlash.deadzone()
+
+
+#: lyapunov's own transient, the one the initial-state grid and the parameter scans use
+_DEFAULT_TRANSIENT = int(inspect.signature(lyapunov).parameters["transient"].default)
 
 
 def _lam(params: ModelParams, backlash: Backlash = DEADZONE, **options: Any) -> float:
@@ -62,19 +67,29 @@ def zone_end_tests(
     them is; the edge with h and F_av scaled by ``factors``. ``options``: the
     exponent's settings (as the map computes a point)."""
     out: dict[str, Any] = {"margin": margin, "transients": list(transients), "grid": grid}
+    memo: dict[tuple[Any, ...], float] = {}
+
+    def lam(p: ModelParams, transient: int = _DEFAULT_TRANSIENT, x0: float = 0.0, v0: float = 0.0) -> float:
+        # the zero start at the default transient is a point of both the
+        # transient scan and the initial-state grid: computed once
+        key = (p, transient, x0, v0)
+        if key not in memo:
+            memo[key] = _lam(p, transient=transient, x0=x0, v0=v0, **options)
+        return memo[key]
+
     x0s, v0s = np.linspace(-2.0, 2.0, grid), np.linspace(-0.6, 0.6, grid)
     for name, (lo, hi, first) in windows.items():
         omega = np.round(np.arange(lo, hi + step / 2, step), 10)
         row: dict[str, Any] = {"omega": omega.tolist(), "first": first}
         by_transient = {}
         for n in transients:
-            lam = [_lam(base.replace(omega=float(w)), transient=n, **options) for w in omega]
-            by_transient[str(n)] = {"lambda": lam, "edge": chaotic_run(omega, lam, margin, first)}
+            lams = [lam(base.replace(omega=float(w)), transient=n) for w in omega]
+            by_transient[str(n)] = {"lambda": lams, "edge": chaotic_run(omega, lams, margin, first)}
         row["transient"] = by_transient
         shares = []
         for w in omega:
             p = base.replace(omega=float(w))
-            lams = [_lam(p, x0=float(x), v0=float(v), **options) for x in x0s for v in v0s]
+            lams = [lam(p, x0=float(x), v0=float(v)) for x in x0s for v in v0s]
             shares.append(float(np.mean(np.asarray(lams) > margin)))
         row["initial_states"] = {
             "chaotic_share": shares,
@@ -84,8 +99,8 @@ def zone_end_tests(
         for key in ("h", "f_av"):
             for f in factors:
                 p = base.replace(**{key: getattr(base, key) * f})
-                lam = [_lam(p.replace(omega=float(w)), **options) for w in omega]
-                sens[f"{key} x {f:g}"] = chaotic_run(omega, lam, margin, first)
+                lams = [lam(p.replace(omega=float(w))) for w in omega]
+                sens[f"{key} x {f:g}"] = chaotic_run(omega, lams, margin, first)
         row["parameters"] = sens
         out[name] = row
     return out
@@ -127,7 +142,7 @@ def separation_vs_tolerance(
             dz = simulate(p, DEADZONE, periods=periods, **opts)
             cell = {"horizon": separation_time(dz, ref, tol) / p.period}
             for a1 in a1_values:
-                (log,) = time_histories(p, [Backlash.log(a1)], periods=periods, transient=0, **opts)
+                log = simulate(p, Backlash.log(a1), periods=periods, **opts)
                 cell[f"{a1:g}"] = separation_time(dz, log, tol) / p.period
             row[f"{rtol:g}"] = cell
         lam = row["lambda"]

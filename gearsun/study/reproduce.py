@@ -1194,7 +1194,7 @@ def _zone_tests_text(probes: dict[str, Any]) -> list[str]:
         sens = ", ".join(f"{k}: {_edge(v)}" for k, v in t["parameters"].items())
         out.append(
             f"- **{label[key].capitalize()}** (F_e = 0.1, step {t['omega'][1] - t['omega'][0]:.2f}; the "
-            f"paper's {paper[key]}): from zero initial conditions {trans}; over {t_grid(tests)} initial "
+            f"paper's {paper[key]}): from zero initial conditions {trans}; over {_t_grid(tests)} initial "
             f"states (x0 in [-2, 2], x0' in [-0.6, 0.6]) the zone where any is chaotic has its edge at "
             f"{_edge(t['initial_states']['edge_any'])}; with h and F_av changed by 10 %: {sens}."
         )
@@ -1219,7 +1219,7 @@ def _zone_tests_text(probes: dict[str, Any]) -> list[str]:
     return out
 
 
-def t_grid(tests: dict[str, Any]) -> str:
+def _t_grid(tests: dict[str, Any]) -> str:
     g = tests.get("grid", 0)
     return f"{g} x {g}"
 
