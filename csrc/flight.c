@@ -135,6 +135,10 @@ static double bracket_root(gs_segment_t *seg, double a, double b, double ga, dou
     return b;
 }
 
+/* A crossing of a flank slower than this (in the dead zone's units, where
+ * the backlash is 1 and speeds are of order omega) is a touch. */
+#define GS_TOUCH_SPEED 1e-9
+
 /* Earliest end of the segment in (a, b] given x, v at both ends; returns 1
  * and the index of the level reached in *which and its time in *t_exit when
  * there is one.  An extremum of x in the interval is located first: the
@@ -167,6 +171,15 @@ static int find_exit(gs_segment_t *seg, double a, double xa, double va, double b
          * on across (otherwise it only touches); a start exactly on the flank
          * is the entry into the segment, not its end. */
         int onto = xb == lev && x_lo != lev && vb * seg->out_sign[i] > 0.0;
+        if (x_lo == lev && (xb - lev) * seg->out_sign[i] > 0.0) {
+            /* Entered exactly on the flank and already back out at b: a
+             * grazing touch, whose excursion into this region is below
+             * rounding, so the segment ends where it began (without this
+             * the segment's closed form would run on outside its region). */
+            *t_exit = t_lo;
+            *which = i;
+            return 1;
+        }
         if ((x_lo - lev) * (xb - lev) < 0.0 || onto) {
             *t_exit = bracket_root(seg, t_lo, b, x_lo - lev, xb - lev, 0, lev);
             *which = i;
@@ -225,8 +238,24 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         if (find_exit(&seg, a, xa, va, b, xb, vb, rec, tr->want_extrema, &t_exit, &which)) {
             double x, v;
             seg.eval(&seg, t_exit, &x, &v, y);
-            tr->t = t_exit;
+            int from = tr->region;
             tr->region = seg.next_region[which];
+            if (t_exit > a && v * seg.out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
+                /* Reached the flank at an extremum, crossing at most at
+                 * GS_TOUCH_SPEED: a grazing touch, whose excursion (depth
+                 * v^2 / 2|x''|, below 1e-17 for any x'' above 1e-2) no
+                 * integrator resolves.  An integrated phase cannot start
+                 * there: its root function is zero on the flank, CVODE
+                 * deactivates such a root until it moves away, and would
+                 * take the motion's leaving for its start.  This segment
+                 * goes on from the flank instead. */
+                tr->region = from;
+                a = t_exit;
+                xa = seg.level[which];
+                va = v;
+                continue;
+            }
+            tr->t = t_exit;
             tr->stats.kinks++;
             if (rec != NULL) {
                 gs_record_kink(rec, t_exit, x);

@@ -85,3 +85,21 @@ def test_exponents_match_integrated_contact(omega):
         assert a.stats["steps"] == 0
     s = lyapunov(p, DZ, spectrum=True, transient=100, average=100)
     assert sum(s.spectrum) == pytest.approx(-2 * p.h, abs=1e-6)
+
+
+def test_a_grazing_touch_of_the_flank_is_the_same_on_every_path():
+    # A period-4 orbit on the dead zone's grazing curve: its maximum at t = 3.993
+    # reaches x = 1 to rounding (crossing speed 8e-15). The contact phase entered
+    # there exactly on the flank used to run on below it (the Floquet basis then
+    # stopped with "region could not be kept"; an integrated contact started on
+    # the flank missed its exit, and the flow went to another state, 0.7298).
+    p = PAPER.replace(omega=0.921937829080606, f_e=0.10375000000000001)
+    start = {"x0": 0.7145649192589912, "v0": 0.0006765007285562725}
+    opts = {"periods": 1, "samples_per_period": 1, "rtol": 1e-10, "atol": 1e-12, **start}
+    ends = []
+    for free_flight, contact_basis in ((True, True), (True, False), (False, False)):
+        tr = simulate(p, DZ, free_flight=free_flight, contact_basis=contact_basis, **opts)
+        assert tr.extrema_x.max() == pytest.approx(1.0, abs=1e-9)
+        assert tr.kink_times[-1] == pytest.approx(6.247043, abs=1e-5)  # the one real impact
+        ends.append((tr.x[-1], tr.v[-1]))
+    np.testing.assert_allclose(ends, [ends[2]] * 3, atol=1e-7)
