@@ -123,6 +123,29 @@ class ChunkStore:
         return sorted(found)
 
 
+class StoreSubset:
+    """Some chunks of a store, seen as a store of their own (local index i is
+    the store's ``indices[i]``): a computation that runs a store's chunks in
+    several passes, each deciding the next (the curves' waves of seeds)."""
+
+    def __init__(self, store: ChunkStore, indices: list[int]) -> None:
+        self.store, self.indices = store, list(indices)
+        self.path = store.path
+
+    def load(self, index: int) -> dict[str, np.ndarray] | None:
+        """The store's chunk ``indices[index]``."""
+        return self.store.load(self.indices[index])
+
+    def save(self, index: int, arrays: dict[str, np.ndarray]) -> None:
+        """Write the store's chunk ``indices[index]``."""
+        self.store.save(self.indices[index], arrays)
+
+    def done(self) -> list[int]:
+        """The local indices of the chunks on disk."""
+        on_disk = set(self.store.done())
+        return [i for i, g in enumerate(self.indices) if g in on_disk]
+
+
 def open_store(path: str | Path | None, meta: dict[str, Any]) -> ChunkStore | None:
     """The sweep's store at ``path`` identified by ``meta``, or None when there is none."""
     return None if path is None else ChunkStore(path, meta)

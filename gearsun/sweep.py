@@ -32,7 +32,7 @@ from typing import Any
 
 from gearsun import _validate
 from gearsun.errors import InputError, StoreError
-from gearsun.store import ChunkStore
+from gearsun.store import ChunkStore, StoreSubset
 
 Task = tuple[Any, ...]
 
@@ -163,7 +163,7 @@ def run_chunks(
     weights: Sequence[int] | None = None,
     executor: Executor | None = None,
     workers: int | str | None = None,
-    store: ChunkStore | None = None,
+    store: ChunkStore | StoreSubset | None = None,
     progress: bool = True,
     desc: str = "sweep",
 ) -> tuple[list[dict[str, Any] | None], list[ChunkFailure]]:

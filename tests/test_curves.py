@@ -285,3 +285,49 @@ def test_displacement_matches_curves_by_kind_and_period():
         [curve("grazing", 1, 0.1 + 0 * w)], [], [], ("omega", "f_e"), WINDOW, DZ, ModelParams.paper()
     )
     assert displacement(alone, moved)[0]["distance"] == math.inf
+
+
+def test_a_grazing_seed_where_forward_differences_straddle_the_kink():
+    # A period-4 grazing found by a one-parameter run at F_e = 0.2025: Newton with
+    # forward differences diverges there (the residual grows 1.7x an iteration),
+    # since an orbit that crosses the kink depends on the state like a square root;
+    # the corrector's second try, with backward differences, converges.
+    from gearsun.orbits import curves
+    from gearsun.orbits.shooting import ConvergenceError
+
+    window = ((0.2, 2.0), (0.005, 0.4))
+    sys = curves._System(ModelParams.paper(), DZ, ("omega", "f_e"), window, 4, "grazing", 1e-10, 1e-12)
+    q0 = sys.q(np.array([1.1130893268498525, 0.05419518849289137, 0.4071541774151558, 0.2025]))
+    held = np.array([0.0, 0.0, 0.0, 1.0])
+    try:
+        real = sys.kink
+        sys.kink = None  # no second try: forward differences only
+        with pytest.raises(ConvergenceError):
+            curves._correct(sys, q0, held, 1e-10)
+        sys.kink = real
+        q, _, _, _ = curves._correct(sys, q0, held, 1e-10)
+        assert sys.grazing_distance(q) < 1e-7
+        assert np.linalg.norm(sys.flow(sys.u(q))[0] - sys.u(q)[:2]) < 1e-9
+    finally:
+        sys.close()
+
+
+def test_seeds_on_a_curve_already_made_are_not_continued_again(tmp_path):
+    store = tmp_path / "s"
+    kw = {"window": ((0.4, 0.6), (0.05, 0.2)), "kinds": ("fold",), "progress": False, "workers": 1}
+    cs = bifurcation_curves(DZ, rows=[0.1, 0.12], store=store, **kw)
+    first = [s for s in cs.seeds if s["period"] == 1 and s["y"] == 0.1]
+    again = [s for s in cs.seeds if s["period"] == 1 and s["y"] == 0.12]
+    assert len(first) == 2 and not any(s["on_curve"] for s in first)
+    assert len(again) == 2 and all(s["on_curve"] for s in again)  # the row-0.1 curves pass through them
+    computed = sum(not s["on_curve"] for s in cs.seeds)
+    assert len(list((store / "curves").glob("chunk_*.npz"))) == computed
+    # every seed once: the two ends' continuations found each point twice
+    pts = [(s["kind"], s["period"], round(s["x"], 6), s["y"]) for s in cs.seeds]
+    assert len(pts) == len(set(pts))
+    # a fold curve that reaches grazing without crossing stops there, as a codimension-two point
+    for c in cs.curves:
+        for s in c.special:
+            if s["kind"] == "fold-grazing":
+                assert s["index"] in (0, len(c) - 1)
+                np.testing.assert_array_equal([s["x"], s["y"]], c.points[s["index"]])

@@ -56,8 +56,10 @@ _MAX_MULTIPLIER_MOVE = 0.1
 _CORRECTOR_ITER = 8
 #: The defining condition's tolerance (det(M -+ I), or the extremum's distance from the kink).
 _CONDITION_TOL = 1e-7
-#: An extremum this close to a kink (in x) is on it.
+#: An extremum this close to a kink (in x) is on it (where the steps have shrunk to the floor).
 _AT_KINK = 1e-4
+#: A fold or period-doubling curve whose orbit comes this close to a kink (in x) meets grazing.
+_NEAR_GRAZING = 1e-6
 
 
 def kink_position(backlash: Backlash) -> float | None:
@@ -189,6 +191,8 @@ class _System:
         self.scale = np.array([1.0, 1.0, window[0][1] - window[0][0], window[1][1] - window[1][0]])
         self.offset = np.array([0.0, 0.0, window[0][0], window[1][0]])
         self.kink = kink_position(backlash)
+        #: the finite differences' direction (backward where forward ones straddle a grazing)
+        self.fd_sign = 1.0
         if kind == GRAZING and self.kink is None:
             raise InputError(f"{backlash.name} has no kinks: no grazing curves")
 
@@ -236,7 +240,7 @@ class _System:
         f0, m0 = self.residual(q)
         jac = np.empty((3, 4))
         for i in range(4):
-            d = 1e-7 * max(1.0, abs(q[i]))
+            d = self.fd_sign * 1e-7 * max(1.0, abs(q[i]))
             e = np.zeros(4)
             e[i] = d
             jac[:, i] = (self.residual(q + e)[0] - f0) / d
@@ -253,13 +257,22 @@ class _System:
             return None
         return float(ext[np.argmin(np.abs(ext - self.kink))] - self.kink)
 
+    def contact(self, q: np.ndarray) -> tuple[int, float]:
+        """The orbit's kink crossings per period and how far its extremum
+        nearest a kink is from it (in x; inf without one), from one recording."""
+        if self.kink is None:
+            return 0, math.inf
+        rec = self.record(self.u(q))
+        ext = np.abs(rec["extrema_x"])
+        gap = float(np.min(np.abs(ext - self.kink))) if ext.size else math.inf
+        return int(rec["kink_times"].size), gap
+
     def grazing_distance(self, q: np.ndarray) -> float:
         """How far the orbit's extremum nearest a kink is from it (in x)."""
-        gap = self.kink_gap(self.u(q))
-        return math.inf if gap is None else abs(gap)
+        return self.contact(q)[1]
 
     def kinks(self, q: np.ndarray) -> int:
-        return int(self.record(self.u(q))["kink_times"].size) if self.kink is not None else 0
+        return self.contact(q)[0]
 
     def close(self) -> None:
         self.fmap.close()
@@ -275,18 +288,36 @@ def _tangent(jac: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
 def _correct(
     sys: _System, q_pred: np.ndarray, direction: np.ndarray, tol: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """Newton on [F(q); direction . (q - q_pred)] = 0; (q, M, dF, iterations)."""
-    # the defining condition carries the integration's noise (det(M - I)
-    # from tangents integrated at rtol: about 1e-9 for a stiff log model),
-    # so it is held to its own, looser tolerance, and the step to 1e-8
-    return augmented_newton(
-        sys.jacobian,
-        q_pred,
-        direction,
-        step_small=lambda dq, q: float(np.linalg.norm(dq)) < 1e-8,
-        converged=lambda f, q: float(np.linalg.norm(f[:2])) < tol and abs(float(f[2])) < _CONDITION_TOL,
-        iterations=_CORRECTOR_ITER,
-    )
+    """Newton on [F(q); direction . (q - q_pred)] = 0; (q, M, dF, iterations).
+
+    With a kink, a failed corrector is tried again with backward differences:
+    next to a grazing the flow is smooth on one side only (an orbit that
+    crosses the kink depends on the state like a square root), and forward
+    differences that straddle it give a Jacobian Newton diverges with."""
+
+    def run() -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        # the defining condition carries the integration's noise (det(M - I)
+        # from tangents integrated at rtol: about 1e-9 for a stiff log model),
+        # so it is held to its own, looser tolerance, and the step to 1e-8
+        return augmented_newton(
+            sys.jacobian,
+            q_pred,
+            direction,
+            step_small=lambda dq, q: float(np.linalg.norm(dq)) < 1e-8,
+            converged=lambda f, q: float(np.linalg.norm(f[:2])) < tol and abs(float(f[2])) < _CONDITION_TOL,
+            iterations=_CORRECTOR_ITER,
+        )
+
+    try:
+        return run()
+    except (ConvergenceError, SolverError):
+        if sys.kink is None:
+            raise
+    sys.fd_sign = -1.0
+    try:
+        return run()
+    finally:
+        sys.fd_sign = 1.0
 
 
 def _other_multiplier(kind: str, m: np.ndarray) -> complex:
@@ -346,11 +377,20 @@ def _march(
         # a cusp: the tangent's parameter part turns back
         if sys.kind == FOLD and float(t[2:] @ t_new[2:]) < 0:
             special.append(_locate_cusp(sys, q, t, ds, tol, len(pts)))
-        k_new = sys.kinks(q_new)
+        k_new, gap = sys.contact(q_new)
         if sys.kink is not None and sys.kind != GRAZING and k_new != k:
             special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
         q, t, m, k = q_new, t_new, m_new, k_new
         pts.append((q, m, k))
+        if sys.kind != GRAZING and gap < _NEAR_GRAZING:
+            # the curve has reached grazing without crossing it: closer, a fold
+            # or period doubling runs along the grazing curve (at gaps of
+            # 1e-8 over 1e-3 of omega, found on the dead zone's period-2
+            # folds) in steps the orbit's square-root sensitivity keeps
+            # below 1e-5, with nothing more to learn
+            note = f"the {sys.kind} curve meets grazing"
+            special.append(_point(sys, q, f"{sys.kind}-grazing", len(pts) - 1, note))
+            return pts, special, "meets grazing (a nonsmooth codimension-two point)"
         u = sys.u(q)
         for i, (lo, hi) in enumerate(sys.window):
             if not lo <= u[2 + i] <= hi:
@@ -476,11 +516,15 @@ def bifurcation_curve(
         sys.close()
     (fwd, sp_f, stop_f), (bwd, sp_b, stop_b) = ends
     ordered = [*reversed(bwd[1:]), *fwd]
-    shift = len(bwd) - 1
-    special = [{**s, "index": shift - s["index"] + 1} for s in sp_b] + [
-        {**s, "index": shift + s["index"]} for s in sp_f
-    ]
     us = np.array([sys.u(q) for q, _, _ in ordered])
+    # each special point's index: the curve point nearest to it (located
+    # between two points, or at an end)
+    scaled = us[:, 2:] / sys.scale[2:]
+
+    def nearest(s: dict[str, Any]) -> int:
+        return int(np.argmin(np.linalg.norm(scaled - np.array([s["x"], s["y"]]) / sys.scale[2:], axis=1)))
+
+    special = [{**s, "index": nearest(s)} for s in [*sp_b, *sp_f]]
     mus = np.array([multipliers(m) for _, m, _ in ordered])
     kinks = np.array([k for _, _, k in ordered], dtype=int)
     return Curve(

@@ -8,6 +8,8 @@ along them measured."""
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import json
 import math
 from concurrent.futures import Executor
@@ -29,8 +31,8 @@ from gearsun.orbits.curves import (
 )
 from gearsun.params import Backlash, ModelParams, model_at, parameter_value
 from gearsun.results import load_json, save_json, short_repr
-from gearsun.store import open_store
-from gearsun.sweep import run_chunks
+from gearsun.store import StoreSubset, open_store
+from gearsun.sweep import ChunkFailure, progress_bar, run_chunks
 
 #: Two curves closer than this (Hausdorff, in window-scaled units) are one.
 SAME_CURVE = 2e-3
@@ -289,6 +291,91 @@ def _unique_points(curves: list[Curve], window: Any) -> list[dict[str, Any]]:
     return found
 
 
+def _distinct_seeds(seeds: list[dict[str, Any]], window: Any) -> list[dict[str, Any]]:
+    """The seeds in the order they run (period, row, kind, first axis), each
+    special point once: the continuations from both ends of a row find most
+    of them twice, to ~1e-10 (with the state at another point of the same
+    kT-cycle, so the parameters alone tell)."""
+    w = np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]])
+    order = {FOLD: 0, PERIOD_DOUBLING: 1, GRAZING: 2}
+    out: list[dict[str, Any]] = []
+    for s in sorted(seeds, key=lambda s: (s["period"], s["y"], order[s["kind"]], s["x"])):
+        p = np.array([s["x"], s["y"]])
+        if not any(
+            (q["kind"], q["period"]) == (s["kind"], s["period"])
+            and np.linalg.norm((p - [q["x"], q["y"]]) / w) < SAME_POINT
+            for q in out
+        ):
+            out.append(s)
+    return out
+
+
+def _on_curve(seed: dict[str, Any], curves: list[Curve], window: Any) -> bool:
+    """Whether a seed's point lies on a made curve of its kind and period."""
+    from scipy.spatial import cKDTree
+
+    lo = np.array([window[0][0], window[1][0]])
+    w = np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]])
+    p = (np.array([seed["x"], seed["y"]]) - lo) / w
+    for c in curves:
+        if (
+            (c.kind, c.period) == (seed["kind"], seed["period"])
+            and len(c) > 1
+            and cKDTree(resample_polyline((c.points - lo) / w, 1e-3)).query(p)[0] < SAME_CURVE
+        ):
+            return True
+    return False
+
+
+def _run_waves(
+    tasks: list[tuple[Any, ...]],
+    window: Any,
+    executor: Executor | None,
+    workers: int | str | None,
+    store: Any,
+    progress: bool,
+) -> tuple[list[Curve], list[ChunkFailure], set[int]]:
+    """The seeds' curves in waves, one for each period and row (period 1
+    first, whose curves are the longest), each wave in parallel and without
+    the seeds that lie on a curve of an earlier one: most seeds of a row are
+    points of curves an earlier row's seeds have already made. (The curves
+    in seed order, the failures with the seeds' indices, the indices
+    skipped.) The waves depend on the seeds alone, so the result does not
+    depend on the executor or the number of workers."""
+    failures: list[ChunkFailure] = []
+    skipped: set[int] = set()
+    curves: list[Curve] = []
+    bar = progress_bar(len(tasks), "curves: continuation", progress, unit="seed")
+    try:
+        seeds = [t[-1] for t in tasks]
+        waves = itertools.groupby(range(len(tasks)), key=lambda i: (seeds[i]["period"], seeds[i]["y"]))
+        for _, members in waves:
+            batch: list[int] = []
+            for i in members:
+                if _on_curve(tasks[i][-1], curves, window):
+                    skipped.add(i)
+                    bar.update(1)
+                else:
+                    batch.append(i)
+            if not batch:
+                continue
+            sub = None if store is None else StoreSubset(store, batch)
+            out, fail = run_chunks(
+                _curve_task,
+                [tasks[j] for j in batch],
+                executor=executor,
+                workers=workers,
+                store=sub,
+                progress=False,
+            )
+            curves += [Curve.from_dict(_decode(r)) for r in out if r is not None]
+            failures += [dataclasses.replace(f, index=batch[f.index]) for f in fail]
+            bar.update(len(batch))
+    finally:
+        bar.close()
+    return curves, failures, skipped
+
+
 def bifurcation_curves(
     backlash: Backlash,
     axes: tuple[str, str] = ("omega", "f_e"),
@@ -357,18 +444,12 @@ def bifurcation_curves(
     seeds = [s for chunk in found if chunk is not None for s in _decode(chunk) if s["kind"] in kinds]
     if GRAZING in kinds and backlash.model not in ("deadzone", "modcubic"):
         seeds = [s for s in seeds if s["kind"] != GRAZING]
-    stage2 = open_store(None if store is None else Path(store) / "curves", {**meta, "seeds": seeds})
-    made, fail2 = run_chunks(
-        _curve_task,
-        [(*common, s) for s in seeds],
-        executor=executor,
-        workers=workers,
-        store=stage2,
-        progress=progress,
-        desc="curves: continuation",
-    )
-    curves = [Curve.from_dict(_decode(c)) for c in made if c is not None]
     window_t = ((lo1, hi1), (lo2, hi2))
+    seeds = _distinct_seeds(seeds, window_t)
+    stage2 = open_store(None if store is None else Path(store) / "curves", {**meta, "seeds": seeds})
+    curves, fail2, skipped = _run_waves(
+        [(*common, s) for s in seeds], window_t, executor, workers, stage2, progress
+    )
     curves = _unique_curves(curves, window_t)
     order = {FOLD: 0, PERIOD_DOUBLING: 1, GRAZING: 2}
     curves.sort(key=lambda c: (order[c.kind], c.period, float(c.points[:, 0].min())))
@@ -382,7 +463,7 @@ def bifurcation_curves(
     return CurveSet(
         curves=curves,
         codim2=_unique_points(curves, window_t),
-        seeds=seeds,
+        seeds=[{**sd, "on_curve": i in skipped} for i, sd in enumerate(seeds)],
         axes=(axes[0], axes[1]),
         window=window_t,
         backlash=backlash,
