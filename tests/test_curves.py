@@ -142,7 +142,7 @@ def test_curves_save_load_and_their_distance(tmp_path, seeds):
     again = Curve.load(c.save(tmp_path / "c.json"))
     np.testing.assert_array_equal(again.points, c.points)
     np.testing.assert_array_equal(again.multipliers, c.multipliers)
-    assert curve_distance(c, again) == 0.0
+    assert curve_distance(c, again) < 1e-15  # rounding in the segment projections
     # the smoothing's displacement of the curve: small at large a1, and no larger than the
     # horizontal offset of the folds at F_e = 0.1 at that row (the distance is the nearest one)
     model = Backlash.log(685.0)
@@ -227,7 +227,8 @@ def test_curves_cli(tmp_path, capsys):
     assert data["codim2"][0]["kind"] == "fold-grazing"
     assert len(CurveSet.load(out).curves) == 2 and (tmp_path / "c.png").exists()
     chunks = sorted(p.name for p in store.rglob("chunk_*.npz"))
-    assert len(chunks) == 1 + len(CurveSet.load(out).seeds)  # one row's seeds, one chunk per seed
+    # one row's seeds from each end, and one chunk per seed not on a curve already made
+    assert len(chunks) == 2 + sum(not s["on_curve"] for s in CurveSet.load(out).seeds)
     assert main(args) == 0  # resumed from the store: the same chunks, none added
     assert sorted(p.name for p in store.rglob("chunk_*.npz")) == chunks
     assert json.loads(capsys.readouterr().out)["curves"] == data["curves"]
@@ -331,3 +332,92 @@ def test_seeds_on_a_curve_already_made_are_not_continued_again(tmp_path):
             if s["kind"] == "fold-grazing":
                 assert s["index"] in (0, len(c) - 1)
                 np.testing.assert_array_equal([s["x"], s["y"]], c.points[s["index"]])
+
+
+def _line_curve(kind, period, points, backlash=DZ):
+    n = len(points)
+    return Curve(
+        kind,
+        period,
+        ("omega", "f_e"),
+        np.asarray(points, dtype=float),
+        np.zeros((n, 2)),
+        np.ones((n, 2), complex),
+        np.zeros(n, int),
+        [],
+        ["", ""],
+        backlash,
+        ModelParams.paper(),
+    )
+
+
+def test_explain_map_finds_the_curve_at_each_zone_edge_of_a_row():
+    from gearsun.study.curve_study import explain_map, row_edges
+
+    w = np.linspace(0.3, 0.8, 101)
+    f = np.linspace(0.02, 0.3, 29)
+    # chaotic between two vertical boundaries at omega = 0.45 and 0.6 (a band), regular elsewhere
+    lam = np.where((w > 0.45) & (w < 0.6), 0.05, -0.05)[None, :] * np.ones((f.size, 1))
+    lmap = SimpleNamespace(values=lam, omega=w, f_e=f, axes=("omega", "f_e"))
+    edges = row_edges(lmap, 0.1)
+    assert [e["starts"] for e in edges] == [True, False]
+    assert edges[0]["omega"] == pytest.approx(0.4525, abs=3e-3) and edges[1]["omega"] == pytest.approx(
+        0.5975, abs=3e-3
+    )
+    pd = _line_curve("period-doubling", 2, [[0.452, 0.02], [0.452, 0.3]])
+    fold = _line_curve("fold", 1, [[0.7, 0.02], [0.7, 0.3]])
+    cs = CurveSet([pd, fold], [], [], ("omega", "f_e"), WINDOW, DZ, ModelParams.paper())
+    ex = explain_map(cs, lmap, row=0.1)
+    first, second = ex["edges"]
+    assert first["curve"] == "period-doubling (period 2)" and first["gap"] < 1e-3
+    assert second["curve"] == "fold (period 1)" and second["gap"] > 0.1  # no curve at 0.6: the nearest is far
+    assert ex["edges_explained"] == 1
+    assert ex["contour_share_by_period"]["period-doubling 2"] == pytest.approx(0.5, abs=0.05)
+    assert ex["contour_share_by_period"]["fold 1"] == 0.0
+
+
+def test_curve_shift_recovers_a_known_power_law_in_a1():
+    from gearsun.study.curve_study import curve_shift
+
+    def shifted(d):
+        return CurveSet(
+            [
+                _line_curve("fold", 1, [[0.4 + d, 0.05], [0.5 + d, 0.25]]),
+                _line_curve("period-doubling", 1, [[0.6, 0.05 + 2 * d], [0.7, 0.25 + 2 * d]]),
+            ],
+            [],
+            [],
+            ("omega", "f_e"),
+            WINDOW,
+            DZ,
+            ModelParams.paper(),
+        )
+
+    ref = shifted(0.0)
+    family = {"a": 60.0, "b": 685.0, "c": 6980.0}
+    others = {k: shifted(3.0 * a1**-1.5) for k, a1 in family.items()}
+    others["no period doubling"] = CurveSet(
+        [ref.curves[0]], [], [], ("omega", "f_e"), WINDOW, DZ, ModelParams.paper()
+    )
+    out = curve_shift(ref, others, family)
+    assert out["scaling"]["fold"]["exponent_of_median"] == pytest.approx(-1.5, abs=0.02)
+    assert out["scaling"]["period-doubling"]["exponent_per_curve"] == pytest.approx(-1.5, abs=0.02)
+    # the horizontal shift d of a slanted line is a distance d sin(atan(2)) = d 2/sqrt(5) in the plane
+    d = 3.0 * 685.0**-1.5
+    assert out["models"]["b"]["by_kind"]["fold"]["median"] == pytest.approx(d * 2 / np.sqrt(5), rel=0.02)
+    gone = out["models"]["no period doubling"]["by_kind"]["period-doubling"]
+    assert gone["matched"] == 0 and gone["median"] == np.inf
+    with pytest.raises(InputError):
+        curve_shift(ref, {})
+
+
+def test_a_stiff_models_seed_is_refined_at_a_tighter_tolerance():
+    # log a1 = 6980's fold at F_e = 0.1, omega = 0.4636: det(M - I) carries 4e-7 of
+    # noise at rtol 1e-10, more than the condition's tolerance; the seed is refined
+    # again at 1e-11, and the curve continues there
+    model = Backlash.log(6980.0)
+    b = continuation(model, bounds=(0.45, 0.55), start=0.45)
+    f = min((p for p in b.special if p.kind == "fold"), key=lambda p: p.value)
+    c = bifurcation_curve(model, "fold", (f.value, 0.1), f.state, window=((0.45, 0.55), (0.09, 0.15)))
+    assert c.settings["rtol"] == pytest.approx(1e-11) and len(c) > 5
+    assert np.max(np.abs(np.abs(c.multipliers[:, 0]) - 1.0)) < 1e-6

@@ -187,6 +187,7 @@ class _System:
     ) -> None:
         self.base, self.backlash, self.axes, self.kind = base, backlash, axes, kind
         self.window = window
+        self.period, self.rtol, self.atol = period, rtol, atol
         self.fmap = StroboscopicMap(base, backlash, axes[0], period, solver_options(rtol, atol))
         self.scale = np.array([1.0, 1.0, window[0][1] - window[0][0], window[1][1] - window[1][0]])
         self.offset = np.array([0.0, 0.0, window[0][0], window[1][0]])
@@ -274,6 +275,16 @@ class _System:
     def kinks(self, q: np.ndarray) -> int:
         return self.contact(q)[0]
 
+    def tighten(self) -> bool:
+        """Integrate 10x tighter from now on (False at the floor, rtol 1e-13)."""
+        if self.rtol <= 1e-13:
+            return False
+        self.fmap.close()
+        self.rtol, self.atol = self.rtol / 10, self.atol / 10
+        opts = solver_options(self.rtol, self.atol)
+        self.fmap = StroboscopicMap(self.base, self.backlash, self.axes[0], self.period, opts)
+        return True
+
     def close(self) -> None:
         self.fmap.close()
 
@@ -286,14 +297,19 @@ def _tangent(jac: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
 
 
 def _correct(
-    sys: _System, q_pred: np.ndarray, direction: np.ndarray, tol: float
+    sys: _System, q_pred: np.ndarray, direction: np.ndarray, tol: float, may_tighten: bool = False
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Newton on [F(q); direction . (q - q_pred)] = 0; (q, M, dF, iterations).
 
-    With a kink, a failed corrector is tried again with backward differences:
-    next to a grazing the flow is smooth on one side only (an orbit that
-    crosses the kink depends on the state like a square root), and forward
-    differences that straddle it give a Jacobian Newton diverges with."""
+    A failed corrector is tried again: with a kink, with backward
+    differences (next to a grazing the flow is smooth on one side only, an
+    orbit that crosses the kink depending on the state like a square root,
+    and forward differences that straddle it give a Jacobian Newton diverges
+    with); then with the flow integrated 10x tighter for the rest of the
+    curve, where ``may_tighten`` (at the seed: a stiff smooth model's
+    det(M - I) can carry more noise than its tolerance, 4e-7 for log
+    a1 = 6980 at rtol 1e-10, 5e-8 at 1e-11; along the curve a failure is
+    a step too long, and the step is halved instead)."""
 
     def run() -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         # the defining condition carries the integration's noise (det(M - I)
@@ -308,16 +324,23 @@ def _correct(
             iterations=_CORRECTOR_ITER,
         )
 
+    tighter = may_tighten and sys.rtol > 1e-13
     try:
         return run()
     except (ConvergenceError, SolverError):
-        if sys.kink is None:
+        if sys.kink is None and not tighter:
             raise
-    sys.fd_sign = -1.0
-    try:
-        return run()
-    finally:
-        sys.fd_sign = 1.0
+    if sys.kink is not None:
+        sys.fd_sign = -1.0
+        try:
+            return run()
+        except (ConvergenceError, SolverError):
+            if not tighter:
+                raise
+        finally:
+            sys.fd_sign = 1.0
+    sys.tighten()
+    return run()
 
 
 def _other_multiplier(kind: str, m: np.ndarray) -> complex:
@@ -507,7 +530,7 @@ def bifurcation_curve(
     try:
         q0 = sys.q(np.array([z0[0], z0[1], float(start[0]), float(start[1])]))
         # refine the seed with axes[1] held (the constraint picks q[3])
-        q0, m0, jac, _ = _correct(sys, q0, np.array([0.0, 0.0, 0.0, 1.0]), tol)
+        q0, m0, jac, _ = _correct(sys, q0, np.array([0.0, 0.0, 0.0, 1.0]), tol, may_tighten=True)
         t0 = _tangent(jac, None)
         ends = []
         for sign in (1.0, -1.0):
@@ -543,8 +566,8 @@ def bifurcation_curve(
             "step": step,
             "max_step": max_step,
             "tol": tol,
-            "rtol": rtol,
-            "atol": atol,
+            "rtol": sys.rtol,
+            "atol": sys.atol,
             "window": [[lo1, hi1], [lo2, hi2]],
         },
     )
@@ -554,21 +577,49 @@ def curve_distance(a: Curve, b: Curve) -> float:
     """The symmetric Hausdorff distance between two curves in their parameter
     plane over the stretch both cover (the smoothing error as a displacement
     of a bifurcation curve; a curve that stops early is compared where it
-    exists): each curve is sampled densely along its polyline, and a point of
-    one whose nearest point on the other is that curve's end lies beyond it
-    and is left out."""
-    from scipy.spatial import cKDTree
-
+    exists): points every 1e-4 along one curve, each point's exact distance
+    to the other's polyline (segment by segment, so that a distance far
+    below the curves' point spacing is measured, not the spacing), and a
+    point whose nearest point on the other curve is that curve's end lies
+    beyond it and is left out."""
     if a.axes != b.axes:
         raise InputError("the curves lie in different parameter planes")
-    pa, pb = resample_polyline(a.points), resample_polyline(b.points)
     worst = -math.inf
-    for p, q in ((pa, pb), (pb, pa)):
-        d, i = cKDTree(q).query(p)
-        inner = (i > 0) & (i < len(q) - 1)
+    for p, q in ((a.points, b.points), (b.points, a.points)):
+        d, inner = _to_polyline(resample_polyline(p, 1e-4), q)
         if inner.any():
             worst = max(worst, float(d[inner].max()))
     return worst if worst >= 0 else math.inf
+
+
+def _to_polyline(points: np.ndarray, poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's distance to the polyline ``poly``, and whether its nearest
+    point there is inside the polyline (not one of its two ends)."""
+    from scipy.spatial import cKDTree
+
+    q = resample_polyline(poly, 1e-3)  # short segments: the nearest one meets a nearest vertex
+    if len(q) < 2:
+        d = np.linalg.norm(points - q[0], axis=1)
+        return d, np.zeros(len(points), dtype=bool)
+    k = min(4, len(q))
+    _, near = cKDTree(q).query(points, k=k)
+    near = near.reshape(len(points), k)
+    best = np.full(len(points), np.inf)
+    inner = np.zeros(len(points), dtype=bool)
+    last = len(q) - 2  # the index of the last segment
+    for j in range(k):
+        for seg in (near[:, j] - 1, near[:, j]):
+            seg = np.clip(seg, 0, last)
+            s0, s1 = q[seg], q[seg + 1]
+            e = s1 - s0
+            t = np.einsum("ij,ij->i", points - s0, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+            t = np.clip(t, 0.0, 1.0)
+            d = np.linalg.norm(points - (s0 + t[:, None] * e), axis=1)
+            end = ((seg == 0) & (t == 0.0)) | ((seg == last) & (t == 1.0))
+            better = d < best
+            best = np.where(better, d, best)
+            inner = np.where(better, ~end, inner)
+    return best, inner
 
 
 def resample_polyline(points: np.ndarray, spacing: float = 1e-5) -> np.ndarray:

@@ -49,42 +49,42 @@ def _decode(chunk: dict[str, np.ndarray]) -> Any:
 
 
 def _seeds_task(
-    backlash: dict[str, Any], base: dict[str, Any], axes: list[str], window: list[list[float]], row: float
+    backlash: dict[str, Any],
+    base: dict[str, Any],
+    axes: list[str],
+    window: list[list[float]],
+    row: float,
+    end: int,
 ) -> dict[str, np.ndarray]:
-    """The special points of the one-parameter branches along one row."""
+    """The special points of the one-parameter branches along one row, from
+    its lower (``end`` 0) or upper end (1): the branch reached from rest at
+    one end may not be the one the other end's attractor lies on, and the two
+    are separate chunks, so that the rows' continuations share the workers."""
     from gearsun.orbits.branch import continuation
 
     model = Backlash.from_dict(backlash)
     params, model = model_at(ModelParams(**base), model, axes[1], row)
     (lo, hi) = window[0]
+    try:
+        b = continuation(
+            model, parameter=axes[0], bounds=(lo, hi), start=(lo, hi)[end], base=params, direction=1 - 2 * end
+        )
+    except GearsunError:
+        return _encode([])  # no orbit to start from at this end: the other end's seeds stand
     seeds = []
-    for start in (lo, hi):
-        # from both ends: the branch reached from rest at one end may not be
-        # the one the other end's attractor lies on
-        try:
-            b = continuation(
-                model,
-                parameter=axes[0],
-                bounds=(lo, hi),
-                start=start,
-                base=params,
-                direction=1 if start == lo else -1,
+    for br in b.walk():
+        for s in br.special:
+            if (
+                s.kind == PERIOD_DOUBLING
+                and br.period > 1
+                and _lower_period(params, model, axes[0], s, br.period)
+            ):
+                # the period doubling a 2k branch starts from, reported again on it:
+                # the k-periodic orbit's, already a seed on the parent branch
+                continue
+            seeds.append(
+                {"kind": s.kind, "period": br.period, "x": s.value, "y": row, "state": s.state.tolist()}
             )
-        except GearsunError:
-            continue
-        for br in b.walk():
-            for s in br.special:
-                if (
-                    s.kind == PERIOD_DOUBLING
-                    and br.period > 1
-                    and _lower_period(params, model, axes[0], s, br.period)
-                ):
-                    # the period doubling a 2k branch starts from, reported again on it:
-                    # the k-periodic orbit's, already a seed on the parent branch
-                    continue
-                seeds.append(
-                    {"kind": s.kind, "period": br.period, "x": s.value, "y": row, "state": s.state.tolist()}
-                )
     return _encode(seeds)
 
 
@@ -199,10 +199,14 @@ class CurveSet:
         w = np.array([self.window[0][1] - self.window[0][0], self.window[1][1] - self.window[1][0]])
         return (np.asarray(pts, dtype=float) - lo) / w
 
-    def contour_share(self, lyap_map: Any, distance: float = 0.01) -> dict[str, float]:
+    def contour_share(
+        self, lyap_map: Any, distance: float = 0.01, by_period: bool = False
+    ) -> dict[str, float]:
         """The share of the map's lambda = 0 contour within ``distance``
-        (window-scaled) of a curve of each kind, and of any curve. The contour
-        is sampled at the midpoints of neighbouring map points of opposite sign."""
+        (window-scaled) of a curve of each kind (with ``by_period``, of each
+        kind and period: keys such as "period-doubling 2"), and of any curve.
+        The contour is sampled at the midpoints of neighbouring map points of
+        opposite sign."""
         from scipy.spatial import cKDTree
 
         pts = contour_midpoints(lyap_map)
@@ -215,15 +219,18 @@ class CurveSet:
         pts = self._scaled(pts[inside])
         out: dict[str, float] = {"contour_points": float(len(pts))}
         near_any = np.zeros(len(pts), dtype=bool)
-        for kind in KINDS:
-            curves = [
-                resample_polyline(self._scaled(c.points), 1e-3) for c in self.of_kind(kind) if len(c) > 1
-            ]
-            if not curves or not len(pts):
-                out[kind] = 0.0
+        groups: dict[str, list[Curve]] = {}
+        for c in self.curves:
+            if len(c) > 1:
+                groups.setdefault(f"{c.kind} {c.period}" if by_period else c.kind, []).append(c)
+        keys = sorted(groups) if by_period else list(KINDS)
+        for key in keys:
+            if key not in groups or not len(pts):
+                out[key] = 0.0
                 continue
-            d = cKDTree(np.concatenate(curves)).query(pts)[0]
-            out[kind] = float(np.mean(d <= distance))
+            line = np.concatenate([resample_polyline(self._scaled(c.points), 1e-3) for c in groups[key]])
+            d = cKDTree(line).query(pts)[0]
+            out[key] = float(np.mean(d <= distance))
             near_any |= d <= distance
         out["any"] = float(np.mean(near_any)) if len(pts) else math.nan
         return out
@@ -434,7 +441,7 @@ def bifurcation_curves(
     stage1 = open_store(None if store is None else Path(store) / "seeds", {**meta, "rows": rows_arr.tolist()})
     found, fail1 = run_chunks(
         _seeds_task,
-        [(*common, float(r)) for r in rows_arr],
+        [(*common, float(r), end) for r in rows_arr for end in (0, 1)],
         executor=executor,
         workers=workers,
         store=stage1,
@@ -457,9 +464,9 @@ def bifurcation_curves(
     def where(s: dict[str, Any]) -> str:
         return f"seed {s['kind']} at ({s['x']:.6g}, {s['y']:.6g})"
 
-    failures = [f"row {rows_arr[f.index]:g}: {f.message}" for f in fail1] + [
-        f"{where(seeds[f.index])}: {f.message}" for f in fail2
-    ]
+    ends = ("lower", "upper")
+    failures = [f"row {rows_arr[f.index // 2]:g}, {ends[f.index % 2]} end: {f.message}" for f in fail1]
+    failures += [f"{where(seeds[f.index])}: {f.message}" for f in fail2]
     return CurveSet(
         curves=curves,
         codim2=_unique_points(curves, window_t),
@@ -474,21 +481,29 @@ def bifurcation_curves(
 
 def displacement(reference: CurveSet, other: CurveSet) -> list[dict[str, Any]]:
     """How far each of ``reference``'s curves moved in ``other`` (e.g. the dead
-    zone's against a smooth approximation's): for every reference curve, the
-    nearest curve of ``other`` of the same kind and period and their distance
-    (:func:`gearsun.orbits.curves.curve_distance`, over the range both cover);
-    inf where ``other`` has no such curve."""
+    zone's against a smooth approximation's): every reference curve matched
+    to a curve of ``other`` of the same kind and period, one to one, nearest
+    pairs first, and their distance (:func:`gearsun.orbits.curves.curve_distance`,
+    over the range both cover); inf where ``other`` has none left to match
+    (a curve the approximation lacks is not matched to its neighbour's)."""
     from gearsun.orbits.curves import curve_distance
 
     if reference.axes != other.axes:
         raise InputError("the curve sets lie in different parameter planes")
+    pairs = sorted(
+        (curve_distance(c, d), i, j)
+        for i, c in enumerate(reference.curves)
+        for j, d in enumerate(other.curves)
+        if (d.kind, d.period) == (c.kind, c.period)
+    )
+    match: dict[int, tuple[int, float]] = {}
+    taken: set[int] = set()
+    for dist, i, j in pairs:
+        if i not in match and j not in taken and math.isfinite(dist):
+            match[i] = (j, dist)
+            taken.add(j)
     out = []
     for i, c in enumerate(reference.curves):
-        same = [
-            (j, curve_distance(c, d))
-            for j, d in enumerate(other.curves)
-            if (d.kind, d.period) == (c.kind, c.period)
-        ]
-        j, dist = min(same, key=lambda x: x[1]) if same else (None, math.inf)
+        j, dist = match.get(i, (None, math.inf))
         out.append({"kind": c.kind, "period": c.period, "curve": i, "matched": j, "distance": dist})
     return out
