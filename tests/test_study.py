@@ -213,12 +213,18 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
         attractor_grid=4,
         work_precision_points=3,
         d2_points=2000,
+        curves_window=((0.4, 0.6), (0.05, 0.2)),
+        curve_rows=(0.1,),
+        shift_window=((0.45, 0.55), (0.09, 0.15)),
+        shift_rows=(0.1,),
+        curve_kinds=("fold",),
     )
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
     links = re.findall(r"\]\(([^)]+)\)", text)
-    # one file per paper figure, the 2T zone, the fit, the continuation and the work-precision diagram
-    assert len(links) == 12
+    # one file per paper figure, the 2T zone, the fit, the continuation, the work-precision
+    # diagram and the bifurcation curves
+    assert len(links) == 13
     missing = [link for link in links if not (tmp_path / link).exists()]
     assert not missing
     assert text.index("## Methods") < text.index("## Fig. 2")
@@ -244,6 +250,13 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     causes = numbers["a1_study"]["edge_causes"]
     assert causes and all(c["extrema_inside"] > c["extrema_below"] for c in causes)
     assert numbers["probes"]["paper_algorithm"]["deadzone"]["points"] == 3
+    # the curves over the map and each model's displacement of them
+    assert "## Beyond the paper: bifurcation curves in two parameters" in text
+    curves = numbers["curves"]
+    assert len(curves["over_map"]["curves"]) >= 2 and curves["explained"]["edges"] is not None
+    fold = curves["shift"]["models"]["log(a1=685)"]["by_kind"]["fold"]
+    assert fold["matched"] >= 1 and 0 < fold["median"] < 1e-3
+    assert curves["shift"]["scaling"]["fold"]["exponent_of_median"] < -1
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     assert again.exists()

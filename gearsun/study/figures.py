@@ -214,3 +214,57 @@ def continuation_figure(
     plots.panel_letter(ax_a, "a")
     plots.panel_letter(ax_b, "b")
     return plots.finish(fig, path)
+
+
+def curves_figure(
+    explained: Any,
+    lyap_map: Any,
+    reference: Any,
+    others: dict[str, Any],
+    shift: dict[str, Any],
+    path: str | Path | None = None,
+) -> Any:
+    """(a) The dead zone's bifurcation curves over its Lyapunov map (Fig. 3a);
+    (b) the curves of every model in the window they are compared in, the
+    dead zone's black underneath; (c) the median distance of the log model's
+    curves from the dead zone's against a1, by kind."""
+    plt = plots._pyplot()
+    fig = plt.figure(figsize=(15, 5.0))
+    grid = fig.add_gridspec(1, 3, width_ratios=[1.5, 1.1, 0.9])
+    ax_a, ax_b, ax_c = (fig.add_subplot(g) for g in grid)
+    plots.curves_figure(explained, lyap_map=lyap_map, ax=ax_a)
+    ax_a.set_title("dead zone: bifurcation curves over its map", fontsize=10)
+    models = [reference.backlash, *(cs.backlash for cs in others.values())]
+    colors = dict(zip((m.name for m in models), plots.model_colors(models), strict=True))
+    for c in reference.curves:
+        ax_b.plot(c.points[:, 0], c.points[:, 1], color="black", lw=2.4, alpha=0.35)
+    for name, cs in others.items():
+        for k, c in enumerate(cs.curves):
+            ls = "--" if c.kind == "grazing" else "-"
+            ax_b.plot(
+                c.points[:, 0], c.points[:, 1], ls, color=colors[name], lw=0.9, label=name if k == 0 else None
+            )
+    (x0, x1), (y0, y1) = reference.window
+    ax_b.set_xlim(x0, x1)
+    ax_b.set_ylim(y0, y1)
+    ax_b.set_xlabel(plots.PARAMETER_LABEL[reference.axes[0]])
+    ax_b.set_ylabel(plots.PARAMETER_LABEL[reference.axes[1]])
+    ax_b.set_title("every model's curves, the dead zone's grey", fontsize=10)
+    ax_b.legend(fontsize=7, loc="upper right", framealpha=0.85)
+    for kind, sc in shift.get("scaling", {}).items():
+        pts = [
+            (a, d) for a, d in zip(sc["a1"], sc["median_distance"], strict=True) if np.isfinite(d) and d > 0
+        ]
+        if not pts:
+            continue
+        style = plots.CURVE_STYLE[kind]
+        p = sc["exponent_of_median"]
+        label = f"{kind}" + (f" (a1^{p:.2f})" if p is not None else "")
+        ax_c.loglog(*zip(*pts, strict=True), "o" + style["ls"], color=style["color"], label=label)
+    ax_c.set_xlabel("$a_1$ of the log model")
+    ax_c.set_ylabel("median Hausdorff distance to the dead zone's curve")
+    ax_c.set_title("the smoothing's displacement of the curves", fontsize=10)
+    ax_c.legend(fontsize=7)
+    for ax, letter in ((ax_a, "a"), (ax_b, "b"), (ax_c, "c")):
+        plots.panel_letter(ax, letter)
+    return plots.finish(fig, path)

@@ -23,11 +23,13 @@ from gearsun.analysis.corrdim import compare_dimensions
 from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
 from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
+from gearsun.orbits.curveset import bifurcation_curves
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
 from gearsun.study.attractor_compare import attractor_comparison, attractor_table
 from gearsun.study.causes import mathieu_block, npsi_windows, separation_vs_tolerance, zone_end_tests
 from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare
+from gearsun.study.curve_study import curve_shift, explain_map
 from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import (
     JUMP_RULE,
@@ -80,6 +82,14 @@ class Resolution:
     work_precision_points: int = 10
     #: Poincare points per section of the correlation dimensions compared on one radius range
     d2_points: int = 20000
+    #: the dead zone's bifurcation curves over the map: their window (Fig. 3's, F_e from 0.005:
+    #: without forcing there is no orbit to follow) and the rows of F_e they are seeded from
+    curves_window: tuple[tuple[float, float], tuple[float, float]] = ((0.2, 2.0), (0.005, 0.4))
+    curve_rows: tuple[float, ...] = (0.1, 0.2, 0.3)
+    #: the window every model's curves are compared in, and its rows of seeds
+    shift_window: tuple[tuple[float, float], tuple[float, float]] = ((0.3, 0.8), (0.02, 0.3))
+    shift_rows: tuple[float, ...] = (0.1, 0.2)
+    curve_kinds: tuple[str, ...] = ("fold", "period-doubling", "grazing")
 
     @classmethod
     def full(cls) -> Resolution:
@@ -92,7 +102,18 @@ class Resolution:
     @classmethod
     def quick(cls) -> Resolution:
         """Minutes on two cores."""
-        return cls(46, 21, 90, (20, 30, 60, 100, 150, 250, 350, 420, 450, 685, 6980), 51, 3000, 60)
+        return cls(
+            46,
+            21,
+            90,
+            (20, 30, 60, 100, 150, 250, 350, 420, 450, 685, 6980),
+            51,
+            3000,
+            60,
+            curve_rows=(0.1,),
+            shift_window=((0.4, 0.6), (0.05, 0.2)),
+            shift_rows=(0.1,),
+        )
 
 
 DEADZONE = Backlash.deadzone()
@@ -238,6 +259,11 @@ def reproduce(
                 "beyond the paper: continuation, the folds of each model, attractors by initial state",
                 9.0 + 0.33 * res.attractor_grid**2,
                 False,
+            ),
+            (
+                "beyond the paper: bifurcation curves in two parameters over Fig. 3a, and each model's",
+                60.0 * len(res.curve_rows) + 40.0 * len(res.shift_rows),
+                True,
             ),
             ("report.md", 0.0, False),
         ],
@@ -460,6 +486,10 @@ def reproduce(
     }
     # model error apart from basin shifts: attractors by initial state in the bistable band
     numbers["attractors"] = attractor_comparison([LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid)
+
+    # beyond the paper: the bifurcation curves over Fig. 3a, and how far each smoothing moves them
+    steps.next()
+    numbers["curves"] = _curves_step(base, cmp, res, out, figs, store, progress, workers)
 
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
@@ -1042,6 +1072,7 @@ def _report(
         "",
         *_folds_section(numbers["folds"]),
         *_attractors_section(numbers["attractors"], res),
+        *_curves_section(numbers["curves"]),
         *_differences(rows, err60, fig8, bands, probes, res),
         *_work_precision_text(numbers["work_precision"], res),
     ]
@@ -1084,6 +1115,146 @@ def _attractors_section(rows: list[dict[str, Any]], res: Resolution) -> list[str
         *attractor_table(rows),
         "",
     ]
+
+
+def _curves_step(
+    base: ModelParams,
+    cmp: Any,
+    res: Resolution,
+    out: Path,
+    figs: Path,
+    store: Path,
+    progress: bool,
+    workers: int | str | None,
+) -> dict[str, Any]:
+    """The dead zone's curves over the Fig. 3 window against its map, and
+    every model's curves in ``res.shift_window`` against the dead zone's."""
+    common = {"base": base, "kinds": res.curve_kinds, "workers": workers, "progress": progress}
+    dz_map = cmp.maps[DEADZONE.name]
+    over_map = bifurcation_curves(
+        DEADZONE, window=res.curves_window, rows=res.curve_rows, store=store / "curves-deadzone", **common
+    )
+    over_map.save(out / "curves-deadzone.json")
+    explained = explain_map(over_map, dz_map, row=0.1, margin=cmp.settings["margin"])
+    models = [Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685, LOG6980]
+    sets = {}
+    for m in [DEADZONE, *models]:
+        sets[m.name] = bifurcation_curves(
+            m, window=res.shift_window, rows=res.shift_rows, store=store / f"shift-{m.slug}", **common
+        )
+    reference = sets.pop(DEADZONE.name)
+    family = {m.name: float(m.a1) for m in (LOG60, LOG685, LOG6980)}
+    shift = curve_shift(reference, sets, family)
+    paper_figures.curves_figure(over_map, dz_map, reference, sets, shift, figs / "curves.png")
+    return {
+        "over_map": over_map.summary() | {"codim2": over_map.codim2, "failures": over_map.failures},
+        "rows": list(res.curve_rows),
+        "explained": explained,
+        "shift_window": [list(w) for w in res.shift_window],
+        "shift_rows": list(res.shift_rows),
+        "reference": {"curves": len(reference.curves), "failures": reference.failures},
+        "shift": shift,
+        "failures": {name: cs.failures for name, cs in sets.items() if cs.failures},
+    }
+
+
+def _curves_section(c: dict[str, Any]) -> list[str]:
+    """Beyond the paper: the bifurcation curves over Fig. 3a and their shift by each smoothing."""
+    from collections import Counter
+
+    om = c["over_map"]
+    ex = c["explained"]
+    share, by_period = ex["contour_share"], ex["contour_share_by_period"]
+    kinds = Counter((k["kind"], k["period"]) for k in om["curves"])
+    points = Counter(p["kind"] for p in om["codim2"])
+    (w0, w1), (f0, f1) = c["shift_window"]
+    lines = [
+        "## Beyond the paper: bifurcation curves in two parameters",
+        "",
+        "![curves](figures/curves.png)",
+        "",
+        "*(a) The dead zone's Lyapunov map (Fig. 3a) with its bifurcation curves (`gearsun curves`): "
+        "folds black, period doublings green (thinner for higher periods), grazings dashed purple "
+        "(the orbit touches |x| = 1 with x' = 0); codimension-two points marked. (b) Every model's curves "
+        f"in {w0:g} <= omega <= {w1:g}, {f0:g} <= F_e <= {f1:g}, over the dead zone's (grey). (c) The median "
+        "distance of the log model's curves from the dead zone's, by kind, against a1.*",
+        "",
+        "Seeded from one-parameter continuations along F_e = "
+        + ", ".join(f"{r:g}" for r in c["rows"])
+        + f" (from both ends of the omega range): {len(om['curves'])} curves over the Fig. 3 window ("
+        + ", ".join(f"{k} of period {p}: {n}" for (k, p), n in sorted(kinds.items()))
+        + f") and {len(om['codim2'])} codimension-two points ("
+        + (", ".join(f"{n} {k}" for k, n in sorted(points.items())) or "none")
+        + ")"
+        + (f"; {len(om['failures'])} seeds failed" if om["failures"] else "")
+        + ".",
+        "",
+        (
+            f"**The map's boundaries.** {100 * share['any']:.1f} % of the map's "
+            f"{int(share['contour_points'])} lambda = 0 contour samples in the window lie within "
+            f"{100 * ex['distance']:g} % of the window of a computed curve (period doubling "
+            f"{100 * share['period-doubling']:.1f} %, grazing {100 * share['grazing']:.1f} %, fold "
+            f"{100 * share['fold']:.1f} %; a sample may lie near several). By kind and period:"
+            if share["contour_points"]
+            else "**The map's boundaries.** The map has no lambda = 0 contour samples in the window."
+        ),
+        "",
+        "| curve | share of the zero contour within reach |",
+        "|---|---|",
+        *[f"| {k} | {100 * v:.1f} % |" for k, v in by_period.items() if k not in ("contour_points", "any")],
+        "",
+        f"Along the paper's row F_e = {ex['row']:.4g}, each edge of a chaotic zone (lambda > the map's "
+        f"margin) and the curve crossing that row nearest to it; {ex['edges_explained']} of "
+        f"{len(ex['edges'])} edges have one within half a map step ({0.5 * ex['map_step']:.4f}) plus "
+        f"{100 * ex['distance']:g} % of the window:",
+        "",
+        "| edge (omega) | zone | nearest curve | crossing at | gap |",
+        "|---|---|---|---|---|",
+        *[
+            f"| {e['omega']:.4f} | {'starts' if e['starts'] else 'ends'} | {e['curve'] or 'none'} | "
+            f"{_fmt(e['at'], 5)} | {_fmt(e['gap'], 2)} |"
+            for e in ex["edges"]
+        ],
+        "",
+        f"**The smoothing's displacement.** In the window of panel (b), the dead zone has "
+        f"{c['reference']['curves']} curves; for each, the nearest curve of the same kind and period of "
+        "every model and their Hausdorff distance in (omega, F_e) over the stretch both cover; by kind, "
+        "the curves matched and the median and largest distance:",
+        "",
+        "| model | curves | " + " | ".join(f"{k}: matched, median, max" for k in _SHIFT_KINDS) + " |",
+        "|---|---|" + "---|" * len(_SHIFT_KINDS),
+    ]
+    for name, m in c["shift"]["models"].items():
+        cells = []
+        for k in _SHIFT_KINDS:
+            b = m["by_kind"].get(k)
+            if not b:
+                cells.append("-")
+            elif not b["matched"]:
+                cells.append(f"0/{b['curves']}, none matched")
+            else:
+                cells.append(f"{b['matched']}/{b['curves']}, {_fmt(b['median'], 2)}, {_fmt(b['max'], 2)}")
+        lines.append(f"| {name} | {m['curves']} | " + " | ".join(cells) + " |")
+    lines.append("")
+    for kind, sc in c["shift"].get("scaling", {}).items():
+        p, q = sc["exponent_of_median"], sc["exponent_per_curve"]
+        if p is None:
+            continue
+        lines.append(
+            f"- {kind} curves: the median distance falls as a1^{p:.2f} over a1 = "
+            f"{', '.join(f'{a:g}' for a in sc['a1'])}"
+            + (
+                f" (per curve, median exponent {q:.2f} over {sc['curves_fitted']} curves)"
+                if q is not None
+                else ""
+            )
+            + "."
+        )
+    lines += ["", *(f"Failed seeds of {n}: {len(f)}." for n, f in c["failures"].items()), ""]
+    return lines
+
+
+_SHIFT_KINDS = ("fold", "period-doubling", "grazing")
 
 
 def _folds_section(f: dict[str, Any]) -> list[str]:
