@@ -12,8 +12,13 @@ alike:
 - jitcode_lyap (``pip install '.[bench]'``): right-hand side compiled from
   symbols, scipy's DOPRI5, tangent method, initial tangent vector (1, 0) so
   that repeats are identical, renormalised every period;
-- the yardstick: ``benchmarks/yardstick/dopri5.c``, the paper's algorithm
-  with a hand-written DOPRI5 (compiled here with the system's cc);
+- the yardsticks, ``benchmarks/yardstick/dopri5.c`` (compiled here with the
+  system's cc), a hand-written DOPRI5: the paper's algorithm with the two
+  trajectories one 4-component system sharing its steps ("yardstick shared",
+  the least work that algorithm allows, and what gearsun does), the same
+  with each trajectory apart ("yardstick apart"), and the tangent method
+  ("yardstick tangent"); gearsun's ratios are taken against the shared one
+  and, for its tangent method, against the tangent one;
 - scipy (``--scipy``): the paper's algorithm with ``solve_ivp`` DOP853, once
   per point (it is slow).
 
@@ -56,27 +61,37 @@ MODELS = {
 MODEL_NUMBER = {"cubic": 1, "modcubic": 2, "log": 3, "linear": 4}
 
 
-def yardstick() -> ctypes.CDLL:
-    """Compile benchmarks/yardstick/dopri5.c and load it."""
+def yardstick(out: Path | None = None) -> ctypes.CDLL:
+    """Compile benchmarks/yardstick/dopri5.c (to ``out``, or load it from
+    there when it exists) and load it."""
     src = Path(__file__).parent / "yardstick" / "dopri5.c"
-    out = Path(tempfile.mkdtemp(prefix="gearsun-yardstick-")) / "libdopri5.so"
-    subprocess.run(["cc", "-O2", "-shared", "-fPIC", "-o", str(out), str(src), "-lm"], check=True)
+    if out is None:
+        out = Path(tempfile.mkdtemp(prefix="gearsun-yardstick-")) / "libdopri5.so"
+    if not out.exists():
+        subprocess.run(["cc", "-O2", "-shared", "-fPIC", "-o", str(out), str(src), "-lm"], check=True)
     lib = ctypes.CDLL(str(out))
-    lib.yard_lyapunov.restype = ctypes.c_double
-    lib.yard_lyapunov.argtypes = (
-        [ctypes.c_int]
-        + [ctypes.c_double] * 8
-        + [ctypes.c_long] * 2
-        + [ctypes.c_double] * 3
-        + [ctypes.POINTER(ctypes.c_long)] * 2
-    )
+    for fn in (lib.yard_lyapunov, lib.yard_lyapunov_shared, lib.yard_lyapunov_tangent):
+        fn.restype = ctypes.c_double
+        fn.argtypes = (
+            [ctypes.c_int]
+            + [ctypes.c_double] * 8
+            + [ctypes.c_long] * 2
+            + [ctypes.c_double] * 3
+            + [ctypes.POINTER(ctypes.c_long)] * 2
+        )
     return lib
 
 
-def run_yardstick(lib: ctypes.CDLL, b: Backlash, p: ModelParams) -> dict:
+def run_yardstick(lib: ctypes.CDLL, b: Backlash, p: ModelParams, variant: str = "shared") -> dict:
+    """One point of a yardstick: ``variant`` "apart", "shared" or "tangent"."""
+    fn = {
+        "apart": lib.yard_lyapunov,
+        "shared": lib.yard_lyapunov_shared,
+        "tangent": lib.yard_lyapunov_tangent,
+    }
     steps, rejected = ctypes.c_long(), ctypes.c_long()
     t0 = time.perf_counter()
-    value = lib.yard_lyapunov(
+    value = fn[variant](
         MODEL_NUMBER[b.model],
         b.a1,
         b.a2,
@@ -96,7 +111,7 @@ def run_yardstick(lib: ctypes.CDLL, b: Backlash, p: ModelParams) -> dict:
     )
     seconds = time.perf_counter() - t0
     n = TRANSIENT + AVERAGE
-    # Both trajectories' steps, each of a 2-component system.
+    # apart: both trajectories' steps, each of a 2-component system; else the 4-component system's
     attempts = steps.value + rejected.value
     return {
         "seconds": seconds,
@@ -214,7 +229,9 @@ def main() -> None:
                 "gearsun benettin": lambda p=p, b=b: run_gearsun(b, p, "benettin", False),
                 "gearsun tangent": lambda p=p, b=b: run_gearsun(b, p, "tangent", False),
                 "gearsun tangent+early": lambda p=p, b=b: run_gearsun(b, p, "tangent", True),
-                "yardstick": lambda p=p, b=b: run_yardstick(lib, b, p),
+                "yardstick shared": lambda p=p, b=b: run_yardstick(lib, b, p, "shared"),
+                "yardstick apart": lambda p=p, b=b: run_yardstick(lib, b, p, "apart"),
+                "yardstick tangent": lambda p=p, b=b: run_yardstick(lib, b, p, "tangent"),
             }
             if jit is not None:
                 runners["jitcode_lyap"] = lambda p=p, jit=jit: run_jitcode(jit, p)
@@ -259,13 +276,14 @@ def markdown(report: dict) -> str:
         f"{m['date']}, commit {m['commit']}.",
         "",
         "| model | omega | gearsun benettin ms | tangent ms | tangent+early ms | jitcode ms "
-        "| yardstick ms | scipy ms | jitcode / gearsun | gearsun / yardstick | gearsun steps/T "
-        "| yardstick steps/T (2 traj.) | gearsun us/step | yardstick us/step "
-        "| lambda: gearsun / jitcode / yardstick |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| yardstick shared ms | apart ms | tangent ms | scipy ms | jitcode / gearsun "
+        "| gearsun / yardstick shared | gearsun tangent / yardstick tangent | gearsun steps/T "
+        "| yardstick shared steps/T | gearsun us/step | yardstick shared us/step "
+        "| lambda: gearsun / jitcode / yardstick shared |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in report["points"]:
-        g, y = r["gearsun benettin"], r["yardstick"]
+        g, y = r["gearsun benettin"], r["yardstick shared"]
         jit_value = r["jitcode_lyap"]["value"] if "jitcode_lyap" in r else math.nan
         cells = [
             r["model"],
@@ -277,12 +295,15 @@ def markdown(report: dict) -> str:
                     "gearsun tangent",
                     "gearsun tangent+early",
                     "jitcode_lyap",
-                    "yardstick",
+                    "yardstick shared",
+                    "yardstick apart",
+                    "yardstick tangent",
                     "scipy",
                 )
             ),
             f"{_ratio(r, 'jitcode_lyap', 'gearsun benettin'):.2f}",
-            f"{_ratio(r, 'gearsun benettin', 'yardstick'):.2f}",
+            f"{_ratio(r, 'gearsun benettin', 'yardstick shared'):.2f}",
+            f"{_ratio(r, 'gearsun tangent', 'yardstick tangent'):.2f}",
             f"{g['steps_per_period']:.1f}",
             f"{y['steps_per_period']:.1f}",
             f"{g['us_per_step']:.2f}",

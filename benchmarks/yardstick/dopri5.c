@@ -3,14 +3,23 @@
  * the yardstick for what an explicit Runge-Kutta method can cost per point.
  * It is a benchmark's reference, not a code path of gearsun.
  *
- * The paper's two-trajectory Lyapunov exponent (eq. 11): a reference and a
- * perturbed trajectory, each integrated over one forcing period at a time
- * (the last step shortened to land on the period's end), the perturbation
- * renormalised to eps0 after every period of the averaging window.  Error
- * control as in Hairer, Norsett & Wanner's DOPRI5: the RMS norm of the
+ * The largest Lyapunov exponent three ways, each integrated one forcing
+ * period at a time (the last step shortened to land on the period's end),
+ * renormalised after every period:
+ *   yard_lyapunov          the paper's two trajectories (eq. 11), each a
+ *                          2-component system with its own steps;
+ *   yard_lyapunov_shared   the same two trajectories as one 4-component
+ *                          system sharing one step sequence (the least work
+ *                          the paper's algorithm allows: what gearsun does);
+ *   yard_lyapunov_tangent  the state and one tangent vector of the
+ *                          variational equation, the error measured on the
+ *                          state alone (as gearsun's tangent method).
+ * Error control as in Hairer, Norsett & Wanner's DOPRI5: the RMS norm of the
  * embedded error against atol + rtol max(|y_old|, |y_new|), PI step control
  * (beta = 0.04, safety 0.9, step ratio in [0.2, 10]); the step size is carried
- * from one period to the next (a one-step method needs no restart).
+ * from one period to the next (a one-step method needs no restart).  The
+ * log model's softplus and sigmoid skip exp and log1p where they equal their
+ * limits to below 4.3e-18 (|z| > 40), as gearsun's do.
  *
  *   cc -O2 -shared -fPIC -o libdopri5.so dopri5.c -lm
  */
@@ -22,9 +31,22 @@ typedef struct {
     double h, alpha, f_av, f_e, omega;
 } yard_model_t;
 
+#define FLAT 40.0
+
 static double softplus(double z)
 {
+    if (z > FLAT) return z;
+    if (z < -FLAT) return 0.0;
     return (z > 0.0 ? z : 0.0) + log1p(exp(-fabs(z)));
+}
+
+static double sigmoid(double z)
+{
+    if (z > FLAT) return 1.0;
+    if (z < -FLAT) return 0.0;
+    if (z >= 0.0) return 1.0 / (1.0 + exp(-z));
+    double e = exp(z);
+    return e / (1.0 + e);
 }
 
 static double backlash(const yard_model_t *m, double x)
@@ -37,12 +59,38 @@ static double backlash(const yard_model_t *m, double x)
     }
 }
 
-static void rhs(const yard_model_t *m, double t, const double *y, double *dy)
+static double backlash_df(const yard_model_t *m, double x)
 {
+    switch (m->model) {
+    case 1: return m->a1 + 3.0 * m->a2 * x * x;
+    case 2: {
+        double u = m->a2 * x;
+        return m->a1 * m->a2 * ((u > 1.0) - (u < 1.0) - (u > -1.0) + (u < -1.0)) + 3.0 * m->a3 * x * x;
+    }
+    case 3: return sigmoid(m->a1 * (x - 1.0)) + sigmoid(-m->a1 * (x + 1.0));
+    default: return 1.0;
+    }
+}
+
+/* The right-hand side of n components: one trajectory (n = 2), two
+ * trajectories (n = 4, kind 0) or a trajectory and its tangent (n = 4, kind 1). */
+typedef struct {
+    const yard_model_t *m;
+    int n, tangent, n_norm; /* n_norm: the leading components the error is measured on */
+} yard_system_t;
+
+static void rhs(const yard_system_t *s, double t, const double *y, double *dy)
+{
+    const yard_model_t *m = s->m;
     double c = cos(m->omega * t);
+    double force = m->f_av + m->f_e * m->omega * m->omega * c, k = 1.0 + m->alpha * c;
     dy[0] = y[1];
-    dy[1] = m->f_av + m->f_e * m->omega * m->omega * c - 2.0 * m->h * y[1] -
-            (1.0 + m->alpha * c) * backlash(m, y[0]);
+    dy[1] = force - 2.0 * m->h * y[1] - k * backlash(m, y[0]);
+    if (s->n == 4) {
+        dy[2] = y[3];
+        dy[3] = s->tangent ? -2.0 * m->h * y[3] - k * backlash_df(m, y[0]) * y[2]
+                           : force - 2.0 * m->h * y[3] - k * backlash(m, y[2]);
+    }
 }
 
 typedef struct {
@@ -52,7 +100,7 @@ typedef struct {
 } yard_stepper_t;
 
 /* Integrate y from t0 to t1 (the last step shortened to land on t1). */
-static int integrate(const yard_model_t *m, yard_stepper_t *st, double t0, double t1, double *y,
+static int integrate(const yard_system_t *s, yard_stepper_t *st, double t0, double t1, double *y,
                      double rtol, double atol)
 {
     static const double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
@@ -68,8 +116,9 @@ static int integrate(const yard_model_t *m, yard_stepper_t *st, double t0, doubl
     static const double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
                         e6 = 22.0 / 525, e7 = -1.0 / 40;
     const double beta = 0.04, expo = 0.2 - beta * 0.75, safety = 0.9;
-    double t = t0, k1[2], k2[2], k3[2], k4[2], k5[2], k6[2], k7[2], yt[2], yn[2];
-    rhs(m, t, y, k1);
+    const int n = s->n;
+    double t = t0, k1[4], k2[4], k3[4], k4[4], k5[4], k6[4], k7[4], yt[4], yn[4];
+    rhs(s, t, y, k1);
     while (t < t1) {
         double h = st->h;
         int last = 0;
@@ -77,28 +126,28 @@ static int integrate(const yard_model_t *m, yard_stepper_t *st, double t0, doubl
             h = t1 - t;
             last = 1;
         }
-        for (int i = 0; i < 2; i++) yt[i] = y[i] + h * a21 * k1[i];
-        rhs(m, t + c2 * h, yt, k2);
-        for (int i = 0; i < 2; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
-        rhs(m, t + c3 * h, yt, k3);
-        for (int i = 0; i < 2; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-        rhs(m, t + c4 * h, yt, k4);
-        for (int i = 0; i < 2; i++)
+        for (int i = 0; i < n; i++) yt[i] = y[i] + h * a21 * k1[i];
+        rhs(s, t + c2 * h, yt, k2);
+        for (int i = 0; i < n; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+        rhs(s, t + c3 * h, yt, k3);
+        for (int i = 0; i < n; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+        rhs(s, t + c4 * h, yt, k4);
+        for (int i = 0; i < n; i++)
             yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-        rhs(m, t + c5 * h, yt, k5);
-        for (int i = 0; i < 2; i++)
+        rhs(s, t + c5 * h, yt, k5);
+        for (int i = 0; i < n; i++)
             yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
-        rhs(m, t + h, yt, k6);
-        for (int i = 0; i < 2; i++)
+        rhs(s, t + h, yt, k6);
+        for (int i = 0; i < n; i++)
             yn[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
-        rhs(m, t + h, yn, k7);
+        rhs(s, t + h, yn, k7);
         double err = 0.0;
-        for (int i = 0; i < 2; i++) {
+        for (int i = 0; i < s->n_norm; i++) {
             double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
             double sk = atol + rtol * fmax(fabs(y[i]), fabs(yn[i]));
             err += (e / sk) * (e / sk);
         }
-        err = sqrt(err / 2.0);
+        err = sqrt(err / s->n_norm);
         if (!isfinite(err)) {
             return -1;
         }
@@ -110,10 +159,10 @@ static int integrate(const yard_model_t *m, yard_stepper_t *st, double t0, doubl
             st->err_old = fmax(err, 1e-4);
             st->accepted++;
             t = last ? t1 : t + h;
-            y[0] = yn[0];
-            y[1] = yn[1];
-            k1[0] = k7[0];
-            k1[1] = k7[1];
+            for (int i = 0; i < n; i++) {
+                y[i] = yn[i];
+                k1[i] = k7[i];
+            }
             /* A shortened last step says nothing about the next one's size. */
             if (!last) {
                 st->h = h * fac;
@@ -130,21 +179,23 @@ static int integrate(const yard_model_t *m, yard_stepper_t *st, double t0, doubl
     return 0;
 }
 
-/* The largest Lyapunov exponent by the paper's algorithm; steps counts both
- * trajectories' accepted steps, rejected their rejected ones. */
+/* The largest Lyapunov exponent by the paper's algorithm, the trajectories
+ * apart; steps counts both trajectories' accepted steps, rejected their
+ * rejected ones. */
 double yard_lyapunov(int model, double a1, double a2, double a3, double h, double alpha, double f_av,
                      double f_e, double omega, long transient, long average, double eps0, double rtol,
                      double atol, long *steps, long *rejected)
 {
     yard_model_t m = {model, a1, a2, a3, h, alpha, f_av, f_e, omega};
+    yard_system_t one = {&m, 2, 0, 2};
     const double T = 6.283185307179586476925286766559 / omega;
     const double e = eps0 / sqrt(2.0);
     double y[2] = {0.0, 0.0}, z[2] = {e, e};
     yard_stepper_t sy = {T / 100.0, 1e-4, 0, 0}, sz = sy;
     double acc = 0.0;
     for (long n = 1; n <= transient + average; n++) {
-        if (integrate(&m, &sy, (n - 1) * T, n * T, y, rtol, atol) != 0 ||
-            integrate(&m, &sz, (n - 1) * T, n * T, z, rtol, atol) != 0) {
+        if (integrate(&one, &sy, (n - 1) * T, n * T, y, rtol, atol) != 0 ||
+            integrate(&one, &sz, (n - 1) * T, n * T, z, rtol, atol) != 0) {
             return NAN;
         }
         double dx = z[0] - y[0], dv = z[1] - y[1], d = hypot(dx, dv);
@@ -157,4 +208,55 @@ double yard_lyapunov(int model, double a1, double a2, double a3, double h, doubl
     *steps = sy.accepted + sz.accepted;
     *rejected = sy.rejected + sz.rejected;
     return acc / ((double)average * T);
+}
+
+/* One 4-component system, y = (x, v) and (x, v) + d, one step sequence;
+ * tangent: d evolves by the variational equation, and the error is measured
+ * on the state.  Renormalised to eps after every period. */
+/* Not inlined, and the entry callgrind's --toggle-collect names
+ * (benchmarks/count_instructions.py): its two callers reach it by a tail jump. */
+__attribute__((noinline)) static double shared_or_tangent(int tangent, int model, double a1, double a2, double a3, double h,
+                                double alpha, double f_av, double f_e, double omega, long transient,
+                                long average, double eps0, double rtol, double atol, long *steps,
+                                long *rejected)
+{
+    yard_model_t m = {model, a1, a2, a3, h, alpha, f_av, f_e, omega};
+    yard_system_t sys = {&m, 4, tangent, tangent ? 2 : 4};
+    const double T = 6.283185307179586476925286766559 / omega;
+    const double eps = tangent ? 1.0 : eps0, e = eps / sqrt(2.0);
+    /* from rest, the second trajectory at (e, e) (the separate version's
+     * start), or the tangent vector (e, e) */
+    double y[4] = {0.0, 0.0, e, e};
+    yard_stepper_t st = {T / 100.0, 1e-4, 0, 0};
+    double acc = 0.0;
+    for (long n = 1; n <= transient + average; n++) {
+        if (integrate(&sys, &st, (n - 1) * T, n * T, y, rtol, atol) != 0) {
+            return NAN;
+        }
+        double dx = tangent ? y[2] : y[2] - y[0], dv = tangent ? y[3] : y[3] - y[1], d = hypot(dx, dv);
+        if (n > transient) {
+            acc += log(d / eps);
+        }
+        y[2] = (tangent ? 0.0 : y[0]) + eps * dx / d;
+        y[3] = (tangent ? 0.0 : y[1]) + eps * dv / d;
+    }
+    *steps = st.accepted;
+    *rejected = st.rejected;
+    return acc / ((double)average * T);
+}
+
+double yard_lyapunov_shared(int model, double a1, double a2, double a3, double h, double alpha, double f_av,
+                            double f_e, double omega, long transient, long average, double eps0, double rtol,
+                            double atol, long *steps, long *rejected)
+{
+    return shared_or_tangent(0, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
+                             atol, steps, rejected);
+}
+
+double yard_lyapunov_tangent(int model, double a1, double a2, double a3, double h, double alpha, double f_av,
+                             double f_e, double omega, long transient, long average, double eps0, double rtol,
+                             double atol, long *steps, long *rejected)
+{
+    return shared_or_tangent(1, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
+                             atol, steps, rejected);
 }

@@ -1,0 +1,120 @@
+"""Instructions per Lyapunov point, gearsun against the shared-step yardstick,
+counted by valgrind's callgrind inside the C call only (noise-free, unlike
+wall time on a shared machine).
+
+Each contender runs in its own child process under
+
+    valgrind --tool=callgrind --collect-atstart=no --toggle-collect=FUNCTION
+
+so that only the instructions of ``gs_lyapunov`` (gearsun's C entry, the
+integrator, the right-hand sides and libm included) or of the yardstick's
+``yard_lyapunov_shared`` / ``yard_lyapunov_tangent`` (through the static
+function both reach) are counted. The same
+point as ``bench_peers.py`` (F_e = 0.1, 200 + 300 periods, rtol 1e-8,
+atol 1e-10). Needs valgrind (``apt-get install valgrind``).
+
+Run: ``python benchmarks/count_instructions.py [--models "log a1=685,cubic"]
+[--omegas 0.5,1.05] [--out benchmarks/instructions.json]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_lyapunov import machine
+from bench_peers import ATOL, AVERAGE, F_E, MODELS, PAPER, RTOL, TRANSIENT, run_yardstick, yardstick
+
+CONTENDERS = {
+    # name: (toggle-collect function, gearsun method or yardstick variant)
+    "gearsun benettin": ("gs_lyapunov", "benettin"),
+    "gearsun tangent": ("gs_lyapunov", "tangent"),
+    # the two entries tail-jump to this one (a toggle on them would count nothing)
+    "yardstick shared": ("shared_or_tangent", "shared"),
+    "yardstick tangent": ("shared_or_tangent", "tangent"),
+}
+
+
+def child(contender: str, model: str, omega: float, lib_path: str) -> None:
+    """One point, as the parent's valgrind counts it."""
+    p = PAPER.replace(omega=omega, f_e=F_E)
+    b = MODELS[model]
+    kind, what = contender.split()[0], CONTENDERS[contender][1]
+    if kind == "gearsun":
+        from gearsun import lyapunov
+
+        lyapunov(p, b, transient=TRANSIENT, average=AVERAGE, rtol=RTOL, atol=ATOL, method=what)
+    else:
+        lib = yardstick(Path(lib_path))
+        run_yardstick(lib, b, p, what)
+
+
+def count(contender: str, model: str, omega: float, lib_path: Path) -> int:
+    """Instructions inside the contender's C call, by callgrind."""
+    fn = CONTENDERS[contender][0]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "callgrind.out"
+        cmd = [
+            "valgrind",
+            "--tool=callgrind",
+            "--collect-atstart=no",
+            f"--toggle-collect={fn}",
+            f"--callgrind-out-file={out}",
+            sys.executable,
+            __file__,
+            "--child",
+            contender,
+            model,
+            str(omega),
+            str(lib_path),
+        ]
+        subprocess.run(cmd, check=True, capture_output=True)
+        text = out.read_text()
+    m = re.search(r"^(?:summary|totals):\s+(\d+)", text, re.MULTILINE)
+    if m is None:
+        raise RuntimeError(f"no instruction total in callgrind's output for {contender}")
+    return int(m.group(1))
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--child":
+        child(sys.argv[2], sys.argv[3], float(sys.argv[4]), sys.argv[5])
+        return
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--models", default="cubic,log a1=60,log a1=685,log a1=6980")
+    ap.add_argument("--omegas", default="0.5,1.05,1.4,1.8")
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    lib_dir = Path(tempfile.mkdtemp(prefix="gearsun-yardstick-"))
+    lib_path = lib_dir / "libdopri5.so"
+    yardstick(lib_path)  # compiled once, loaded by each child
+    report: dict = {"machine": machine(), "points": []}
+    print(
+        "| model | omega | gearsun benettin | yardstick shared | ratio | gearsun tangent "
+        "| yardstick tangent | ratio |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for model in args.models.split(","):
+        for omega in (float(w) for w in args.omegas.split(",")):
+            row = {"model": model, "omega": omega}
+            for c in CONTENDERS:
+                row[c] = count(c, model, omega, lib_path)
+            report["points"].append(row)
+            gb, gt, ys, yt = (row[c] for c in CONTENDERS)
+            print(
+                f"| {model} | {omega:g} | {gb / 1e6:.1f} M | {ys / 1e6:.1f} M | {gb / ys:.2f} "
+                f"| {gt / 1e6:.1f} M | {yt / 1e6:.1f} M | {gt / yt:.2f} |",
+                flush=True,
+            )
+    if args.out:
+        args.out.write_text(json.dumps(report, indent=1))
+
+
+if __name__ == "__main__":
+    main()
