@@ -231,3 +231,27 @@ def test_modified_cubic_kinks_are_located_for_both_trajectories():
     spec = lyapunov(p, b, transient=20, average=20, spectrum=True)
     assert sum(spec.spectrum) == pytest.approx(-2 * H, abs=1e-6)
     assert spec.stats["kinks"] > 0
+
+
+@pytest.mark.parametrize(
+    "backlash",
+    [
+        Backlash.deadzone(),
+        Backlash.cubic(),
+        Backlash.modcubic(),
+        Backlash.log(60.0),
+        Backlash.log(685.0),
+        Backlash.log(6980.0),
+    ],
+    ids=lambda b: b.name,
+)
+@pytest.mark.parametrize("omega", [0.5, 1.8])
+def test_periodic_points_at_the_default_tolerance_agree_with_a_tight_run(backlash, omega):
+    # every speed lever (the softplus beyond |z| = 40, short vectors, the
+    # closed forms) must leave a periodic point's exponent where a run at
+    # rtol 1e-11 puts it
+    p = ModelParams.paper().replace(omega=omega, f_e=0.1)
+    default = lyapunov(p, backlash)
+    tight = lyapunov(p, backlash, rtol=1e-11, atol=1e-13)
+    assert default.value < 0 and tight.value < 0  # periodic: the test is about them
+    assert abs(default.value - tight.value) < 1e-5
