@@ -479,13 +479,15 @@ def bifurcation_curves(
     )
 
 
-def displacement(reference: CurveSet, other: CurveSet) -> list[dict[str, Any]]:
+def displacement(reference: CurveSet, other: CurveSet, largest: float = 0.05) -> list[dict[str, Any]]:
     """How far each of ``reference``'s curves moved in ``other`` (e.g. the dead
     zone's against a smooth approximation's): every reference curve matched
     to a curve of ``other`` of the same kind and period, one to one, nearest
     pairs first, and their distance (:func:`gearsun.orbits.curves.curve_distance`,
     over the range both cover); inf where ``other`` has none left to match
-    (a curve the approximation lacks is not matched to its neighbour's)."""
+    within ``largest`` (in the plane's units): a curve the approximation
+    lacks is not matched to a neighbour's, which would read as a
+    displacement."""
     from gearsun.orbits.curves import curve_distance
 
     if reference.axes != other.axes:
@@ -499,7 +501,7 @@ def displacement(reference: CurveSet, other: CurveSet) -> list[dict[str, Any]]:
     match: dict[int, tuple[int, float]] = {}
     taken: set[int] = set()
     for dist, i, j in pairs:
-        if i not in match and j not in taken and math.isfinite(dist):
+        if i not in match and j not in taken and dist <= largest:
             match[i] = (j, dist)
             taken.add(j)
     out = []

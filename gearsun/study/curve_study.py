@@ -105,10 +105,12 @@ def curve_shift(
 
     Per model: each reference curve's nearest curve of the same kind and
     period and their distance (:func:`gearsun.orbits.curveset.displacement`),
-    and by kind the number matched and the median and largest distance.
+    and by kind the number matched (within 0.05 in the plane: farther is
+    another curve, not a displaced one) and the median and largest distance.
     ``family`` names the models of one family by their parameter (e.g. the
-    log model's a1): per kind, the exponent of distance ~ a1^p fitted to the
-    median distance, and the median of the exponents fitted per curve."""
+    log model's a1): per kind, over the reference curves every one of them
+    matched, the exponent of distance ~ a1^p fitted to their median
+    distance, and the median and range of the exponents fitted per curve."""
     if not others:
         raise InputError("no models to compare the curves with")
     models: dict[str, Any] = {}
@@ -131,20 +133,23 @@ def curve_shift(
         a1 = [family[n] for n in names]
         scaling = {}
         for kind in sorted({k for n in names for k in models[n]["by_kind"]}):
-            med = [models[n]["by_kind"].get(kind, {}).get("median", math.inf) for n in names]
-            per_curve = []
-            for i, r in enumerate(models[names[0]]["rows"]):
-                if r["kind"] != kind:
-                    continue
-                p = _fit_power(a1, [models[n]["rows"][i]["distance"] for n in names])
-                if p is not None:
-                    per_curve.append(p)
+            # the reference curves every model of the family matched: one set for every a1
+            common = [
+                i
+                for i, r in enumerate(models[names[0]]["rows"])
+                if r["kind"] == kind and all(math.isfinite(models[n]["rows"][i]["distance"]) for n in names)
+            ]
+            dist = {n: [models[n]["rows"][i]["distance"] for i in common] for n in names}
+            med = [float(np.median(dist[n])) if common else math.inf for n in names]
+            per_curve = [_fit_power(a1, [dist[n][k] for n in names]) for k in range(len(common))]
+            per_curve = [p for p in per_curve if p is not None]
             scaling[kind] = {
                 "a1": a1,
+                "curves": len(common),
                 "median_distance": med,
                 "exponent_of_median": _fit_power(a1, med),
                 "exponent_per_curve": float(np.median(per_curve)) if per_curve else None,
-                "curves_fitted": len(per_curve),
+                "exponent_range": [float(min(per_curve)), float(max(per_curve))] if per_curve else None,
             }
         out["scaling"] = scaling
     return out

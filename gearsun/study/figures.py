@@ -259,7 +259,7 @@ def curves_figure(
             continue
         style = plots.CURVE_STYLE[kind]
         p = sc["exponent_of_median"]
-        label = f"{kind}" + (f" (a1^{p:.2f})" if p is not None else "")
+        label = f"{kind}, {sc['curves']} curves" + (f" (a1^{p:.2f})" if p is not None else "")
         ax_c.loglog(*zip(*pts, strict=True), "o" + style["ls"], color=style["color"], label=label)
     ax_c.set_xlabel("$a_1$ of the log model")
     ax_c.set_ylabel("median Hausdorff distance to the dead zone's curve")

@@ -262,7 +262,8 @@ def reproduce(
             ),
             (
                 "beyond the paper: bifurcation curves in two parameters over Fig. 3a, and each model's",
-                60.0 * len(res.curve_rows) + 40.0 * len(res.shift_rows),
+                # the Fig. 3 window's 3 rows took 6 min on 2 idle cores, the six models' 2 rows about 5
+                120.0 * len(res.curve_rows) + 150.0 * len(res.shift_rows),
                 True,
             ),
             ("report.md", 0.0, False),
@@ -1218,8 +1219,9 @@ def _curves_section(c: dict[str, Any]) -> list[str]:
         "",
         f"**The smoothing's displacement.** In the window of panel (b), the dead zone has "
         f"{c['reference']['curves']} curves; for each, the nearest curve of the same kind and period of "
-        "every model and their Hausdorff distance in (omega, F_e) over the stretch both cover; by kind, "
-        "the curves matched and the median and largest distance:",
+        "every model (one to one, nearest pairs first, none farther than 0.05: farther is another curve, "
+        "not a displaced one) and their Hausdorff distance in (omega, F_e) over the stretch both cover; "
+        "by kind, the curves matched and the median and largest distance:",
         "",
         "| model | curves | " + " | ".join(f"{k}: matched, median, max" for k in _SHIFT_KINDS) + " |",
         "|---|---|" + "---|" * len(_SHIFT_KINDS),
@@ -1238,17 +1240,15 @@ def _curves_section(c: dict[str, Any]) -> list[str]:
     lines.append("")
     for kind, sc in c["shift"].get("scaling", {}).items():
         p, q = sc["exponent_of_median"], sc["exponent_per_curve"]
-        if p is None:
+        if p is None or q is None:
+            lines.append(f"- {kind} curves: too few matched for every a1 to fit a power law.")
             continue
+        lo, hi = sc["exponent_range"]
         lines.append(
-            f"- {kind} curves: the median distance falls as a1^{p:.2f} over a1 = "
-            f"{', '.join(f'{a:g}' for a in sc['a1'])}"
-            + (
-                f" (per curve, median exponent {q:.2f} over {sc['curves_fitted']} curves)"
-                if q is not None
-                else ""
-            )
-            + "."
+            f"- {kind} curves, the {sc['curves']} that every log model matched: median distance "
+            + ", ".join(f"{d:.2g}" for d in sc["median_distance"])
+            + f" at a1 = {', '.join(f'{a:g}' for a in sc['a1'])}, falling as a1^{p:.2f}; fitted curve by "
+            f"curve, the exponent's median is {q:.2f} (from {lo:.2f} to {hi:.2f})."
         )
     lines += ["", *(f"Failed seeds of {n}: {len(f)}." for n, f in c["failures"].items()), ""]
     return lines
