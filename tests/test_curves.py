@@ -421,3 +421,13 @@ def test_a_stiff_models_seed_is_refined_at_a_tighter_tolerance():
     c = bifurcation_curve(model, "fold", (f.value, 0.1), f.state, window=((0.45, 0.55), (0.09, 0.15)))
     assert c.settings["rtol"] == pytest.approx(1e-11) and len(c) > 5
     assert np.max(np.abs(np.abs(c.multipliers[:, 0]) - 1.0)) < 1e-6
+
+
+def test_curve_distance_has_no_floor_from_the_curves_point_spacing():
+    # two concentric arcs 1e-7 apart, points 0.05 rad apart (a chord's sagitta is
+    # 3e-5 there) and staggered: the distance is the arcs', not the chords'
+    t = np.arange(0.0, 2.0, 0.05)
+    arc = lambda r, t: np.c_[0.5 + r * np.cos(t), 0.2 + r * np.sin(t)]  # noqa: E731
+    a = _line_curve("fold", 1, arc(0.1, t))
+    b = _line_curve("fold", 1, arc(0.1 + 1e-7, t[:-1] + 0.025))
+    assert curve_distance(a, b) == pytest.approx(1e-7, rel=0.2)

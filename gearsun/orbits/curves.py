@@ -577,16 +577,19 @@ def curve_distance(a: Curve, b: Curve) -> float:
     """The symmetric Hausdorff distance between two curves in their parameter
     plane over the stretch both cover (the smoothing error as a displacement
     of a bifurcation curve; a curve that stops early is compared where it
-    exists): points every 1e-4 along one curve, each point's exact distance
-    to the other's polyline (segment by segment, so that a distance far
-    below the curves' point spacing is measured, not the spacing), and a
-    point whose nearest point on the other curve is that curve's end lies
-    beyond it and is left out."""
+    exists): each curve through its points by a cubic spline in arclength,
+    sampled every 1e-4 (a polyline's chords would put a floor of about
+    curvature x spacing^2 / 8 under the distance, 1e-5 and more at the
+    continuation's spacing, where the log model's curves at large a1 lie
+    closer than that), each sample's exact distance to the other's samples'
+    polyline, and a sample whose nearest point on the other curve is that
+    curve's end lies beyond it and is left out."""
     if a.axes != b.axes:
         raise InputError("the curves lie in different parameter planes")
     worst = -math.inf
-    for p, q in ((a.points, b.points), (b.points, a.points)):
-        d, inner = _to_polyline(resample_polyline(p, 1e-4), q)
+    pa, pb = resample_spline(a.points), resample_spline(b.points)
+    for p, q in ((pa, pb), (pb, pa)):
+        d, inner = _to_polyline(p, q)
         if inner.any():
             worst = max(worst, float(d[inner].max()))
     return worst if worst >= 0 else math.inf
@@ -620,6 +623,23 @@ def _to_polyline(points: np.ndarray, poly: np.ndarray) -> tuple[np.ndarray, np.n
             best = np.where(better, d, best)
             inner = np.where(better, ~end, inner)
     return best, inner
+
+
+def resample_spline(points: np.ndarray, spacing: float = 1e-4) -> np.ndarray:
+    """The curve through ``points`` as a cubic spline in chord length (each
+    coordinate), a sample every ``spacing``; a polyline for fewer than four
+    distinct points."""
+    from scipy.interpolate import CubicSpline
+
+    p = np.asarray(points, dtype=float)
+    step = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    keep = np.r_[True, step > 0]
+    p = p[keep]
+    if len(p) < 4:
+        return resample_polyline(p, spacing)
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+    n = max(2, int(np.ceil(s[-1] / spacing)) + 1)
+    return CubicSpline(s, p, axis=0)(np.linspace(0.0, s[-1], n))
 
 
 def resample_polyline(points: np.ndarray, spacing: float = 1e-5) -> np.ndarray:
