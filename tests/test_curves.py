@@ -41,6 +41,23 @@ def _one_parameter(kind, f_e, lo=0.40, hi=0.60):
     return np.array([s.value for s in b.special if s.kind == kind])
 
 
+def _line_curve(kind, period, points, backlash=DZ):
+    n = len(points)
+    return Curve(
+        kind,
+        period,
+        ("omega", "f_e"),
+        np.asarray(points, dtype=float),
+        np.zeros((n, 2)),
+        np.ones((n, 2), complex),
+        np.zeros(n, int),
+        [],
+        ["", ""],
+        backlash,
+        ModelParams.paper(),
+    )
+
+
 def test_the_dead_zones_folds_lie_on_its_fold_curves(seeds):
     for w in (0.531709, 0.463572):
         s = seeds["fold", w]
@@ -167,32 +184,8 @@ def test_contour_share_of_a_map_whose_zero_contour_is_a_curve():
     lmap = SimpleNamespace(values=lam, omega=w, f_e=f, axes=("omega", "f_e"))
     pts = contour_midpoints(lmap)
     assert np.max(np.abs(pts[:, 1] - (0.5 * pts[:, 0] - 0.1))) < 0.011
-    on = Curve(
-        "fold",
-        1,
-        ("omega", "f_e"),
-        np.c_[w, line],
-        np.zeros((51, 2)),
-        np.ones((51, 2), complex),
-        np.zeros(51, int),
-        [],
-        ["", ""],
-        DZ,
-        ModelParams.paper(),
-    )
-    off = Curve(
-        "grazing",
-        1,
-        ("omega", "f_e"),
-        np.c_[w, line + 0.1],
-        np.zeros((51, 2)),
-        np.ones((51, 2), complex),
-        np.zeros(51, int),
-        [],
-        ["", ""],
-        DZ,
-        ModelParams.paper(),
-    )
+    on = _line_curve("fold", 1, np.c_[w, line])
+    off = _line_curve("grazing", 1, np.c_[w, line + 0.1])
     cs = CurveSet([on, off], [], [], ("omega", "f_e"), WINDOW, DZ, ModelParams.paper())
     share = cs.contour_share(lmap, distance=0.05)
     assert share["fold"] == 1.0 and share["grazing"] == 0.0 and share["any"] == 1.0
@@ -242,20 +235,7 @@ def test_displacement_matches_curves_by_kind_and_period():
     w = np.linspace(0.3, 0.8, 51)
 
     def curve(kind, period, y):
-        n = len(w)
-        return Curve(
-            kind,
-            period,
-            ("omega", "f_e"),
-            np.c_[w, y],
-            np.zeros((n, 2)),
-            np.ones((n, 2), complex),
-            np.zeros(n, int),
-            [],
-            ["", ""],
-            DZ,
-            ModelParams.paper(),
-        )
+        return _line_curve(kind, period, np.c_[w, y])
 
     ref = CurveSet(
         [curve("fold", 1, 0.1 + 0 * w), curve("period-doubling", 2, 0.2 + 0 * w)],
@@ -332,23 +312,6 @@ def test_seeds_on_a_curve_already_made_are_not_continued_again(tmp_path):
             if s["kind"] == "fold-grazing":
                 assert s["index"] in (0, len(c) - 1)
                 np.testing.assert_array_equal([s["x"], s["y"]], c.points[s["index"]])
-
-
-def _line_curve(kind, period, points, backlash=DZ):
-    n = len(points)
-    return Curve(
-        kind,
-        period,
-        ("omega", "f_e"),
-        np.asarray(points, dtype=float),
-        np.zeros((n, 2)),
-        np.ones((n, 2), complex),
-        np.zeros(n, int),
-        [],
-        ["", ""],
-        backlash,
-        ModelParams.paper(),
-    )
 
 
 def test_explain_map_finds_the_curve_at_each_zone_edge_of_a_row():
