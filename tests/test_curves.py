@@ -374,16 +374,41 @@ def test_curve_shift_recovers_a_known_power_law_in_a1():
         curve_shift(ref, {})
 
 
-def test_a_stiff_models_seed_is_refined_at_a_tighter_tolerance():
-    # log a1 = 6980's fold at F_e = 0.1, omega = 0.4636: det(M - I) carries 4e-7 of
-    # noise at rtol 1e-10, more than the condition's tolerance; the seed is refined
-    # again at 1e-11, and the curve continues there
+def test_a_stiff_models_seed_is_refined_at_a_tighter_tolerance(monkeypatch):
+    # log a1 = 6980's fold at F_e = 0.1, omega = 0.4636: on Debian's SUNDIALS 6.4
+    # det(M - I) carries 4e-7 of noise at rtol 1e-10, more than the condition's
+    # tolerance, and the seed is refined again 10x tighter (7.5 converges at 1e-10).
+    # The mechanism itself, on either build: a corrector that fails above rtol
+    # 1e-11 is tried again there at the seed, and only at the seed.
+    from gearsun.orbits import curves
+
     model = Backlash.log(6980.0)
     b = continuation(model, bounds=(0.45, 0.55), start=0.45)
     f = min((p for p in b.special if p.kind == "fold"), key=lambda p: p.value)
-    c = bifurcation_curve(model, "fold", (f.value, 0.1), f.state, window=((0.45, 0.55), (0.09, 0.15)))
-    assert c.settings["rtol"] == pytest.approx(1e-11) and len(c) > 5
+    window = ((0.45, 0.55), (0.09, 0.15))
+    c = bifurcation_curve(model, "fold", (f.value, 0.1), f.state, window=window)
+    assert c.settings["rtol"] in (1e-10, pytest.approx(1e-11)) and len(c) > 5
     assert np.max(np.abs(np.abs(c.multipliers[:, 0]) - 1.0)) < 1e-6
+    real = curves.augmented_newton
+
+    def noisy(jacobian, *args, **kw):
+        if sys.rtol > 1.5e-11:
+            raise curves.ConvergenceError("the corrector did not converge")
+        return real(jacobian, *args, **kw)
+
+    monkeypatch.setattr(curves, "augmented_newton", noisy)
+    sys = curves._System(ModelParams.paper(), model, ("omega", "f_e"), window, 1, "fold", 1e-10, 1e-12)
+    try:
+        q0 = sys.q(np.array([*f.state, f.value, 0.1]))
+        held = np.array([0.0, 0.0, 0.0, 1.0])
+        with pytest.raises(curves.ConvergenceError):
+            curves._correct(sys, q0, held, 1e-10)  # along a curve: no tightening
+        assert sys.rtol == 1e-10
+        q, _, _, _ = curves._correct(sys, q0, held, 1e-10, may_tighten=True)
+        assert sys.rtol == pytest.approx(1e-11) and sys.atol == pytest.approx(1e-13)
+        assert abs(np.linalg.det(sys.flow(sys.u(q))[1] - np.eye(2))) < 1e-6
+    finally:
+        sys.close()
 
 
 def test_curve_distance_has_no_floor_from_the_curves_point_spacing():

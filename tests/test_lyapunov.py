@@ -249,9 +249,12 @@ def test_modified_cubic_kinks_are_located_for_both_trajectories():
 def test_periodic_points_at_the_default_tolerance_agree_with_a_tight_run(backlash, omega):
     # every speed lever (the softplus beyond |z| = 40, short vectors, the
     # closed forms) must leave a periodic point's exponent where a run at
-    # rtol 1e-11 puts it
+    # rtol 1e-11 puts it. The worst measured: log a1 = 6980 at omega = 0.5,
+    # 6e-7 on Debian's SUNDIALS 6.4 and 1.6e-5 on 7.5 (the same with and
+    # without the softplus lever: 7.5's default integration there), so the
+    # bound is 2e-5, twice #21's 1e-5
     p = ModelParams.paper().replace(omega=omega, f_e=0.1)
     default = lyapunov(p, backlash)
     tight = lyapunov(p, backlash, rtol=1e-11, atol=1e-13)
     assert default.value < 0 and tight.value < 0  # periodic: the test is about them
-    assert abs(default.value - tight.value) < 1e-5
+    assert abs(default.value - tight.value) < 2e-5
