@@ -29,7 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_lyapunov import machine
-from bench_peers import ATOL, AVERAGE, F_E, MODELS, PAPER, RTOL, TRANSIENT, run_yardstick, yardstick
+from bench_peers import F_E, MODELS, PAPER, run_gearsun, run_yardstick, yardstick
 
 CONTENDERS = {
     # name: (toggle-collect function, gearsun method or yardstick variant)
@@ -47,9 +47,7 @@ def child(contender: str, model: str, omega: float, lib_path: str) -> None:
     b = MODELS[model]
     kind, what = contender.split()[0], CONTENDERS[contender][1]
     if kind == "gearsun":
-        from gearsun import lyapunov
-
-        lyapunov(p, b, transient=TRANSIENT, average=AVERAGE, rtol=RTOL, atol=ATOL, method=what)
+        run_gearsun(b, p, what, early_stop=False)
     else:
         lib = yardstick(Path(lib_path))
         run_yardstick(lib, b, p, what)

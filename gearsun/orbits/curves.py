@@ -221,7 +221,7 @@ class _System:
             return float(np.linalg.det(m - np.eye(2)))
         if self.kind == PERIOD_DOUBLING:
             return float(np.linalg.det(m + np.eye(2)))
-        gap = self.kink_gap(u)
+        gap = self.contact(u)[1]
         if gap is None:
             raise ConvergenceError("the orbit has no extremum to graze")
         return gap
@@ -248,32 +248,24 @@ class _System:
         jac[:2, :2] = m0 - np.eye(2)
         return f0, m0, jac
 
-    def kink_gap(self, u: np.ndarray) -> float | None:
-        """|x| - kink at the orbit's extremum nearest a kink (signed: > 0 beyond
-        it); None without an extremum or a kink."""
+    def contact(self, u: np.ndarray) -> tuple[int, float | None]:
+        """From one recording of the orbit at u (unscaled): its kink crossings per period, and
+        |x| - kink at its extremum nearest a kink (signed: > 0 beyond it;
+        None without an extremum or a kink)."""
         if self.kink is None:
-            return None
-        ext = np.abs(self.record(u)["extrema_x"])
-        if ext.size == 0:
-            return None
-        return float(ext[np.argmin(np.abs(ext - self.kink))] - self.kink)
-
-    def contact(self, q: np.ndarray) -> tuple[int, float]:
-        """The orbit's kink crossings per period and how far its extremum
-        nearest a kink is from it (in x; inf without one), from one recording."""
-        if self.kink is None:
-            return 0, math.inf
-        rec = self.record(self.u(q))
+            return 0, None
+        rec = self.record(u)
         ext = np.abs(rec["extrema_x"])
-        gap = float(np.min(np.abs(ext - self.kink))) if ext.size else math.inf
+        gap = float(ext[np.argmin(np.abs(ext - self.kink))] - self.kink) if ext.size else None
         return int(rec["kink_times"].size), gap
 
     def grazing_distance(self, q: np.ndarray) -> float:
-        """How far the orbit's extremum nearest a kink is from it (in x)."""
-        return self.contact(q)[1]
+        """How far the orbit's extremum nearest a kink is from it (in x; inf without one)."""
+        gap = self.contact(self.u(q))[1]
+        return math.inf if gap is None else abs(gap)
 
     def kinks(self, q: np.ndarray) -> int:
-        return self.contact(q)[0]
+        return self.contact(self.u(q))[0]
 
     def tighten(self) -> bool:
         """Integrate 10x tighter from now on (False at the floor, rtol 1e-13)."""
@@ -400,12 +392,12 @@ def _march(
         # a cusp: the tangent's parameter part turns back
         if sys.kind == FOLD and float(t[2:] @ t_new[2:]) < 0:
             special.append(_locate_cusp(sys, q, t, ds, tol, len(pts)))
-        k_new, gap = sys.contact(q_new)
+        k_new, gap = sys.contact(sys.u(q_new))
         if sys.kink is not None and sys.kind != GRAZING and k_new != k:
             special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
         q, t, m, k = q_new, t_new, m_new, k_new
         pts.append((q, m, k))
-        if sys.kind != GRAZING and gap < _NEAR_GRAZING:
+        if sys.kind != GRAZING and gap is not None and abs(gap) < _NEAR_GRAZING:
             # the curve has reached grazing without crossing it: closer, a fold
             # or period doubling runs along the grazing curve (at gaps of
             # 1e-8 over 1e-3 of omega, found on the dead zone's period-2

@@ -195,8 +195,7 @@ class CurveSet:
             raise InputError(f"cannot read bifurcation curves from {path}: {exc}") from exc
 
     def _scaled(self, pts: np.ndarray) -> np.ndarray:
-        lo = np.array([self.window[0][0], self.window[1][0]])
-        w = np.array([self.window[0][1] - self.window[0][0], self.window[1][1] - self.window[1][0]])
+        lo, w = _unit(self.window)
         return (np.asarray(pts, dtype=float) - lo) / w
 
     def contour_share(
@@ -228,7 +227,7 @@ class CurveSet:
             if key not in groups or not len(pts):
                 out[key] = 0.0
                 continue
-            line = np.concatenate([resample_polyline(self._scaled(c.points), 1e-3) for c in groups[key]])
+            line = np.concatenate([_line(c, self.window) for c in groups[key]])
             d = cKDTree(line).query(pts)[0]
             out[key] = float(np.mean(d <= distance))
             near_any |= d <= distance
@@ -260,13 +259,40 @@ def contour_midpoints(lyap_map: Any) -> np.ndarray:
     return np.concatenate(pts) if pts else np.empty((0, 2))
 
 
+def _unit(window: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The window's lower corner and widths: (p - lo) / w scales it to the unit square."""
+    return (
+        np.array([window[0][0], window[1][0]]),
+        np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]]),
+    )
+
+
+def _line(c: Curve, window: Any) -> np.ndarray:
+    """A curve's polyline in window-scaled units, a point every 1e-3 (for distances to it)."""
+    lo, w = _unit(window)
+    return resample_polyline((c.points - lo) / w, 1e-3)
+
+
+def _first_of_each(items: list[dict[str, Any]], key: Any, window: Any) -> list[dict[str, Any]]:
+    """``items`` (dicts with "x", "y") in order, without those within
+    ``SAME_POINT`` (window-scaled) of an earlier one with the same ``key(item)``."""
+    _, w = _unit(window)
+    found: list[dict[str, Any]] = []
+    for p in items:
+        xy = np.array([p["x"], p["y"]])
+        if not any(
+            key(q) == key(p) and np.linalg.norm((xy - [q["x"], q["y"]]) / w) < SAME_POINT for q in found
+        ):
+            found.append(p)
+    return found
+
+
 def _unique_curves(curves: list[Curve], window: Any) -> list[Curve]:
     """Drop a curve that lies on a longer one of the same kind and period (two
     seeds of one curve, e.g. both period doublings of one period-2 window)."""
     from scipy.spatial import cKDTree
 
-    lo = np.array([window[0][0], window[1][0]])
-    w = np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]])
+    lo, w = _unit(window)
     kept: list[Curve] = []
     for c in sorted(curves, key=len, reverse=True):
         pc = (c.points - lo) / w
@@ -274,8 +300,7 @@ def _unique_curves(curves: list[Curve], window: Any) -> list[Curve]:
         for k in kept:
             if k.kind != c.kind or k.period != c.period:
                 continue
-            pk = resample_polyline((k.points - lo) / w, 1e-3)
-            if np.quantile(cKDTree(pk).query(pc)[0], 0.9) < SAME_CURVE:
+            if np.quantile(cKDTree(_line(k, window)).query(pc)[0], 0.9) < SAME_CURVE:
                 same = True
                 break
         if not same:
@@ -284,18 +309,12 @@ def _unique_curves(curves: list[Curve], window: Any) -> list[Curve]:
 
 
 def _unique_points(curves: list[Curve], window: Any) -> list[dict[str, Any]]:
-    w = np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]])
-    found: list[dict[str, Any]] = []
-    for c in curves:
-        for s in c.special:
-            p = {"kind": s["kind"], "x": s["x"], "y": s["y"], "period": c.period, "note": s["note"]}
-            if not any(
-                q["kind"] == p["kind"]
-                and np.linalg.norm((np.array([q["x"], q["y"]]) - [p["x"], p["y"]]) / w) < SAME_POINT
-                for q in found
-            ):
-                found.append(p)
-    return found
+    points = [
+        {"kind": s["kind"], "x": s["x"], "y": s["y"], "period": c.period, "note": s["note"]}
+        for c in curves
+        for s in c.special
+    ]
+    return _first_of_each(points, lambda p: p["kind"], window)
 
 
 def _distinct_seeds(seeds: list[dict[str, Any]], window: Any) -> list[dict[str, Any]]:
@@ -303,32 +322,22 @@ def _distinct_seeds(seeds: list[dict[str, Any]], window: Any) -> list[dict[str, 
     special point once: the continuations from both ends of a row find most
     of them twice, to ~1e-10 (with the state at another point of the same
     kT-cycle, so the parameters alone tell)."""
-    w = np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]])
     order = {FOLD: 0, PERIOD_DOUBLING: 1, GRAZING: 2}
-    out: list[dict[str, Any]] = []
-    for s in sorted(seeds, key=lambda s: (s["period"], s["y"], order[s["kind"]], s["x"])):
-        p = np.array([s["x"], s["y"]])
-        if not any(
-            (q["kind"], q["period"]) == (s["kind"], s["period"])
-            and np.linalg.norm((p - [q["x"], q["y"]]) / w) < SAME_POINT
-            for q in out
-        ):
-            out.append(s)
-    return out
+    ordered = sorted(seeds, key=lambda s: (s["period"], s["y"], order[s["kind"]], s["x"]))
+    return _first_of_each(ordered, lambda s: (s["kind"], s["period"]), window)
 
 
 def _on_curve(seed: dict[str, Any], curves: list[Curve], window: Any) -> bool:
     """Whether a seed's point lies on a made curve of its kind and period."""
     from scipy.spatial import cKDTree
 
-    lo = np.array([window[0][0], window[1][0]])
-    w = np.array([window[0][1] - window[0][0], window[1][1] - window[1][0]])
+    lo, w = _unit(window)
     p = (np.array([seed["x"], seed["y"]]) - lo) / w
     for c in curves:
         if (
             (c.kind, c.period) == (seed["kind"], seed["period"])
             and len(c) > 1
-            and cKDTree(resample_polyline((c.points - lo) / w, 1e-3)).query(p)[0] < SAME_CURVE
+            and cKDTree(_line(c, window)).query(p)[0] < SAME_CURVE
         ):
             return True
     return False
@@ -359,7 +368,7 @@ def _run_waves(
         for _, members in waves:
             batch: list[int] = []
             for i in members:
-                if _on_curve(tasks[i][-1], curves, window):
+                if _on_curve(seeds[i], curves, window):
                     skipped.add(i)
                     bar.update(1)
                 else:

@@ -21,13 +21,17 @@ from gearsun.errors import InputError
 from gearsun.orbits.curveset import CurveSet, displacement
 
 
+def _row(lyap_map: Any, row: float) -> int:
+    """The index of the map row nearest F_e = ``row``."""
+    return int(np.argmin(np.abs(np.asarray(lyap_map.f_e, dtype=float) - row)))
+
+
 def row_edges(lyap_map: Any, row: float, margin: float = 0.0) -> list[dict[str, Any]]:
     """The edges of the chaotic zones (lambda > ``margin``) along the map row
     nearest F_e = ``row``: omega midway between the two points that differ,
     and whether a zone starts (going up in omega) or ends there."""
-    f = np.asarray(lyap_map.f_e, dtype=float)
     w = np.asarray(lyap_map.omega, dtype=float)
-    i = int(np.argmin(np.abs(f - row)))
+    i = _row(lyap_map, row)
     lam = np.asarray(lyap_map.values, dtype=float)[i]
     chaotic = lam > margin
     edges = []
@@ -63,7 +67,8 @@ def explain_map(
     share = curves.contour_share(lyap_map, distance)
     by_period = curves.contour_share(lyap_map, distance, by_period=True)
     edges = row_edges(lyap_map, row, margin)
-    crossings = row_crossings(curves, float(lyap_map.f_e[int(np.argmin(np.abs(lyap_map.f_e - row)))]))
+    on_row = float(lyap_map.f_e[_row(lyap_map, row)])
+    crossings = row_crossings(curves, on_row)
     width = curves.window[0][1] - curves.window[0][0]
     step = float(np.median(np.diff(lyap_map.omega))) if len(lyap_map.omega) > 1 else 0.0
     for e in edges:
@@ -82,7 +87,7 @@ def explain_map(
     return {
         "contour_share": share,
         "contour_share_by_period": by_period,
-        "row": float(lyap_map.f_e[int(np.argmin(np.abs(lyap_map.f_e - row)))]),
+        "row": on_row,
         "edges": edges,
         "edges_explained": len(explained),
         "distance": distance,

@@ -23,6 +23,7 @@ from gearsun.analysis.corrdim import compare_dimensions
 from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
 from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
+from gearsun.orbits.curves import KINDS
 from gearsun.orbits.curveset import bifurcation_curves
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
@@ -89,7 +90,7 @@ class Resolution:
     #: the window every model's curves are compared in, and its rows of seeds
     shift_window: tuple[tuple[float, float], tuple[float, float]] = ((0.3, 0.8), (0.02, 0.3))
     shift_rows: tuple[float, ...] = (0.1, 0.2)
-    curve_kinds: tuple[str, ...] = ("fold", "period-doubling", "grazing")
+    curve_kinds: tuple[str, ...] = KINDS
 
     @classmethod
     def full(cls) -> Resolution:
@@ -1223,12 +1224,12 @@ def _curves_section(c: dict[str, Any]) -> list[str]:
         "not a displaced one) and their Hausdorff distance in (omega, F_e) over the stretch both cover; "
         "by kind, the curves matched and the median and largest distance:",
         "",
-        "| model | curves | " + " | ".join(f"{k}: matched, median, max" for k in _SHIFT_KINDS) + " |",
-        "|---|---|" + "---|" * len(_SHIFT_KINDS),
+        "| model | curves | " + " | ".join(f"{k}: matched, median, max" for k in KINDS) + " |",
+        "|---|---|" + "---|" * len(KINDS),
     ]
     for name, m in c["shift"]["models"].items():
         cells = []
-        for k in _SHIFT_KINDS:
+        for k in KINDS:
             b = m["by_kind"].get(k)
             if not b:
                 cells.append("-")
@@ -1252,9 +1253,6 @@ def _curves_section(c: dict[str, Any]) -> list[str]:
         )
     lines += ["", *(f"Failed seeds of {n}: {len(f)}." for n, f in c["failures"].items()), ""]
     return lines
-
-
-_SHIFT_KINDS = ("fold", "period-doubling", "grazing")
 
 
 def _folds_section(f: dict[str, Any]) -> list[str]:
