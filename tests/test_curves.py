@@ -103,6 +103,22 @@ def test_both_period_doublings_lie_on_one_period_doubling_curve(seeds):
     assert np.min(np.abs(found - c.points[k, 0])) < 1e-7
 
 
+def test_where_a_period_doubling_curve_meets_grazing_does_not_depend_on_the_step(seeds):
+    # the curve turns at a period-doubling-grazing point (a corner): the
+    # default steps cross it, smaller ones end at it, and both put it at the
+    # end of the side they leave, where the orbit's gap to the kink closes
+    s = seeds["period-doubling", 0.527154]
+    found = []
+    for step, max_step in ((0.01, 0.02), (0.0025, 0.005)):
+        c = bifurcation_curve(
+            DZ, "period-doubling", (s.value, 0.1), s.state, window=WINDOW, step=step, max_step=max_step
+        )
+        found.append(sorted((p["x"], p["y"]) for p in c.special if p["kind"] == "period-doubling-grazing"))
+    default, smaller = found
+    assert len(default) == len(smaller) == 2
+    np.testing.assert_allclose(default, smaller, atol=1e-5)
+
+
 def test_a_grazing_curve_keeps_an_extremum_on_the_kink(seeds):
     s = seeds["grazing", 0.439963]
     c = bifurcation_curve(DZ, "grazing", (s.value, 0.1), s.state, window=WINDOW)

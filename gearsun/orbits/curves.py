@@ -58,7 +58,8 @@ _CORRECTOR_ITER = 8
 _CONDITION_TOL = 1e-7
 #: An extremum this close to a kink (in x) is on it (where the steps have shrunk to the floor).
 _AT_KINK = 1e-4
-#: A fold or period-doubling curve whose orbit comes this close to a kink (in x) meets grazing.
+#: A fold or period-doubling curve whose orbit stays this close to a kink (in x) at two
+#: consecutive points without crossing it meets grazing.
 _NEAR_GRAZING = 1e-6
 
 
@@ -364,6 +365,7 @@ def _march(
     q, t, m, ds = q0, t0, m0, step
     k = sys.kinks(q)
     pts = [(q0, m0, k)]
+    was_near = False
     while len(pts) < max_points:
         try:
             q_new, m_new, jac, it = _correct(sys, q + ds * t, t, tol)
@@ -395,17 +397,22 @@ def _march(
         k_new, gap = sys.contact(sys.u(q_new))
         if sys.kink is not None and sys.kind != GRAZING and k_new != k:
             special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
+        crossed = k_new != k
         q, t, m, k = q_new, t_new, m_new, k_new
         pts.append((q, m, k))
-        if sys.kind != GRAZING and gap is not None and abs(gap) < _NEAR_GRAZING:
+        near = sys.kind != GRAZING and gap is not None and abs(gap) < _NEAR_GRAZING
+        if near and was_near and not crossed:
             # the curve has reached grazing without crossing it: closer, a fold
             # or period doubling runs along the grazing curve (at gaps of
             # 1e-8 over 1e-3 of omega, found on the dead zone's period-2
             # folds) in steps the orbit's square-root sensitivity keeps
-            # below 1e-5, with nothing more to learn
+            # below 1e-5, with nothing more to learn. One point that lands
+            # near a kink is not enough: a curve that crosses grazing
+            # transversally can land within 1e-6 of it with smaller steps.
             note = f"the {sys.kind} curve meets grazing"
             special.append(_point(sys, q, f"{sys.kind}-grazing", len(pts) - 1, note))
             return pts, special, "meets grazing (a nonsmooth codimension-two point)"
+        was_near = near
         u = sys.u(q)
         for i, (lo, hi) in enumerate(sys.window):
             if not lo <= u[2 + i] <= hi:
@@ -450,23 +457,31 @@ def _locate_cusp(
 def _locate_grazing(
     sys: _System, q: np.ndarray, t: np.ndarray, ds: float, tol: float, k0: int, index: int
 ) -> dict[str, Any]:
-    """Bisection on the kink count along the step."""
-    lo, hi = 0.0, ds
-    q_hi = _correct(sys, q + hi * t, t, tol)[0]
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
+    """The end of the curve's side with k0 kink crossings, where the orbit's
+    gap to the kink closes: marched to in halving steps from q.
+
+    The curve turns there (a corner: on the other side the orbit crosses the
+    kink and the condition changes), so a bisection on the kink count along
+    the step's straight line lands on the other side's branch, corrected
+    across from the line: 3e-3 off the corner for a dead-zone period
+    doubling at the default steps. On the side being left the curve is
+    smooth up to the corner."""
+    h = 0.5 * ds
+    while h > 1e-9:
         try:
-            qm = _correct(sys, q + mid * t, t, tol)[0]
+            q_new, _, jac, _ = _correct(sys, q + h * t, t, tol)
         except (ConvergenceError, SolverError):
-            break
-        if sys.kinks(qm) == k0:
-            lo = mid
-        else:
-            hi, q_hi = mid, qm
-        if hi - lo < 1e-9:
+            h *= 0.5
+            continue
+        k_new, gap = sys.contact(sys.u(q_new))
+        if k_new != k0 or float(np.linalg.norm(q_new - (q + h * t))) > 0.5 * h:
+            h *= 0.5
+            continue
+        q, t = q_new, _tangent(jac, t)
+        if gap is not None and abs(gap) < _NEAR_GRAZING:
             break
     kind = f"{sys.kind}-grazing"
-    return _point(sys, q_hi, kind, index, f"the {sys.kind} curve meets grazing: the kink count changes")
+    return _point(sys, q, kind, index, f"the {sys.kind} curve meets grazing: the kink count changes")
 
 
 def bifurcation_curve(
