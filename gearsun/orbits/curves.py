@@ -59,7 +59,7 @@ _CONDITION_TOL = 1e-7
 #: An extremum this close to a kink (in x) is on it (where the steps have shrunk to the floor).
 _AT_KINK = 1e-4
 #: A fold or period-doubling curve whose orbit stays this close to a kink (in x) at two
-#: consecutive points without crossing it meets grazing.
+#: consecutive points meets grazing.
 _NEAR_GRAZING = 1e-6
 
 
@@ -397,18 +397,18 @@ def _march(
         k_new, gap = sys.contact(sys.u(q_new))
         if sys.kink is not None and sys.kind != GRAZING and k_new != k:
             special.append(_locate_grazing(sys, q, t, ds, tol, k, len(pts)))
-        crossed = k_new != k
         q, t, m, k = q_new, t_new, m_new, k_new
         pts.append((q, m, k))
         near = sys.kind != GRAZING and gap is not None and abs(gap) < _NEAR_GRAZING
-        if near and was_near and not crossed:
+        if near and was_near:
             # the curve has reached grazing without crossing it: closer, a fold
             # or period doubling runs along the grazing curve (at gaps of
             # 1e-8 over 1e-3 of omega, found on the dead zone's period-2
             # folds) in steps the orbit's square-root sensitivity keeps
-            # below 1e-5, with nothing more to learn. One point that lands
-            # near a kink is not enough: a curve that crosses grazing
-            # transversally can land within 1e-6 of it with smaller steps.
+            # below 1e-5 (its kink count flipping from step to step), with
+            # nothing more to learn. One point that lands near a kink is not
+            # enough: a curve that crosses grazing transversally can land
+            # within 1e-6 of it with smaller steps.
             note = f"the {sys.kind} curve meets grazing"
             special.append(_point(sys, q, f"{sys.kind}-grazing", len(pts) - 1, note))
             return pts, special, "meets grazing (a nonsmooth codimension-two point)"
@@ -466,8 +466,11 @@ def _locate_grazing(
     across from the line: 3e-3 off the corner for a dead-zone period
     doubling at the default steps. On the side being left the curve is
     smooth up to the corner."""
-    h = 0.5 * ds
+    h, left = 0.5 * ds, ds  # the change lies within the step: march at most its length
     while h > 1e-9:
+        if h > left:
+            h *= 0.5
+            continue
         try:
             q_new, _, jac, _ = _correct(sys, q + h * t, t, tol)
         except (ConvergenceError, SolverError):
@@ -477,7 +480,7 @@ def _locate_grazing(
         if k_new != k0 or float(np.linalg.norm(q_new - (q + h * t))) > 0.5 * h:
             h *= 0.5
             continue
-        q, t = q_new, _tangent(jac, t)
+        q, t, left = q_new, _tangent(jac, t), left - h
         if gap is not None and abs(gap) < _NEAR_GRAZING:
             break
     kind = f"{sys.kind}-grazing"
