@@ -483,6 +483,9 @@ def _locate_grazing(
         q, t, left = q_new, _tangent(jac, t), left - h
         if gap is not None and abs(gap) < _NEAR_GRAZING:
             break
+        # a step refused for a corrector that struggled, not for the kink
+        # count, must not leave the rest of the way to 1e-7 steps
+        h *= 2.0
     kind = f"{sys.kind}-grazing"
     return _point(sys, q, kind, index, f"the {sys.kind} curve meets grazing: the kink count changes")
 
