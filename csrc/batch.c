@@ -34,6 +34,7 @@ gs_status gs_lyapunov_batch(const gs_params_t *params, size_t n, const gs_backla
         gs_params_t ok = params[0];
         ok.h = 0.0;
         ok.alpha = ok.f_av = ok.f_e = 0.0;
+        ok.n_stiffness = ok.n_error = ok.rect = 0;
         ok.omega = 1.0;
         st = gs_solver_new(&ok, backlash, options, &s);
     }

@@ -2,8 +2,8 @@
  * contact.c - the dead zone's contact phases from a Floquet basis.
  *
  * In contact, z = x - 1 (x > 1) or z = x + 1 (x < -1) obeys on both flanks
- *     z'' + 2h z' + k(t) z = F(t),  k = 1 + alpha cos(omega t),
- *                                   F = F_av + F_e omega^2 cos(omega t),
+ *     z'' + 2h z' + k(t) z = F(t),  k = 1 + alpha cos(omega t) + higher harmonics,
+ *                                   F = F_av + F_e omega^2 cos(omega t) + higher harmonics,
  * and the tangent vectors obey its homogeneous part.  The equation is linear
  * with T-periodic coefficients, so its flow over any time is known from two
  * functions on one period: the fundamental matrix Phi(s) (Phi(0) = I) and the
@@ -21,7 +21,7 @@
 
 #include "internal.h"
 
-/* Node spacing: at most 0.1 time units and 64 intervals per period. */
+/* Node spacing: at most 0.1 time units and 64 intervals per period and harmonic. */
 #define GS_BASIS_MAX_H 0.1
 #define GS_BASIS_MIN_INTERVALS 64
 /* At most this many intervals (144 bytes each while building, 96 kept: at
@@ -51,9 +51,11 @@ static void derivatives(const gs_params_t *p, double s, int forced, double *z)
 {
     double c = cos(p->omega * s), sn = sin(p->omega * s);
     double k = 1.0 + p->alpha * c, dk = -p->alpha * p->omega * sn;
-    double w2 = p->omega * p->omega;
-    double F = forced ? p->f_av + p->f_e * w2 * c : 0.0;
-    double dF = forced ? -p->f_e * w2 * p->omega * sn : 0.0;
+    double F = forced ? p->f_av + p->f_e * p->omega * p->omega * c : 0.0;
+    double dF = forced ? -p->f_e * p->omega * p->omega * p->omega * sn : 0.0;
+    if (p->n_stiffness > 0 || p->n_error > 0) {
+        gs_excitation_extra(p, s, &k, forced ? &F : NULL, &dk, forced ? &dF : NULL);
+    }
     z[2] = F - 2.0 * p->h * z[1] - k * z[0];
     z[3] = dF - 2.0 * p->h * z[2] - dk * z[0] - k * z[1];
 }
@@ -67,8 +69,10 @@ static int build(gs_solver_t *s)
         return -1;
     }
     long n = (long)n_real;
-    if (n < GS_BASIS_MIN_INTERVALS) {
-        n = GS_BASIS_MIN_INTERVALS;
+    /* per period: 64 intervals for each harmonic of the excitation */
+    long n_min = GS_BASIS_MIN_INTERVALS * (long)gs_excitation_order(&s->params);
+    if (n < n_min) {
+        n = n_min;
     }
     if (b->cap < n + 1) {
         double *node = realloc(b->node, (size_t)(n + 1) * 12 * sizeof *node);
@@ -126,6 +130,11 @@ static int build(gs_solver_t *s)
 
 int gs_contact_ready(gs_solver_t *s)
 {
+    if (s->params.rect) {
+        /* the Hermite basis assumes smooth coefficients: a rectangular
+         * stiffness's contact phases are integrated, stopping at its switches */
+        return 0;
+    }
     if (s->basis.state == 0) {
         s->basis.state = build(s) == 0 ? 1 : -1;
     }

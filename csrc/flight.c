@@ -26,11 +26,17 @@
 #define GS_CLOSED_STATE_LIMIT 1e100
 
 typedef struct {
+    double P, Q, w, phase, sin0, cos0; /* particular-solution coefficients, (j + 1) omega, sin, cos at t0 */
+} harmonic_t;
+
+typedef struct {
     double t0, x0, c;           /* c = v0 - v_p(t0) */
     double a_k, P, Q, k, w;     /* F_av / 2h, particular-solution coefficients, 2h, omega */
     double sin0, cos0;
     double dx0[GS_MAX_TANGENT], dv0[GS_MAX_TANGENT];
     int n_tangent;
+    int n_extra;                /* the transmission error's higher harmonics */
+    harmonic_t extra[GS_MAX_HARMONICS];
 } flight_t;
 
 int gs_closed_applies(gs_solver_t *s, const gs_track_t *tr)
@@ -46,7 +52,14 @@ int gs_closed_applies(gs_solver_t *s, const gs_track_t *tr)
 
 static double v_particular(const flight_t *f, double t)
 {
-    return f->a_k + f->P * cos(f->w * t) + f->Q * sin(f->w * t);
+    double v = f->a_k + f->P * cos(f->w * t) + f->Q * sin(f->w * t);
+    for (int j = 0; j < f->n_extra; j++) {
+        const harmonic_t *e = &f->extra[j];
+        double th = e->w * t + e->phase;
+        v += e->P * cos(th); /* term by term, as the first harmonic's */
+        v += e->Q * sin(th);
+    }
+    return v;
 }
 
 static void flight_init(flight_t *f, const gs_solver_t *s, const gs_track_t *tr)
@@ -60,6 +73,19 @@ static void flight_init(flight_t *f, const gs_solver_t *s, const gs_track_t *tr)
     f->P = f->k * b / d;
     f->Q = f->w * b / d;
     f->a_k = p->f_av / f->k;
+    /* v' + k v = b cos(w t + phase) has the particular solution
+     * (k b cos + w b sin) / (w^2 + k^2), harmonic by harmonic */
+    f->n_extra = p->n_error;
+    for (int j = 0; j < p->n_error; j++) {
+        harmonic_t *e = &f->extra[j];
+        e->w = (double)(j + 1) * p->omega;
+        e->phase = p->error_phase[j];
+        double be = p->error_amp[j] * e->w * e->w, de = e->w * e->w + f->k * f->k;
+        e->P = f->k * be / de;
+        e->Q = e->w * be / de;
+        e->sin0 = sin(e->w * tr->t + e->phase);
+        e->cos0 = cos(e->w * tr->t + e->phase);
+    }
     f->t0 = tr->t;
     f->x0 = y[0];
     f->c = y[1] - v_particular(f, f->t0);
@@ -80,8 +106,17 @@ static void flight_eval(gs_segment_t *seg, double t, double *x, double *v, sunre
     double e = exp(-f->k * tau);
     double g = -expm1(-f->k * tau) / f->k; /* integral of e^{-k s} over [0, tau] */
     double st = sin(f->w * t), ct = cos(f->w * t);
-    *v = f->a_k + f->P * ct + f->Q * st + f->c * e;
-    *x = f->x0 + f->a_k * tau + (f->P * (st - f->sin0) - f->Q * (ct - f->cos0)) / f->w + f->c * g;
+    double vv = f->a_k + f->P * ct + f->Q * st;
+    double xx = f->x0 + f->a_k * tau + (f->P * (st - f->sin0) - f->Q * (ct - f->cos0)) / f->w;
+    for (int j = 0; j < f->n_extra; j++) {
+        const harmonic_t *h = &f->extra[j];
+        double th = h->w * t + h->phase, sj = sin(th), cj = cos(th);
+        vv += h->P * cj; /* term by term, as the first harmonic's */
+        vv += h->Q * sj;
+        xx += (h->P * (sj - h->sin0) - h->Q * (cj - h->cos0)) / h->w;
+    }
+    *v = vv + f->c * e;
+    *x = xx + f->c * g;
     if (y != NULL) {
         y[0] = *x;
         y[1] = *v;
@@ -214,7 +249,9 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         gs_contact_segment(s, tr, &seg, &c);
     }
     sunrealtype *y = N_VGetArrayPointer(tr->y);
-    double dt = fmin(s->period / GS_FLIGHT_POINTS_PER_PERIOD, GS_FLIGHT_MAX_DT);
+    /* the excitation's harmonic m makes v oscillate m times faster */
+    double dt = fmin(s->period / (GS_FLIGHT_POINTS_PER_PERIOD * gs_excitation_order(&s->params)),
+                     GS_FLIGHT_MAX_DT);
     double a = tr->t, xa = y[0], va = y[1];
     *exited = 0;
     while (a < tout) {

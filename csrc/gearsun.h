@@ -91,12 +91,31 @@ typedef struct {
     double a1, a2, a3;         /* coefficients; unused ones are ignored */
 } gs_backlash_t;
 
+enum { GS_MAX_HARMONICS = 32 }; /* the profiles' array sizes below (cffi reads them as literals) */
+
 typedef struct {
     double h;                  /* damping ratio */
     double alpha;              /* relative amplitude of the mesh stiffness variation */
     double f_av;               /* mean dimensionless load */
     double f_e;                /* dimensionless transmission error amplitude */
     double omega;              /* dimensionless mesh frequency, in [1e-6, 1e6] */
+    /* Higher harmonics of the mesh stiffness and of the transmission error,
+     * added to alpha's and f_e's first one (zero-initialised: none):
+     *   k(t) = 1 + alpha cos(w t) + sum_{j < n_stiffness} stiffness_amp[j] cos((j + 1) w t + stiffness_phase[j]),
+     *   F(t) = f_av + f_e w^2 cos(w t)
+     *        + sum_{j < n_error} error_amp[j] ((j + 1) w)^2 cos((j + 1) w t + error_phase[j]).
+     * k must stay positive where the dead zone's contact basis is used. */
+    int n_stiffness;           /* in [0, GS_MAX_HARMONICS] */
+    double stiffness_amp[32], stiffness_phase[32];
+    int n_error;               /* in [0, GS_MAX_HARMONICS] */
+    double error_amp[32], error_phase[32];
+    /* A rectangular mesh stiffness instead of 1 + alpha cos + harmonics (rect = 1):
+     * k = rect_high while (w t - rect_phase) mod 2 pi < rect_width, rect_low otherwise.
+     * The switches are exact stops: no integrator step carries its history across one. */
+    int rect;                  /* 0 or 1 */
+    double rect_high, rect_low; /* > 0 */
+    double rect_phase;         /* rad */
+    double rect_width;         /* rad, in (0, 2 pi) */
 } gs_params_t;
 
 typedef struct {
@@ -115,6 +134,7 @@ typedef struct {
     long kinks;                /* region changes: |x| = 1 (dead zone), |a2 x| = 1 (modified cubic) */
     long reinits;              /* integrator restarts */
     long closed_steps;         /* dead zone: steps of the closed forms (flight) and of the contact basis */
+    long switches;             /* rectangular stiffness: switches stopped at */
 } gs_stats_t;
 
 typedef struct {

@@ -239,7 +239,9 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
     if (tr->erk) {
         /* Land on tout instead of interpolating: the Lyapunov renormalisations
          * and restarts then start from a step end, not a Hermite interpolant. */
-        if (tr->exact_outputs) {
+        /* (a rectangular stiffness's switches are outputs the integrator
+         * restarts from: every output of such a track is landed on) */
+        if (tr->exact_outputs || tr->owner->params.rect) {
             GS_ARK(SetStopTime)(tr->mem, tout);
         }
         flag = GS_ARK(Evolve)(tr->mem, tout, tr->y, &t, ARK_NORMAL);

@@ -5,6 +5,8 @@
 #ifndef GS_INTERNAL_H
 #define GS_INTERNAL_H
 
+#include <math.h>
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_types.h>
@@ -15,6 +17,36 @@
 #include "gearsun.h"
 
 #define GS_MAX_TANGENT 2
+#define GS_TWO_PI 6.283185307179586476925286766559
+
+_Static_assert(sizeof(((gs_params_t *)0)->stiffness_amp) == GS_MAX_HARMONICS * sizeof(double),
+               "gs_params_t's profile arrays hold GS_MAX_HARMONICS harmonics");
+
+/* The mesh stiffness's and the forcing's harmonics beyond the first
+ * (excitation.c), added to k, F, dk/dt, dF/dt where the pointer is not NULL. */
+void gs_excitation_extra(const gs_params_t *p, double t, double *k, double *F, double *dk, double *dF);
+/* The highest harmonic of either profile with a nonzero amplitude (>= 1). */
+int gs_excitation_order(const gs_params_t *p);
+gs_status gs_excitation_check(const gs_params_t *p);
+
+/* The rectangular stiffness (gs_params_t.rect): the first switch after t
+ * (strictly), and whether k is high over (t, that switch). */
+double gs_rect_next_switch(const gs_params_t *p, double t);
+int gs_rect_high(const gs_params_t *p, double t);
+
+/* k(t) and F(t); the first harmonic as the paper's model has always computed it. */
+static inline void gs_excitation(const gs_params_t *p, double t, double *k, double *F)
+{
+    double c = cos(p->omega * t);
+    *k = 1.0 + p->alpha * c;
+    *F = p->f_av + p->f_e * p->omega * p->omega * c;
+    if (p->n_stiffness > 0 || p->n_error > 0) {
+        gs_excitation_extra(p, t, k, F, NULL, NULL);
+    }
+    if (p->rect) {
+        *k = gs_rect_high(p, t) ? p->rect_high : p->rect_low;
+    }
+}
 
 struct gs_solver;
 
@@ -34,6 +66,7 @@ typedef struct {
     int kinks;           /* the model's kinks are root-located and region holds the branch (gs_has_kinks) */
     int region2;         /* the partner trajectory's region (partner and kinks) */
     int region;          /* -1: u < -1, 0: |u| <= 1, +1: u > 1, u = gs_kink_u(x) (models with kinks) */
+    int stiff_high;      /* rectangular stiffness: the side held until the next switch (as region for kinks) */
     int want_extrema;
     int n_roots;         /* root functions currently registered */
     int extremum_root;   /* index of the x' root, or -1 */

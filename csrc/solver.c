@@ -14,7 +14,6 @@
 #include "internal.h"
 
 #define GS_VERSION "0.1.0"
-#define GS_TWO_PI 6.283185307179586476925286766559
 /* A state this large means the motion has escaped (e.g. a negative-stiffness
  * polynomial with a huge forcing); stop instead of overflowing. */
 #define GS_STATE_LIMIT 1e100
@@ -138,7 +137,7 @@ gs_status gs_params_check(const gs_params_t *p)
         !(p->omega >= GS_MIN_OMEGA && p->omega <= GS_MAX_OMEGA) || p->h < 0.0) {
         return GS_ERR_PARAMS;
     }
-    return GS_OK;
+    return gs_excitation_check(p);
 }
 
 gs_status gs_options_check(const gs_options_t *o)
@@ -167,9 +166,9 @@ int gs_region_at(const gs_solver_t *s, double t, double x, double v)
     double u = gs_kink_u(b, x);
     if (u == 1.0 || u == -1.0) {
         const gs_params_t *p = &s->params;
-        double c = cos(p->omega * t);
-        double a = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * v -
-                   (1.0 + p->alpha * c) * gs_backlash_f(b, x); /* f is continuous at the kink */
+        double k, F;
+        gs_excitation(p, t, &k, &F);
+        double a = F - 2.0 * p->h * v - k * gs_backlash_f(b, x); /* f is continuous at the kink */
         double dir = gs_kink_u(b, v != 0.0 ? v : a);
         if (u == 1.0) {
             return dir > 0.0 ? 1 : 0;
@@ -191,8 +190,11 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
         tr->escaped = 1;
         return -1; /* CVODE gives up on the step; the failure is reported as divergence */
     }
-    double c = cos(p->omega * t);
-    double k = 1.0 + p->alpha * c;
+    double k, F;
+    gs_excitation(p, t, &k, &F);
+    if (p->rect) {
+        k = tr->stiff_high ? p->rect_high : p->rect_low; /* the held side, as the region is for kinks */
+    }
     double f, df;
     if (tr->kinks) {
         /* The stored region, never the sign of x: inside a step CVODE may
@@ -204,13 +206,13 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
         df = tr->n_tangent > 0 ? gs_backlash_df(&s->backlash, x) : 0.0;
     }
     yd[0] = v;
-    yd[1] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * v - k * f;
+    yd[1] = F - 2.0 * p->h * v - k * f;
     if (tr->partner) {
         double xp = y[2], vp = y[3];
         double fp = tr->kinks ? gs_backlash_f_region(&s->backlash, xp, tr->region2)
                               : gs_backlash_f(&s->backlash, xp);
         yd[2] = vp;
-        yd[3] = p->f_av + p->f_e * p->omega * p->omega * c - 2.0 * p->h * vp - k * fp;
+        yd[3] = F - 2.0 * p->h * vp - k * fp;
     }
     for (int j = 0; j < tr->n_tangent; j++) {
         double dx = y[2 + 2 * j], dv = y[3 + 2 * j];
@@ -332,6 +334,7 @@ void gs_stats_add(gs_stats_t *acc, const gs_stats_t *add)
     acc->kinks += add->kinks;
     acc->reinits += add->reinits;
     acc->closed_steps += add->closed_steps;
+    acc->switches += add->switches;
 }
 
 void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out)
@@ -364,6 +367,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
     tr->kinks = gs_has_kinks(&s->backlash);
     tr->region = tr->kinks ? gs_region_at(s, t0, y[0], y[1]) : 0;
     tr->region2 = tr->kinks && partner ? gs_region_at(s, t0, y[2], y[3]) : 0;
+    tr->stiff_high = s->params.rect ? gs_rect_high(&s->params, t0) : 0;
     tr->t = t0;
     tr->escaped = 0;
     tr->exact_outputs = 0;
@@ -386,6 +390,9 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
 
 gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
 {
+    if (s->params.rect) {
+        tr->stiff_high = gs_rect_high(&s->params, tr->t);
+    }
     if (gs_closed_applies(s, tr)) {
         /* No integrator runs in a closed-form segment; it restarts when the
          * segment ends (the one place that decides, for kinks and renormalisations). */
@@ -509,8 +516,18 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         }
         double tret;
         long steps_before, steps_after, evals;
+        /* A rectangular stiffness's switch is an exact stop: reached (the
+         * right-hand side extended past it on the held side, as past a kink),
+         * the side changes and the integrator restarts there. */
+        double target = tout;
+        if (s->params.rect) {
+            double ts = gs_rect_next_switch(&s->params, tr->t);
+            if (ts < tout) {
+                target = ts;
+            }
+        }
         gs_integ_counters(tr, &steps_before, &evals);
-        int flag = gs_integ_evolve(tr, tout, &tret);
+        int flag = gs_integ_evolve(tr, target, &tret);
         gs_integ_counters(tr, &steps_after, &evals);
         budget -= steps_after - steps_before;
         if (budget < 0 && flag == CV_ROOT_RETURN) {
@@ -520,6 +537,15 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         }
         stalled = (tret == tr->t) ? stalled + 1 : 0;
         tr->t = tret;
+        if (target < tout && (flag == CV_SUCCESS || flag == CV_TOO_CLOSE)) {
+            tr->t = target;
+            tr->stats.switches++;
+            gs_status st = gs_track_restart(s, tr);
+            if (st != GS_OK) {
+                return st;
+            }
+            continue;
+        }
         if (flag == CV_SUCCESS) {
             tr->t = tout;
             break;

@@ -28,6 +28,7 @@ if importlib.util.find_spec("gearsun._gearsun_cffi") is None:
 # functions, which must win.
 from gearsun._core import SolverOptions
 from gearsun.errors import GearsunError, InputError, SolverError, StoreError
+from gearsun.excitation import Stiffness, TransmissionError
 from gearsun.lyapunov import LyapunovResult, lyapunov
 from gearsun.maps import LyapunovMap, lyapunov_map
 from gearsun.params import Backlash, GearPair, ModelParams
@@ -122,6 +123,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the names as they are
         multistability,
     )
     from gearsun.errors import GearsunError, InputError, SolverError, StoreError
+    from gearsun.excitation import Stiffness, TransmissionError
     from gearsun.lyapunov import LyapunovResult, lyapunov
     from gearsun.maps import LyapunovMap, lyapunov_map
     from gearsun.orbits import (
@@ -181,8 +183,10 @@ __all__ = [
     "SpecialPoint",
     "Spectrogram",
     "Spectrum",
+    "Stiffness",
     "StoreError",
     "Trajectory",
+    "TransmissionError",
     "TwoDofSolution",
     "__version__",
     "attractors",

@@ -125,9 +125,23 @@ class SolverOptions:
             raise InputError(f"method must be one of {', '.join(METHOD_CODES)}, got {self.method!r}")
 
 
+def _set_profiles(c: Any, p: ModelParams) -> None:
+    """The stiffness and transmission-error profiles of ``p`` into the C struct ``c``."""
+    s = p.stiffness
+    if s is not None and s.width > 0.0:  # rectangular (with an integral contact ratio: k = 1)
+        c.rect, c.rect_high, c.rect_low, c.rect_phase, c.rect_width = 1, s.high, s.low, s.phase, s.width
+    for prefix, profile in (("stiffness", p.stiffness), ("error", p.error)):
+        terms = () if profile is None else profile.terms
+        setattr(c, f"n_{prefix}", len(terms))
+        amp, phase = getattr(c, f"{prefix}_amp"), getattr(c, f"{prefix}_phase")
+        for j, (a, phi) in enumerate(terms):
+            amp[j], phase[j] = a, phi
+
+
 def _params(p: ModelParams) -> Any:
     c = ffi.new("gs_params_t *")
     c.h, c.alpha, c.f_av, c.f_e, c.omega = p.h, p.alpha, p.f_av, p.f_e, p.omega
+    _set_profiles(c, p)
     return c
 
 
@@ -159,6 +173,7 @@ def _stats(s: Any) -> dict[str, int]:
         "steps": s.steps,
         "rhs_evals": s.rhs_evals,
         "closed_form_steps": s.closed_steps,
+        "switches": s.switches,
         "restarts": s.reinits,
         "kinks": s.kinks,
     }
@@ -349,9 +364,15 @@ def lyap_request(r: dict[str, Any]) -> Any:
 
 
 def lyapunov_batch(
-    points: np.ndarray, backlash: Backlash, options: SolverOptions, request: dict[str, Any]
+    points: np.ndarray,
+    backlash: Backlash,
+    options: SolverOptions,
+    request: dict[str, Any],
+    profiles: ModelParams | None = None,
 ) -> dict[str, np.ndarray]:
-    """Exponents at many points; ``points`` is (n, 5): h, alpha, f_av, f_e, omega.
+    """Exponents at many points; ``points`` is (n, 5): h, alpha, f_av, f_e, omega,
+    with the stiffness and transmission-error profiles of ``profiles`` (none:
+    the paper's harmonics) at every point.
 
     Per-point failures are in ``status`` (0 ok) with NaN exponents.
     """
@@ -361,6 +382,8 @@ def lyapunov_batch(
     for i, (h, alpha, f_av, f_e, omega) in enumerate(pts):
         cparams[i].h, cparams[i].alpha, cparams[i].f_av = h, alpha, f_av
         cparams[i].f_e, cparams[i].omega = f_e, omega
+        if profiles is not None:
+            _set_profiles(cparams[i], profiles)
     out = {
         "lambda1": np.empty(n),
         "lambda2": np.empty(n),

@@ -36,17 +36,23 @@ def _lyap_chunk(
     options: dict[str, Any],
     settings: dict[str, Any],
     a1: np.ndarray | None = None,
+    profiles: dict[str, Any] | None = None,
 ) -> dict[str, np.ndarray]:
     """Exponents at ``points`` (n, 5), one C batch call per value of the
-    backlash's a1 when ``a1`` gives it point by point. Runs in a worker."""
+    backlash's a1 when ``a1`` gives it point by point, with the stiffness and
+    transmission-error profiles of the parameters ``profiles`` (None: the
+    paper's harmonics). Runs in a worker."""
     model, opts = Backlash.from_dict(backlash), SolverOptions(**options)
+    carrier = None if profiles is None else ModelParams(**profiles)
     if a1 is None:
-        out = _core.lyapunov_batch(points, model, opts, settings)
+        out = _core.lyapunov_batch(points, model, opts, settings, carrier)
         return {k: out[k] for k in _FIELDS}
     res: dict[str, np.ndarray] = {}
     for value in np.unique(a1):
         sel = a1 == value
-        out = _core.lyapunov_batch(points[sel], dataclasses.replace(model, a1=float(value)), opts, settings)
+        out = _core.lyapunov_batch(
+            points[sel], dataclasses.replace(model, a1=float(value)), opts, settings, carrier
+        )
         for k in _FIELDS:
             if k not in res:
                 res[k] = np.empty(points.shape[0], dtype=out[k].dtype)
@@ -224,9 +230,10 @@ def lyapunov_map(
     _validate.memory(f"the {n_rows} x {n_cols} map", 2 * 8 * 9 * n_rows * n_cols)
     rows = [list(range(r, min(r + chunk_rows, n_rows))) for r in range(0, n_rows, chunk_rows)]
     tasks = []
+    profiles = base.to_dict() if base.stiffness is not None or base.error is not None else None
     for chunk in rows:
         pts, a1 = _points(base, backlash, (x_name, y_name), omega_arr, fe_arr[chunk])
-        tasks.append((pts, backlash.to_dict(), opts, settings, a1))
+        tasks.append((pts, backlash.to_dict(), opts, settings, a1, profiles))
     identity = {
         "kind": "lyapunov_map",
         "backlash": backlash.to_dict(),

@@ -15,6 +15,7 @@ import tomllib
 
 from gearsun import _validate, paper
 from gearsun.errors import InputError
+from gearsun.excitation import Stiffness, TransmissionError, harmonic_list
 
 #: The largest gear file read: a description has a few hundred bytes.
 _GEAR_FILE_BYTES = 1 << 20
@@ -43,6 +44,12 @@ class ModelParams:
     f_av: float
     f_e: float
     omega: float
+    #: A mesh stiffness of another shape (then ``alpha`` is 0: the profile
+    #: holds the whole of k(t)); None for 1 + alpha cos(omega t).
+    stiffness: Stiffness | None = None
+    #: Transmission-error harmonics (then ``f_e`` is 0); None for the
+    #: paper's f_e omega^2 cos(omega t).
+    error: TransmissionError | None = None
 
     def __post_init__(self) -> None:
         for name in ("h", "alpha", "f_av", "f_e", "omega"):
@@ -50,6 +57,25 @@ class ModelParams:
         _validate.within("omega", self.omega)
         if self.h < 0:
             raise InputError(f"h must be >= 0, got {self.h}")
+        stiffness = None if self.stiffness is None else Stiffness.from_dict(self.stiffness)
+        if stiffness is not None and stiffness.kind == "harmonic":
+            # the paper's model has one spelling, alpha, so that its results
+            # and stores do not depend on how it was asked for
+            object.__setattr__(self, "alpha", stiffness.terms[0][0])
+            stiffness = None
+        object.__setattr__(self, "stiffness", stiffness)
+        error = None if self.error is None else TransmissionError.from_dict(self.error)
+        object.__setattr__(self, "error", error)
+        if stiffness is not None and self.alpha != 0.0:
+            raise InputError(
+                f"alpha is the harmonic stiffness's amplitude: with a stiffness profile it must be 0, "
+                f"got {self.alpha}"
+            )
+        if error is not None and self.f_e != 0.0:
+            raise InputError(
+                f"f_e is the harmonic transmission error's amplitude: with error harmonics it must be 0, "
+                f"got {self.f_e}"
+            )
 
     @classmethod
     def paper(cls) -> ModelParams:
@@ -61,16 +87,44 @@ class ModelParams:
         """The forcing period 2 pi / omega."""
         return 2.0 * math.pi / self.omega
 
-    def replace(self, **changes: float) -> ModelParams:
-        """A copy with some fields changed (validated again)."""
+    def mesh_stiffness(self, t: Any) -> np.ndarray:
+        """k(t), the mesh stiffness relative to its mean, at times ``t``."""
+        t = np.asarray(t, dtype=float)
+        if self.stiffness is not None:
+            return self.stiffness.at(self.omega * t)
+        return 1.0 + self.alpha * np.cos(self.omega * t)
+
+    def forcing(self, t: Any) -> np.ndarray:
+        """The right-hand side's forcing F_av + (transmission error) at times ``t``."""
+        t = np.asarray(t, dtype=float)
+        if self.error is not None:
+            return self.f_av + self.error.forcing(self.omega, t)
+        return self.f_av + self.f_e * self.omega**2 * np.cos(self.omega * t)
+
+    def replace(self, **changes: Any) -> ModelParams:
+        """A copy with some fields changed (validated again). A stiffness
+        profile sets ``alpha`` to 0 and error harmonics ``f_e``, unless they
+        are given too; ``stiffness=None`` and ``error=None`` go back to the
+        paper's harmonic (give alpha and f_e then)."""
         unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
         if unknown:
             raise InputError(f"unknown model parameter(s): {', '.join(sorted(unknown))}")
+        if changes.get("stiffness") is not None:
+            changes.setdefault("alpha", 0.0)
+        if changes.get("error") is not None:
+            changes.setdefault("f_e", 0.0)
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self) -> dict[str, float]:
-        """The fields as a plain dict."""
-        return dataclasses.asdict(self)
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict (JSON); the profiles only when set, so
+        that the paper's model keeps the dict (and the store fingerprints) it
+        always had."""
+        d: dict[str, Any] = {name: getattr(self, name) for name in ("h", "alpha", "f_av", "f_e", "omega")}
+        if self.stiffness is not None:
+            d["stiffness"] = self.stiffness.to_dict()
+        if self.error is not None:
+            d["error"] = self.error.to_dict()
+        return d
 
 
 @dataclass(frozen=True)
@@ -97,11 +151,34 @@ class GearPair:
     speed_rpm: float = 1450.0  #: motor speed
     mu: float = 0.8  #: load moment / drive moment
     backlash_factor: float = 0.04  #: backlash = factor * module
+    pressure_angle: float = 20.0  #: degrees, of the standard basic rack
+    addendum: float = 1.0  #: addendum coefficient: addendum = addendum * module
+    #: The mesh stiffness as the rectangular wave of its one and two tooth
+    #: pairs in contact, from the geometry by ISO 6336-1 (:meth:`iso_stiffness`),
+    #: in place of c1 (TOML: [stiffness] shape = "rectangular").
+    rectangular_stiffness: bool = False
+    stiffness_phase: float = 0.0  #: rad, where the two-pair part begins (rectangular)
+    #: The mesh stiffness's harmonics j = 1, 2, ... as (c_j in N/m, phase in rad):
+    #: k = c0 + sum_j c_j cos(j omega t + phase_j), in place of c1 (TOML: [stiffness]).
+    stiffness_harmonics: tuple[tuple[float, float], ...] = ()
+    #: The transmission error's harmonics as (e_j in m, phase in rad), in place
+    #: of e1 (TOML: [transmission_error]).
+    error_harmonics: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name in ("z1", "z2"):
+            if f.name in ("stiffness_harmonics", "error_harmonics"):
+                object.__setattr__(self, f.name, harmonic_list(f.name, value) if value else ())
+            elif f.name == "rectangular_stiffness":
+                if not isinstance(value, bool):
+                    raise InputError(f"rectangular_stiffness must be true or false, got {value!r}")
+            elif f.name == "stiffness_phase":
+                _validate.real(f.name, value)
+            elif f.name == "pressure_angle":
+                if not 0.0 < _validate.real(f.name, value) < 45.0:
+                    raise InputError(f"pressure_angle must be in (0, 45) degrees, got {value}")
+            elif f.name in ("z1", "z2"):
                 _validate.count(f.name, value, minimum=1, maximum=10**6)
             elif f.name == "mu":
                 _validate.real(f.name, value, minimum=0.0)
@@ -113,7 +190,8 @@ class GearPair:
         # here, not by an OverflowError in whatever uses it first.
         try:
             derived = [self.R1, self.R2, self.m_red, self.omega0, self.L_Z, self.M_N, self.delta]
-            derived += list(self.dimensionless().to_dict().values())
+            p = self.dimensionless()
+            derived += [p.h, p.alpha, p.f_av, p.f_e, p.omega]
         except (OverflowError, ZeroDivisionError, InputError) as exc:
             raise InputError(f"this gear's derived quantities are out of range: {exc}") from None
         if not all(math.isfinite(v) for v in derived):
@@ -153,6 +231,7 @@ class GearPair:
             raise InputError(f"gear file {path} is not valid TOML: {exc}") from None
         except RecursionError:
             raise InputError(f"gear file {path} nests its arrays or tables too deeply") from None
+        profiles = _profile_tables(data, path)
         if "gear" in data:
             table = data["gear"]
             if not isinstance(table, dict):
@@ -162,12 +241,12 @@ class GearPair:
                 raise InputError(f"unknown table(s) or key(s) beside [gear] in {path}: {', '.join(others)}")
         else:
             table = data
-        known = {f.name for f in dataclasses.fields(cls)}
+        known = {f.name for f in dataclasses.fields(cls)} - _PROFILE_FIELDS
         unknown = set(table) - known
         if unknown:
             raise InputError(f"unknown key(s) in {path}: {', '.join(sorted(unknown))}")
         try:
-            return cls(**table)
+            return cls(**table, **profiles)
         except InputError as exc:
             raise InputError(f"gear file {path}: {exc}") from None
 
@@ -230,17 +309,105 @@ class GearPair:
         ``omega`` is the paper's control parameter and defaults to its study
         value 1.05; :attr:`omega_operating` is the rated-speed value.
         """
+        stiffness = error = None
+        if self.stiffness_harmonics and self.rectangular_stiffness:
+            raise InputError("a gear's stiffness is either harmonics or rectangular, not both")
+        if self.stiffness_harmonics:
+            stiffness = Stiffness.harmonics([(c / self.c0, phi) for c, phi in self.stiffness_harmonics])
+        if self.rectangular_stiffness:
+            stiffness = self.iso_stiffness()
+        if self.error_harmonics:
+            error = TransmissionError.harmonics([(e / self.L_Z, phi) for e, phi in self.error_harmonics])
         return ModelParams(
             h=self.b / (2.0 * math.sqrt(self.m_red * self.c0)),
-            alpha=self.c1 / self.c0,
+            alpha=0.0 if stiffness else self.c1 / self.c0,
             f_av=self.m_red * self.delta / (self.L_Z * self.c0),
-            f_e=self.e1 / self.L_Z,
+            f_e=0.0 if error else self.e1 / self.L_Z,
             omega=omega,
+            stiffness=stiffness,
+            error=error,
         )
 
-    def to_dict(self) -> dict[str, float]:
-        """The fields as a plain dict."""
-        return dataclasses.asdict(self)
+    @property
+    def contact_ratio(self) -> float:
+        """The transverse contact ratio epsilon_alpha of the pair at the
+        standard centre distance (no profile shift): the length of the path
+        of contact over the base pitch."""
+        alpha = math.radians(self.pressure_angle)
+        r1, r2 = self.R1, self.R2
+        ra1, ra2 = r1 + self.addendum * self.module, r2 + self.addendum * self.module
+        rb1, rb2 = r1 * math.cos(alpha), r2 * math.cos(alpha)
+        path = math.sqrt(ra1**2 - rb1**2) + math.sqrt(ra2**2 - rb2**2) - (r1 + r2) * math.sin(alpha)
+        return path / (math.pi * self.module * math.cos(alpha))
+
+    @property
+    def single_pair_stiffness(self) -> float:
+        """c', a single tooth pair's stiffness per unit face width, N/m^2, by
+        ISO 6336-1 (method B: solid spur gears of steel, no profile shift,
+        c' = C_M / q' with C_M = 0.8 and q' in mm um / N)."""
+        q = 0.04723 + 0.15551 / self.z1 + 0.25791 / self.z2
+        return 0.8 / q * 1e9
+
+    @property
+    def mesh_stiffness_iso(self) -> float:
+        """c_gamma_alpha, the mean mesh stiffness per unit face width, N/m^2,
+        by ISO 6336-1: c' (0.75 epsilon_alpha + 0.25)."""
+        return self.single_pair_stiffness * (0.75 * self.contact_ratio + 0.25)
+
+    def iso_stiffness(self) -> Stiffness:
+        """The rectangular mesh stiffness of this gear: one pair c' where one
+        pair is in contact, and where two are, the stiffness that makes the
+        mean ISO 6336-1's c_gamma_alpha; relative to the mean (c0 stays the
+        gear's mean stiffness)."""
+        eps = self.contact_ratio
+        if not 1.0 < eps < 2.0:
+            msg = f"a rectangular stiffness needs a contact ratio in (1, 2), this gear has {eps:.4g}"
+            raise InputError(msg)
+        ratio = (self.mesh_stiffness_iso / self.single_pair_stiffness - (2.0 - eps)) / (eps - 1.0)
+        return Stiffness.rectangular(eps, ratio, self.stiffness_phase)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict (the profiles only when set)."""
+        d = dataclasses.asdict(self)
+        for name in ("stiffness_harmonics", "error_harmonics"):
+            if d[name]:
+                d[name] = [list(h) for h in d[name]]
+            else:
+                del d[name]
+        if not self.rectangular_stiffness:
+            del d["rectangular_stiffness"], d["stiffness_phase"]
+        return d
+
+
+#: The GearPair fields that the gear file's [stiffness] and [transmission_error] tables fill.
+_PROFILE_FIELDS = {"stiffness_harmonics", "error_harmonics", "rectangular_stiffness", "stiffness_phase"}
+
+
+def _profile_tables(data: dict[str, Any], path: Path) -> dict[str, Any]:
+    """The GearPair fields of a gear file's [stiffness] table (harmonics =
+    [[c_j N/m, phase], ...], or shape = "rectangular" with an optional phase)
+    and [transmission_error] table (harmonics = [[e_j m, phase], ...]),
+    removed from ``data``."""
+    out: dict[str, Any] = {}
+    te = data.pop("transmission_error", None)
+    if te is not None:
+        if not isinstance(te, dict) or set(te) != {"harmonics"}:
+            raise InputError(f"[transmission_error] in {path} holds one key, harmonics = [[e_j, phase], ...]")
+        out["error_harmonics"] = te["harmonics"]
+    st = data.pop("stiffness", None)
+    if st is None:
+        return out
+    if isinstance(st, dict) and set(st) == {"harmonics"}:
+        out["stiffness_harmonics"] = st["harmonics"]
+    elif isinstance(st, dict) and st.get("shape") == "rectangular" and set(st) <= {"shape", "phase"}:
+        out["rectangular_stiffness"] = True
+        out["stiffness_phase"] = st.get("phase", 0.0)
+    else:
+        raise InputError(
+            f'[stiffness] in {path} holds harmonics = [[c_j, phase], ...], or shape = "rectangular" '
+            f"(ISO 6336-1 from the geometry) with an optional phase; got {st!r}"
+        )
+    return out
 
 
 #: Units of a GearPair's fields and derived quantities (for printing; "" is dimensionless).
@@ -258,6 +425,10 @@ UNITS = {
     "speed_rpm": "1/min",
     "mu": "",
     "backlash_factor": "",
+    "pressure_angle": "deg",
+    "stiffness_phase": "rad",
+    "stiffness_harmonics": "(N/m, rad)",
+    "error_harmonics": "(m, rad)",
     "R1": "m",
     "R2": "m",
     "m_red": "kg",

@@ -228,9 +228,8 @@ def physical_response(
         rtol=rtol,
         atol=atol,
     )
-    c = np.cos(params.omega * traj.t)
     scale = gear.c0 * gear.L_Z  # force unit of the dimensionless model
-    force = scale * ((1 + params.alpha * c) * backlash(traj.x) + 2 * params.h * traj.v)
+    force = scale * (params.mesh_stiffness(traj.t) * backlash(traj.x) + 2 * params.h * traj.v)
     static = gear.m_red * gear.delta
     if backlash.model == "deadzone":
         loss, drive, back = _contact_fractions(traj)

@@ -41,16 +41,27 @@ def backlash_value(backlash: Backlash, x: float) -> float:
     return x
 
 
-def _make_rhs(p: ModelParams, backlash: Backlash, region: int):
+def _make_rhs(p: ModelParams, backlash: Backlash, region: int, k_held: float | None = None):
+    """The right-hand side in ``region``; ``k_held`` is a rectangular
+    stiffness's value between two of its switches."""
     w2fe = p.f_e * p.omega**2
+    # the profiles written out again (the paper's harmonic in closed form)
+    k_terms = () if p.stiffness is None else p.stiffness.terms
+    e_terms = () if p.error is None else p.error.terms
 
     def rhs(t: float, y: np.ndarray) -> list[float]:
         c = math.cos(p.omega * t)
+        w = p.omega
+        k = 1 + p.alpha * c + sum(a * math.cos(j * w * t + phi) for j, (a, phi) in enumerate(k_terms, 1))
+        if k_held is not None:
+            k = k_held
+        load = p.f_av + w2fe * c
+        load += sum(e * (j * w) ** 2 * math.cos(j * w * t + phi) for j, (e, phi) in enumerate(e_terms, 1))
         if backlash.model == "deadzone":
             f = 0.0 if region == 0 else y[0] - region
         else:
             f = backlash_value(backlash, y[0])
-        return [y[1], p.f_av + w2fe * c - 2 * p.h * y[1] - (1 + p.alpha * c) * f]
+        return [y[1], load - 2 * p.h * y[1] - k * f]
 
     return rhs
 
@@ -102,12 +113,20 @@ def integrate(
     t = t0
     samples = [] if t_eval is None else [None] * len(t_eval)
     deadzone = backlash.model == "deadzone"
-    region = region_of(y[0], y[1], p.f_av + p.f_e * p.omega**2 * math.cos(p.omega * t0) - 2 * p.h * y[1])
+    region = region_of(y[0], y[1], float(p.forcing(t0)) - 2 * p.h * y[1])
+    # a rectangular stiffness: integrated switch to switch (events known in advance)
+    switches = [] if p.stiffness is None else list(p.stiffness.switch_times(p.omega, t0, t1))
     while t < t1:
+        while switches and switches[0] <= t:
+            switches.pop(0)
+        t_stop = switches[0] if switches else t1
+        k_held = None
+        if p.stiffness is not None and p.stiffness.kind == "rectangular":
+            k_held = float(p.stiffness.at(p.omega * 0.5 * (t + t_stop)))
         events = kink_events(region) if deadzone else None
         sol = solve_ivp(
-            _make_rhs(p, backlash, region),
-            (t, t1),
+            _make_rhs(p, backlash, region, k_held),
+            (t, t_stop),
             y,
             method="DOP853",
             rtol=rtol,

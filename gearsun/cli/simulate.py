@@ -40,7 +40,17 @@ def cmd_params(args: argparse.Namespace) -> int:
     for title, table in data.items():
         print(f"{title}:")
         for k, v in table.items():
-            print(f"  {k:16s} {v:<12.6g} {UNITS.get(k, '')}".rstrip())
+            if isinstance(v, bool):
+                print(f"  {k:16s} {str(v).lower()}")
+            elif isinstance(v, (int, float)):
+                print(f"  {k:16s} {v:<12.6g} {UNITS.get(k, '')}".rstrip())
+            elif isinstance(v, dict) and "harmonics" not in v:  # a rectangular stiffness
+                shape = ", ".join(f"{name} {x:.6g}" for name, x in v.items() if name != "kind")
+                print(f"  {k:16s} {v['kind']}: {shape}")
+            else:  # a profile's harmonics, one (amplitude, phase) pair each
+                terms = v["harmonics"] if isinstance(v, dict) else v
+                pairs = ", ".join(f"({a:.6g}, {phi:.6g})" for a, phi in terms)
+                print(f"  {k:16s} {pairs} {UNITS.get(k, '')}".rstrip())
     return 0
 
 

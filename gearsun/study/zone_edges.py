@@ -48,8 +48,8 @@ def newborn_extrema(backlash: Backlash, params: ModelParams, transient: int = 40
     xs = float(np.mean(x[pair]))
     ts = float(np.mean(t[pair]))
     w = params.omega
-    load = params.f_av + params.f_e * w * w * math.cos(w * ts)
-    stiff = 1.0 + params.alpha * math.cos(w * ts)
+    load = float(params.forcing(ts))
+    stiff = float(params.mesh_stiffness(ts))
     f_log = float(backlash(np.array([xs]))[0])
     f_dz = float(Backlash.deadzone()(np.array([xs]))[0])
     return {
