@@ -218,13 +218,15 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
         shift_window=((0.45, 0.55), (0.09, 0.15)),
         shift_rows=(0.1,),
         curve_kinds=("fold",),
+        gear_map=(8, 4),
+        gear_bif=10,
     )
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
     links = re.findall(r"\]\(([^)]+)\)", text)
     # one file per paper figure, the 2T zone, the fit, the continuation, the work-precision
-    # diagram and the bifurcation curves
-    assert len(links) == 13
+    # diagram, the bifurcation curves and the real gear's maps
+    assert len(links) == 14
     missing = [link for link in links if not (tmp_path / link).exists()]
     assert not missing
     assert text.index("## Methods") < text.index("## Fig. 2")
@@ -257,6 +259,12 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     fold = curves["shift"]["models"]["log(a1=685)"]["by_kind"]["fold"]
     assert fold["matched"] >= 1 and 0 < fold["median"] < 1e-3
     assert curves["shift"]["scaling"]["fold"]["exponent_of_median"] < -1
+    # the rectangular stiffness beside the harmonic one, every model under both
+    assert "## Beyond the paper: a real gear's rectangular mesh stiffness" in text
+    gear = numbers["real_gear"]
+    assert 1.6 < gear["stiffness"]["contact_ratio"] < 1.7
+    for case in ("harmonic", "rectangular"):
+        assert set(gear["cases"][case]["models"]) == {"log(a1=60)", "log(a1=685)"}
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     assert again.exists()

@@ -41,6 +41,7 @@ from gearsun.study.optimize_a1 import (
     superharmonic_resonance,
 )
 from gearsun.study.probes import PROBE_STARTS, paper_algorithm_cost, zone_probe
+from gearsun.study.real_gear import real_gear_section, real_gear_study
 from gearsun.study.uncertainty import (
     SIGNIFICANCE,
     compare_values,
@@ -91,6 +92,9 @@ class Resolution:
     shift_window: tuple[tuple[float, float], tuple[float, float]] = ((0.3, 0.8), (0.02, 0.3))
     shift_rows: tuple[float, ...] = (0.1, 0.2)
     curve_kinds: tuple[str, ...] = KINDS
+    #: the maps (omega x F_e) and bifurcation diagrams (omega) of the real gear's section
+    gear_map: tuple[int, int] = (200, 100)
+    gear_bif: int = 200
 
     @classmethod
     def full(cls) -> Resolution:
@@ -114,6 +118,8 @@ class Resolution:
             curve_rows=(0.1,),
             shift_window=((0.4, 0.6), (0.05, 0.2)),
             shift_rows=(0.1,),
+            gear_map=(46, 21),
+            gear_bif=60,
         )
 
 
@@ -265,6 +271,12 @@ def reproduce(
                 "beyond the paper: bifurcation curves in two parameters over Fig. 3a, and each model's",
                 # the Fig. 3 window's 3 rows took 6 min on 2 idle cores, the six models' 2 rows about 5
                 120.0 * len(res.curve_rows) + 150.0 * len(res.shift_rows),
+                True,
+            ),
+            (
+                "beyond the paper: the log model against the dead zone under a rectangular mesh stiffness",
+                # two stiffnesses: three maps and three diagrams each, as the comparison's
+                2 * 3 * (0.0035 * res.gear_map[0] * res.gear_map[1] + 0.02 * res.gear_bif) + 10.0,
                 True,
             ),
             ("report.md", 0.0, False),
@@ -492,6 +504,20 @@ def reproduce(
     # beyond the paper: the bifurcation curves over Fig. 3a, and how far each smoothing moves them
     steps.next()
     numbers["curves"] = _curves_step(base, cmp, res, out, figs, store, progress, workers)
+
+    # beyond the paper: a real gear's stiffness, and whether smoothing errs more under it
+    steps.next()
+    numbers["real_gear"] = real_gear_study(
+        gear,
+        base,
+        omega=np.linspace(0.2, 2.0, res.gear_map[0]),
+        f_e=np.linspace(0.0, 0.4, res.gear_map[1]),
+        bif_omega=np.linspace(0.2, 2.0, res.gear_bif),
+        figure=figs / "real-gear.png",
+        store=store,
+        progress=progress,
+        workers=workers,
+    )
 
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
@@ -1075,6 +1101,7 @@ def _report(
         *_folds_section(numbers["folds"]),
         *_attractors_section(numbers["attractors"], res),
         *_curves_section(numbers["curves"]),
+        *real_gear_section(numbers["real_gear"]),
         *_differences(rows, err60, fig8, bands, probes, res),
         *_work_precision_text(numbers["work_precision"], res),
     ]

@@ -1,0 +1,142 @@
+"""Does smoothing the backlash err more when the mesh stiffness has
+harmonics? The log model (a1 = 60, 685) against the exact dead zone, once
+under the paper's harmonic stiffness and once under the paper gear's
+rectangular stiffness (one and two tooth pairs, ISO 6336-1 from its
+geometry), on the same grids with the study's metrics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearsun.params import Backlash, GearPair, ModelParams
+from gearsun.study.compare import compare
+
+#: The models compared with the dead zone.
+MODELS = (Backlash.log(60.0), Backlash.log(685.0))
+
+
+def real_gear_study(
+    gear: GearPair,
+    base: ModelParams,
+    omega: np.ndarray,
+    f_e: np.ndarray,
+    bif_omega: np.ndarray,
+    figure: Path | None = None,
+    store: Path | None = None,
+    progress: bool = True,
+    workers: int | str | None = None,
+) -> dict[str, Any]:
+    """Both comparisons and their headline numbers (JSON); ``figure`` gets
+    the rectangular stiffness's maps beside the dead zone's."""
+    rect = gear.iso_stiffness()
+    out: dict[str, Any] = {
+        "stiffness": rect.to_dict(),
+        "high": rect.high,
+        "low": rect.low,
+        "grid": [int(omega.size), int(f_e.size)],
+        "bifurcation_omega": int(bif_omega.size),
+        "cases": {},
+    }
+    for case, params in (("harmonic", base), ("rectangular", base.replace(stiffness=rect))):
+        cmp = compare(
+            list(MODELS),
+            reference=Backlash.deadzone(),
+            base=params,
+            omega=omega,
+            f_e=f_e,
+            bifurcation_omega=bif_omega,
+            corrdim_omegas=(1.05,),
+            corrdim_points=2000,
+            noise_floor=False,
+            store=None if store is None else store / f"real-gear-{case}",
+            progress=progress,
+            workers=workers,
+        )
+        if case == "rectangular" and figure is not None:
+            cmp.plot(figure)
+        chaotic = float(np.mean(cmp.maps[Backlash.deadzone().name].values > 0))
+        rows = {}
+        for r in cmp.rows:
+            if r["model"] == Backlash.deadzone().name:
+                continue
+            rows[r["model"]] = {
+                "accuracy": r["map"]["accuracy"],
+                "decided_accuracy": r["map"]["decided_accuracy"],
+                "kappa": r["agreement"]["kappa"],
+                "iou": r["map"]["iou"],
+                "correlation": r["map"]["correlation"],
+                "zones_map": r["zones_map"],
+                "extrema_distance": r["extrema_distance"],
+                "npsi_agreement": r["npsi_agreement"],
+            }
+        ref_row = next(r for r in cmp.rows if r["model"] == Backlash.deadzone().name)
+        out["cases"][case] = {
+            "chaotic_share": chaotic,
+            "deadzone_zones": ref_row["zones_map"],
+            "models": rows,
+        }
+    return out
+
+
+def _pct(v: float) -> str:
+    return "-" if v is None or not np.isfinite(v) else f"{100 * v:.1f} %"
+
+
+def _num(v: float) -> str:
+    return "-" if v is None or not np.isfinite(v) else f"{v:.3g}"
+
+
+def _zones(z: list[tuple[float, float]]) -> str:
+    return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
+
+
+def real_gear_section(d: dict[str, Any]) -> list[str]:
+    """The report's section on the rectangular stiffness."""
+    s = d["stiffness"]
+    h, r = d["cases"]["harmonic"], d["cases"]["rectangular"]
+    lines = [
+        "## Beyond the paper: a real gear's rectangular mesh stiffness",
+        "",
+        "![maps under the rectangular stiffness](figures/real-gear.png)",
+        "",
+        f"*The paper's gear with the mesh stiffness of its one and two tooth pairs in contact (contact ratio "
+        f"{s['contact_ratio']:.4f} from its geometry; ISO 6336-1's single-pair stiffness c' and mean mesh "
+        f"stiffness c' (0.75 eps + 0.25) give k = {d['low']:.4f} with one pair and {d['high']:.4f} with two, "
+        f"relative to the mean) in place of 1 + alpha cos(omega t), the switches exact stops: Lyapunov maps "
+        f"({d['grid'][0]} x {d['grid'][1]}) of the dead zone and the log model, as Fig. 3.*",
+        "",
+        "Both stiffnesses on the same grids, each model against the exact dead zone under the same stiffness "
+        "(the study's metrics; kappa is the agreement beyond chance):",
+        "",
+        "| model | stiffness | map accuracy: all / decided | kappa | chaotic IoU | corr. of lambda | "
+        "zones at F_e = 0.1 (map) | extrema distance | NPSI agreement |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in h["models"]:
+        for case, c in (("harmonic", h), ("rectangular", r)):
+            m = c["models"][name]
+            lines.append(
+                f"| {name} | {case} | {_pct(m['accuracy'])} / {_pct(m['decided_accuracy'])} | "
+                f"{_num(m['kappa'])} | {_num(m['iou'])} | {_num(m['correlation'])} | "
+                f"{_zones(m['zones_map'])} | {_num(m['extrema_distance'])} | {_pct(m['npsi_agreement'])} |"
+            )
+    verdicts = []
+    for name in h["models"]:
+        a, b = h["models"][name]["decided_accuracy"], r["models"][name]["decided_accuracy"]
+        if np.isfinite(a) and np.isfinite(b):
+            word = "less" if b > a else ("more" if b < a else "as much")
+            verdicts.append(
+                f"{name} errs {word} under the rectangular stiffness ({_pct(a)} -> {_pct(b)} decided)"
+            )
+    lines += [
+        "",
+        f"The dead zone's chaotic share of the map: {_pct(h['chaotic_share'])} (harmonic), "
+        f"{_pct(r['chaotic_share'])} (rectangular); its chaotic zones along F_e = 0.1: "
+        f"{_zones(h['deadzone_zones'])} (harmonic), {_zones(r['deadzone_zones'])} (rectangular). "
+        + ("; ".join(verdicts) + "." if verdicts else ""),
+        "",
+    ]
+    return lines
