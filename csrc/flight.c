@@ -47,6 +47,10 @@ int gs_closed_applies(gs_solver_t *s, const gs_track_t *tr)
     if (tr->region == 0) {
         return s->options.free_flight && s->params.h > 1e-8;
     }
+    /* a rectangular stiffness's contact is closed-form piece by piece */
+    if (s->params.rect) {
+        return s->options.contact_basis && s->params.h > 1e-8; /* (undamped: a resonant piece has no closed form) */
+    }
     return s->options.contact_basis && gs_contact_ready(s);
 }
 
@@ -224,6 +228,109 @@ static int find_exit(gs_segment_t *seg, double a, double xa, double va, double b
     return 0;
 }
 
+/* Contact under a rectangular stiffness: between two switches k is constant
+ * and z = x - r obeys z'' + 2h z' + k z = F(t), solved in closed form: the
+ * particular solution harmonic by harmonic, the homogeneous part (and the
+ * tangent vectors) through exp(A tau), A = [[0, 1], [-k, -2h]]. */
+typedef struct {
+    double t0, r, k, h, zp0;   /* piece start, flank, stiffness, damping, F_av / k */
+    int n_vec, n_h;
+    double c[1 + GS_MAX_TANGENT][2]; /* homogeneous parts at t0 (the state's, the tangents) */
+    double w[GS_MAX_HARMONICS + 1], phase[GS_MAX_HARMONICS + 1], C[GS_MAX_HARMONICS + 1],
+        S[GS_MAX_HARMONICS + 1];
+} piece_t;
+
+/* exp(A tau) = e^{-h tau} [cos(b tau) I + sin(b tau) / b (A + h I)], b^2 = k - h^2
+ * (cosh and sinh when overdamped). */
+static void piece_exp(const piece_t *q, double tau, double E[4])
+{
+    double d = q->k - q->h * q->h, e = exp(-q->h * tau), c, sn;
+    if (d > 0.0) {
+        double b = sqrt(d);
+        c = cos(b * tau);
+        sn = sin(b * tau) / b;
+    } else if (d < 0.0) {
+        double b = sqrt(-d);
+        c = cosh(b * tau);
+        sn = sinh(b * tau) / b;
+    } else {
+        c = 1.0;
+        sn = tau;
+    }
+    E[0] = e * (c + sn * q->h);
+    E[1] = e * sn;
+    E[2] = -e * sn * q->k;
+    E[3] = e * (c - sn * q->h);
+}
+
+static void piece_particular(const piece_t *q, double t, double *z, double *dz)
+{
+    double zz = q->zp0, dd = 0.0;
+    for (int m = 0; m < q->n_h; m++) {
+        double th = q->w[m] * t + q->phase[m], cs = cos(th), sn = sin(th);
+        zz += q->C[m] * cs + q->S[m] * sn;
+        dd += q->w[m] * (q->S[m] * cs - q->C[m] * sn);
+    }
+    *z = zz;
+    *dz = dd;
+}
+
+static void piece_eval(gs_segment_t *seg, double t, double *x, double *v, sunrealtype *y)
+{
+    const piece_t *q = seg->data;
+    double E[4], z, dz;
+    piece_exp(q, t - q->t0, E);
+    piece_particular(q, t, &z, &dz);
+    *x = q->r + z + E[0] * q->c[0][0] + E[1] * q->c[0][1];
+    *v = dz + E[2] * q->c[0][0] + E[3] * q->c[0][1];
+    if (y != NULL) {
+        y[0] = *x;
+        y[1] = *v;
+        for (int j = 1; j < q->n_vec; j++) {
+            y[2 * j] = E[0] * q->c[j][0] + E[1] * q->c[j][1];
+            y[2 * j + 1] = E[2] * q->c[j][0] + E[3] * q->c[j][1];
+        }
+    }
+}
+
+static void piece_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, piece_t *q)
+{
+    const gs_params_t *p = &s->params;
+    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    q->t0 = tr->t;
+    q->r = (double)tr->region;
+    q->k = tr->stiff_high ? p->rect_high : p->rect_low;
+    q->h = p->h;
+    q->zp0 = p->f_av / q->k;
+    /* the forcing's harmonics: f_e's first, then the error's (b cos(w t + phase) each) */
+    q->n_h = 0;
+    for (int m = -1; m < p->n_error; m++) {
+        double amp = m < 0 ? p->f_e : p->error_amp[m];
+        double w = (double)(m < 0 ? 1 : m + 1) * p->omega;
+        double b = amp * w * w, re = q->k - w * w, im = 2.0 * q->h * w, dd = re * re + im * im;
+        q->w[q->n_h] = w;
+        q->phase[q->n_h] = m < 0 ? 0.0 : p->error_phase[m];
+        q->C[q->n_h] = b * re / dd;
+        q->S[q->n_h] = b * im / dd;
+        q->n_h++;
+    }
+    double z, dz;
+    piece_particular(q, q->t0, &z, &dz);
+    q->n_vec = 1 + tr->n_tangent;
+    q->c[0][0] = y[0] - q->r - z;
+    q->c[0][1] = y[1] - dz;
+    for (int j = 1; j < q->n_vec; j++) {
+        q->c[j][0] = y[2 * j];
+        q->c[j][1] = y[2 * j + 1];
+    }
+    seg->eval = piece_eval;
+    seg->data = q;
+    seg->n_levels = 1;
+    seg->level[0] = q->r;
+    seg->next_region[0] = 0;
+    seg->out_sign[0] = tr->region > 0 ? -1 : 1;
+}
+
 static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, flight_t *f)
 {
     flight_init(f, s, tr);
@@ -243,8 +350,16 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
     gs_segment_t seg;
     flight_t f;
     gs_contact_t c;
+    piece_t q;
+    /* a rectangular stiffness's contact: one closed-form piece per switch interval */
+    int pieces = tr->region != 0 && s->params.rect;
+    double t_switch = INFINITY;
     if (tr->region == 0) {
         flight_segment(s, tr, &seg, &f);
+    } else if (pieces) {
+        tr->stiff_high = gs_rect_high(&s->params, tr->t);
+        t_switch = gs_rect_next_switch(&s->params, tr->t);
+        piece_segment(s, tr, &seg, &q);
     } else {
         gs_contact_segment(s, tr, &seg, &c);
     }
@@ -255,7 +370,7 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
     double a = tr->t, xa = y[0], va = y[1];
     *exited = 0;
     while (a < tout) {
-        double b = fmin(a + dt, tout);
+        double b = fmin(fmin(a + dt, tout), t_switch);
         if (!(b > a)) {
             s->last_flag = 0; /* dt lost against a: no progress is possible */
             s->fail_time = a;
@@ -299,6 +414,16 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             }
             *exited = 1;
             return GS_OK;
+        }
+        if (b == t_switch && b < tout) {
+            /* the stiffness switches: the state (tangents too) is continuous
+             * there, and the next piece starts from it */
+            seg.eval(&seg, b, &xb, &vb, y);
+            tr->t = b;
+            tr->stats.switches++;
+            tr->stiff_high = gs_rect_high(&s->params, b);
+            t_switch = gs_rect_next_switch(&s->params, b);
+            piece_segment(s, tr, &seg, &q);
         }
         a = b;
         xa = xb;

@@ -486,6 +486,15 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         return GS_ERR_KINK; /* a time loop that cannot move forward */
     }
     while (tr->t != tout) {
+        if (s->params.rect && tr->stiff_high != gs_rect_high(&s->params, tr->t)) {
+            /* a switch at the previous output (not a stop of its own: the
+             * output was): the integrator restarts on the new side */
+            tr->stats.switches++;
+            gs_status st = gs_track_restart(s, tr);
+            if (st != GS_OK) {
+                return st;
+            }
+        }
         if (gs_closed_applies(s, tr)) {
             int exited = 0;
             double t_before = tr->t;

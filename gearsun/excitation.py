@@ -8,8 +8,12 @@ gives ``k(t)``, a :class:`TransmissionError` the forcing, each a finite sum of
 harmonics of the mesh frequency, carried by :class:`gearsun.ModelParams`
 (``replace(stiffness=..., error=...)``). The exact dead zone keeps its closed
 forms with them: the free flight ``v' + 2 h v = F(t)`` is solved in closed form
-for any finite sum of harmonics, and contact, linear with T-periodic
-coefficients, goes through its Floquet basis as before.
+for any finite sum of harmonics; contact, linear with T-periodic
+coefficients, goes through its Floquet basis as before for a smooth
+stiffness, and under a rectangular one is in closed form too, piece by piece
+between the switches, where k is constant. Integrated (the smooth models, or
+the dead zone with ``free_flight=False, contact_basis=False``), every switch
+is a stop the integrator restarts from.
 """
 
 from __future__ import annotations
@@ -76,6 +80,12 @@ class Stiffness:
       n-pair stiffness while (omega t - phase) mod 2 pi < 2 pi (contact_ratio - n),
       normalised to a mean of 1. Its switches are exact stops of the
       integration.
+    - ``"table"``: a measured or computed profile over one mesh period,
+      ``samples`` of (phase, value), interpolated periodically by its
+      Fourier series through the samples (exact interpolation with an odd
+      number of them up to 65, the least-squares series of (n - 1) // 2
+      harmonics, at most 32, otherwise), relative to its mean; the series is
+      what is integrated (``terms``).
 
     Positive at every phase (checked).
 
@@ -94,6 +104,7 @@ class Stiffness:
     contact_ratio: float = 0.0
     ratio: float = 1.0
     phase: float = 0.0
+    samples: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind not in _STIFFNESS_KINDS:
@@ -108,6 +119,10 @@ class Stiffness:
             object.__setattr__(self, "ratio", ratio)
             object.__setattr__(self, "phase", _validate.real("phase", self.phase))
             return
+        if self.kind == "table":
+            samples = _table_samples(self.samples)
+            object.__setattr__(self, "samples", samples)
+            object.__setattr__(self, "terms", _fourier_terms(samples))
         object.__setattr__(self, "terms", harmonic_list("stiffness", self.terms))
         if self.kind == "harmonic" and (len(self.terms) != 1 or self.terms[0][1] != 0.0):
             raise InputError("a 'harmonic' stiffness has one harmonic of phase 0 (its alpha)")
@@ -132,6 +147,20 @@ class Stiffness:
         ``ratio`` (> 0) times the stiffness of one tooth pair fewer while
         (omega t - phase) mod 2 pi < 2 pi (contact_ratio - floor(contact_ratio))."""
         return cls(kind="rectangular", contact_ratio=contact_ratio, ratio=ratio, phase=phase)
+
+    @classmethod
+    def table(cls, phase: Any, values: Any) -> Stiffness:
+        """A one-period profile: stiffness ``values`` (> 0, any unit: the
+        profile is taken relative to its mean) at the mesh phases ``phase``
+        (rad, increasing, spanning less than 2 pi, or exactly 2 pi with the
+        first value repeated)."""
+        try:
+            ph, vals = np.asarray(phase, dtype=float).ravel(), np.asarray(values, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise InputError("a stiffness table's phase and values must be numbers") from None
+        if ph.size != vals.size:
+            raise InputError(f"a stiffness table needs one value per phase, got {ph.size} and {vals.size}")
+        return cls(kind="table", samples=tuple(zip(ph.tolist(), vals.tolist(), strict=True)))
 
     @property
     def width(self) -> float:
@@ -175,6 +204,12 @@ class Stiffness:
         if self.kind == "rectangular":
             shape = {"contact_ratio": self.contact_ratio, "ratio": self.ratio, "phase": self.phase}
             return {"kind": self.kind, **shape}
+        if self.kind == "table":
+            return {
+                "kind": self.kind,
+                "phases": [p for p, _ in self.samples],
+                "values": [v for _, v in self.samples],
+            }
         return {"kind": self.kind, "harmonics": [list(h) for h in self.terms]}
 
     @classmethod
@@ -186,6 +221,7 @@ class Stiffness:
             "harmonic": {"kind", "harmonics"},
             "harmonics": {"kind", "harmonics"},
             "rectangular": {"kind", "contact_ratio", "ratio", "phase"},
+            "table": {"kind", "phases", "values"},
         }
         kind = d.get("kind", "harmonics") if isinstance(d, dict) else None
         # every key of its shape (kind and phase may be left out), no other
@@ -196,10 +232,61 @@ class Stiffness:
             )
         if kind == "rectangular":
             return cls.rectangular(d["contact_ratio"], d["ratio"], d.get("phase", 0.0))
+        if kind == "table":
+            return cls.table(d["phases"], d["values"])
         return cls(d["harmonics"], kind=kind)
 
 
-_STIFFNESS_KINDS = ("harmonic", "harmonics", "rectangular")
+_STIFFNESS_KINDS = ("harmonic", "harmonics", "rectangular", "table")
+
+
+def _table_samples(samples: Any) -> tuple[tuple[float, float], ...]:
+    """A stiffness table's (phase, value) pairs, checked; a closing sample at
+    phase + 2 pi that repeats the first is dropped."""
+    try:
+        arr = np.asarray(samples, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("a stiffness table's phase and values must be numbers") from None
+    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3:
+        raise InputError("a stiffness table needs at least 3 (phase, value) samples")
+    if not np.all(np.isfinite(arr)):
+        raise InputError("a stiffness table's phases and values must be finite")
+    ph, vals = arr[:, 0], arr[:, 1]
+    if not np.all(np.diff(ph) > 0):
+        raise InputError("a stiffness table's phases must increase")
+    span = ph[-1] - ph[0]
+    if math.isclose(span, 2 * math.pi, rel_tol=1e-12):
+        if not math.isclose(vals[-1], vals[0], rel_tol=1e-9):
+            raise InputError(
+                f"a stiffness table over a whole period must end where it begins (periodic): "
+                f"{vals[0]:g} at phase {ph[0]:g}, {vals[-1]:g} at {ph[-1]:g}"
+            )
+        ph, vals = ph[:-1], vals[:-1]
+    elif span > 2 * math.pi:
+        raise InputError(f"a stiffness table spans one mesh period (2 pi) at most, got {span:g} rad")
+    if not np.all(vals > 0):
+        raise InputError("a stiffness table's values must be positive")
+    return tuple(zip(ph.tolist(), vals.tolist(), strict=True))
+
+
+def _fourier_terms(samples: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
+    """The profile's Fourier series through the samples, relative to its
+    mean: ((a_j, phi_j), ...) with k = 1 + sum_j a_j cos(j theta + phi_j)."""
+    ph = np.array([p for p, _ in samples])
+    vals = np.array([v for _, v in samples])
+    n_h = min(MAX_HARMONICS, (ph.size - 1) // 2)
+    cols = [np.ones_like(ph)]
+    for j in range(1, n_h + 1):
+        cols += [np.cos(j * ph), np.sin(j * ph)]
+    coef, *_ = np.linalg.lstsq(np.column_stack(cols), vals, rcond=None)
+    mean = coef[0]
+    if not mean > 0:
+        raise InputError("a stiffness table's mean must be positive")
+    # a cos + b sin = A cos(theta + phi) with A cos(phi) = a, A sin(phi) = -b
+    return tuple(
+        (float(math.hypot(a, b) / mean), float(math.atan2(-b, a)))
+        for a, b in zip(coef[1::2], coef[2::2], strict=True)
+    )
 
 
 @dataclass(frozen=True)

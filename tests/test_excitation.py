@@ -10,6 +10,7 @@ import pytest
 
 from gearsun import (
     Backlash,
+    GearPair,
     ModelParams,
     Stiffness,
     TransmissionError,
@@ -174,7 +175,6 @@ def test_a_periodic_orbit_and_its_monodromy_with_higher_harmonics():
 
 
 def test_a_gear_file_with_profile_tables(tmp_path, capsys):
-    from gearsun import GearPair
     from gearsun.cli import main
 
     f = tmp_path / "g.toml"
@@ -259,9 +259,12 @@ def test_the_linear_model_with_a_rectangular_stiffness_against_its_closed_form_f
 
 
 @pytest.mark.parametrize(("omega", "periods"), [(0.5, 30), (1.05, 8), (1.6, 8)])
-def test_dead_zone_with_a_rectangular_stiffness_matches_scipy_with_events(omega, periods):
+@pytest.mark.parametrize("phase", [0.3, 0.0])
+def test_dead_zone_with_a_rectangular_stiffness_matches_scipy_with_events(omega, periods, phase):
+    # phase 0 puts a switch at every output time (the stroboscopic points)
+    stiffness = Stiffness.rectangular(RECT.contact_ratio, RECT.ratio, phase)
     p = PAPER.replace(
-        omega=omega, stiffness=RECT, error=TransmissionError.harmonics([(0.1, 0.0), (0.03, -1.2)])
+        omega=omega, stiffness=stiffness, error=TransmissionError.harmonics([(0.1, 0.0), (0.03, -1.2)])
     )
     traj = simulate(p, DZ, periods=periods, samples_per_period=16, rtol=1e-11, atol=1e-13)
     assert traj.kink_times.size > 0 and traj.stats["switches"] > 0
@@ -277,16 +280,18 @@ def test_dead_zone_with_a_rectangular_stiffness_matches_scipy_with_events(omega,
     assert np.max(np.abs(traj.x - ref[0])) <= 1e-6
 
 
-def test_exponents_with_a_rectangular_stiffness_keep_their_sum():
-    p = PAPER.replace(stiffness=RECT)
-    res = lyapunov(p, DZ, transient=100, average=200, method="tangent", spectrum=True)
-    assert sum(res.spectrum) == pytest.approx(-2 * p.h, abs=1e-6)
-    ben = lyapunov(p, DZ, transient=100, average=200)
-    assert math.isfinite(ben.value)
+def test_exponents_with_a_rectangular_stiffness_keep_their_sum_on_every_path():
+    for stiffness in (RECT, GearPair.paper().iso_stiffness()):
+        p = PAPER.replace(stiffness=stiffness)
+        res = lyapunov(p, DZ, transient=100, average=200, method="tangent", spectrum=True)
+        assert sum(res.spectrum) == pytest.approx(-2 * p.h, abs=1e-6)
+        # the closed-form pieces and the integrated contact agree (a periodic attractor here)
+        ben = lyapunov(p, DZ, transient=100, average=200)
+        plain = lyapunov(p, DZ, transient=100, average=200, **INTEGRATED)
+        assert ben.value == pytest.approx(plain.value, abs=1e-5)
 
 
 def test_a_gears_rectangular_stiffness_from_its_geometry(tmp_path):
-    from gearsun import GearPair
 
     # two 20-tooth wheels on a 20 degree rack: (2 sqrt(11^2 - (10 cos 20)^2) - 20 sin 20) / (pi cos 20)
     assert GearPair(z1=20, z2=20, module=1e-3).contact_ratio == pytest.approx(1.5568383, abs=1e-7)
@@ -303,3 +308,52 @@ def test_a_gears_rectangular_stiffness_from_its_geometry(tmp_path):
     assert p.stiffness == Stiffness.rectangular(s.contact_ratio, s.ratio, 0.5) and p.alpha == 0.0
     with pytest.raises(InputError, match="contact ratio"):
         GearPair(z1=200, z2=200, addendum=3.0).iso_stiffness()
+
+
+def test_a_table_of_a_sampled_harmonic_profile_is_that_profile():
+    theta = np.linspace(0.0, 2 * math.pi, 33, endpoint=False)
+    values = 5e8 * (1 + 0.2 * np.cos(theta) + 0.05 * np.cos(2 * theta + 1.0))
+    s = Stiffness.table(theta, values)
+    terms = np.array(s.terms)
+    np.testing.assert_allclose(terms[:2], [[0.2, 0.0], [0.05, 1.0]], atol=1e-12)
+    assert np.abs(terms[2:, 0]).max() < 1e-12
+    fine = np.linspace(0, 2 * math.pi, 1001)
+    np.testing.assert_allclose(s.at(fine), 1 + 0.2 * np.cos(fine) + 0.05 * np.cos(2 * fine + 1.0), atol=1e-12)
+    a = simulate(PAPER.replace(stiffness=s), DZ, periods=10, samples_per_period=8)
+    b = simulate(
+        PAPER.replace(stiffness=Stiffness.harmonics([(0.2, 0.0), (0.05, 1.0)])),
+        DZ,
+        periods=10,
+        samples_per_period=8,
+    )
+    assert np.max(np.abs(a.x - b.x)) < 1e-8
+    assert Stiffness.from_dict(s.to_dict()) == s
+    # a closing sample that repeats the first is the same table
+    closed = Stiffness.table(np.r_[theta, 2 * math.pi], np.r_[values, values[0]])
+    assert closed.terms == s.terms
+    with pytest.raises(InputError, match="periodic"):
+        Stiffness.table(np.r_[theta, 2 * math.pi], np.r_[values, 1.1 * values[0]])
+    with pytest.raises(InputError, match="finite"):
+        Stiffness.table(theta, np.r_[values[:-1], math.nan])
+    with pytest.raises(InputError, match="positive"):
+        Stiffness.table(theta, -values)
+    with pytest.raises(InputError, match="increase"):
+        Stiffness.table(theta[::-1], values)
+    with pytest.raises(InputError, match="one value per phase"):
+        Stiffness.table(theta, values[:-1])
+
+
+def test_every_sweep_carries_the_profiles():
+    from gearsun import basins, bifurcation, hysteresis
+
+    p = PAPER.replace(omega=0.5, stiffness=RECT)
+    # a bifurcation diagram's maxima are those of the trajectory with the profile
+    d = bifurcation(DZ, omega=[0.5], base=p, transient=100, record=20, progress=False, workers=1)
+    traj = simulate(p, DZ, transient=100, periods=20, samples_per_period=0)
+    maxima = traj.extrema_x[traj.extrema_is_max]
+    np.testing.assert_allclose(np.sort(d.maxima[0]), np.sort(maxima), atol=1e-9)
+    assert d.base.stiffness == RECT
+    h = hysteresis(DZ, values=[0.45, 0.5], base=p, transient=50, record=10)
+    assert h.base.stiffness == RECT
+    b = basins(p, DZ, x0=[-1.0, 1.5], v0=[0.0], transient=50, record=16, progress=False, workers=1)
+    assert b.params == p and len(b.attractors) >= 1
