@@ -41,6 +41,25 @@ LAMBDA_LABEL = r"$\lambda$ (per unit of $\tau$)"
 TIME_LABEL = r"$\tau / T$ (forcing periods)"
 
 
+def profile_label(params: Any, short: bool = False) -> str:
+    """A title's note on a model beyond the paper's harmonics, such as
+    ", rectangular stiffness (contact ratio 1.648, ratio 1.75)" (``short``:
+    ", rectangular k"); empty for the paper's."""
+    s = getattr(params, "stiffness", None)
+    e = getattr(params, "error", None)
+    if short:
+        return (f", {s.kind} k" if s is not None else "") + (", TE harmonics" if e is not None else "")
+    parts = []
+    if s is not None:
+        if s.kind == "rectangular":
+            parts.append(f"rectangular stiffness (contact ratio {s.contact_ratio:.4g}, ratio {s.ratio:.3g})")
+        else:
+            parts.append(f"stiffness: {len(s.terms)} harmonics" + (" (table)" if s.kind == "table" else ""))
+    if e is not None:
+        parts.append(f"transmission error: {len(e.terms)} harmonics")
+    return "".join(", " + p for p in parts)
+
+
 def _pyplot() -> Any:
     import matplotlib
 
@@ -121,7 +140,7 @@ def trajectory_figure(traj: Trajectory, path: str | Path | None = None) -> Any:
     ax_t.set_xlabel(TIME_LABEL)
     ax_t.set_ylabel("$x$")
     p = traj.params
-    ax_t.set_title(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}")
+    ax_t.set_title(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}" + profile_label(p))
     ax_p.set_xlabel("$x$")
     xdot_ylabel(ax_p)
     ax_p.set_title("phase portrait")
@@ -185,7 +204,7 @@ def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = Non
     x_name, y_name = getattr(lmap, "axes", ("omega", "f_e"))
     ax.set_xlabel(PARAMETER_LABEL[x_name])
     ax.set_ylabel(PARAMETER_LABEL[y_name])
-    ax.set_title(f"{lmap.backlash.name}, zero initial conditions")
+    ax.set_title(f"{lmap.backlash.name}, zero initial conditions" + profile_label(lmap.base))
     return finish(fig, path)
 
 
@@ -230,7 +249,7 @@ def bifurcation_figure(diagram: Any, path: str | Path | None = None, axes: Any =
     # above the data: the extrema fill the panel's whole height
     ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7, frameon=False)
     ax.set_ylabel("$x$")
-    ax.set_title(diagram.backlash.name, loc="right", fontsize=9)
+    ax.set_title(diagram.backlash.name + profile_label(diagram.base), loc="right", fontsize=9)
     log_x = diagram.parameter == "a1"
     if log_x:
         ax.set_xscale("log")
@@ -435,7 +454,7 @@ def comparison_figure(comparison: Any, path: str | Path | None = None) -> Any:
             ax.contour(
                 m.omega, m.f_e, np.nan_to_num(m.values, nan=-1.0), levels=[0.0], colors="k", linewidths=0.6
             )
-        ax.set_title(m.backlash.name, loc="right", fontsize=9)
+        ax.set_title(m.backlash.name + profile_label(m.base, short=True), loc="right", fontsize=9)
         ax.set_xlabel(r"$\omega$")
         ax.set_ylabel("$F_e$")
         panel_letter(ax, "abcdefgh"[k])
