@@ -368,11 +368,11 @@ def lyapunov_batch(
     backlash: Backlash,
     options: SolverOptions,
     request: dict[str, Any],
-    profiles: ModelParams | None = None,
+    profiles: ModelParams | list[ModelParams] | None = None,
 ) -> dict[str, np.ndarray]:
     """Exponents at many points; ``points`` is (n, 5): h, alpha, f_av, f_e, omega,
     with the stiffness and transmission-error profiles of ``profiles`` (none:
-    the paper's harmonics) at every point.
+    the paper's harmonics; a list: point by point) at every point.
 
     Per-point failures are in ``status`` (0 ok) with NaN exponents.
     """
@@ -383,7 +383,7 @@ def lyapunov_batch(
         cparams[i].h, cparams[i].alpha, cparams[i].f_av = h, alpha, f_av
         cparams[i].f_e, cparams[i].omega = f_e, omega
         if profiles is not None:
-            _set_profiles(cparams[i], profiles)
+            _set_profiles(cparams[i], profiles[i] if isinstance(profiles, list) else profiles)
     out = {
         "lambda1": np.empty(n),
         "lambda2": np.empty(n),

@@ -37,21 +37,27 @@ def _lyap_chunk(
     settings: dict[str, Any],
     a1: np.ndarray | None = None,
     profiles: dict[str, Any] | None = None,
+    contact_ratio: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Exponents at ``points`` (n, 5), one C batch call per value of the
     backlash's a1 when ``a1`` gives it point by point, with the stiffness and
     transmission-error profiles of the parameters ``profiles`` (None: the
-    paper's harmonics). Runs in a worker."""
+    paper's harmonics), their rectangular stiffness's contact ratio point by
+    point when ``contact_ratio`` gives it. Runs in a worker."""
     model, opts = Backlash.from_dict(backlash), SolverOptions(**options)
-    carrier = None if profiles is None else ModelParams(**profiles)
+    carrier: Any = None if profiles is None else ModelParams(**profiles)
+    if contact_ratio is not None:
+        each = {v: model_at(carrier, model, "contact_ratio", float(v))[0] for v in np.unique(contact_ratio)}
+        carrier = [each[v] for v in contact_ratio]
     if a1 is None:
         out = _core.lyapunov_batch(points, model, opts, settings, carrier)
         return {k: out[k] for k in _FIELDS}
     res: dict[str, np.ndarray] = {}
     for value in np.unique(a1):
         sel = a1 == value
+        sub = [c for c, s in zip(carrier, sel, strict=True) if s] if isinstance(carrier, list) else carrier
         out = _core.lyapunov_batch(
-            points[sel], dataclasses.replace(model, a1=float(value)), opts, settings, carrier
+            points[sel], dataclasses.replace(model, a1=float(value)), opts, settings, sub
         )
         for k in _FIELDS:
             if k not in res:
@@ -232,8 +238,8 @@ def lyapunov_map(
     tasks = []
     profiles = base.to_dict() if base.stiffness is not None or base.error is not None else None
     for chunk in rows:
-        pts, a1 = _points(base, backlash, (x_name, y_name), omega_arr, fe_arr[chunk])
-        tasks.append((pts, backlash.to_dict(), opts, settings, a1, profiles))
+        pts, a1, ratio = _points(base, backlash, (x_name, y_name), omega_arr, fe_arr[chunk])
+        tasks.append((pts, backlash.to_dict(), opts, settings, a1, profiles, ratio))
     identity = {
         "kind": "lyapunov_map",
         "backlash": backlash.to_dict(),
@@ -289,13 +295,20 @@ def lyapunov_map(
 
 def _points(
     base: ModelParams, backlash: Backlash, axes: tuple[str, str], xs: np.ndarray, ys: np.ndarray
-) -> tuple[np.ndarray, np.ndarray | None]:
+) -> tuple[np.ndarray, np.ndarray | None, list[dict[str, Any]] | None]:
     """The C point table (h, alpha, f_av, f_e, omega) of rows ``ys`` x columns
-    ``xs``, and a1 point by point when a1 is an axis (else None)."""
-    pts, a1 = [], []
+    ``xs``, a1 point by point when a1 is an axis (else None), and each
+    point's parameters when an axis shapes a profile (else None)."""
+    pts, a1, ratio = [], [], []
     for yv in ys:
         for xv in xs:
             p, b = model_at(*model_at(base, backlash, axes[1], float(yv)), axes[0], float(xv))
             pts.append([p.h, p.alpha, p.f_av, p.f_e, p.omega])
             a1.append(b.a1)
-    return np.array(pts, dtype=float).reshape(-1, 5), (np.array(a1) if "a1" in axes else None)
+            ratio.append(p.stiffness.contact_ratio if p.stiffness is not None else 0.0)
+    table = np.array(pts, dtype=float).reshape(-1, 5)
+    return (
+        table,
+        (np.array(a1) if "a1" in axes else None),
+        (np.array(ratio) if "contact_ratio" in axes else None),
+    )

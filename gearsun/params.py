@@ -559,7 +559,18 @@ class Backlash:
 
 #: What a sweep, a map or a continuation can vary: the five parameters of
 #: eq. (5) and the backlash's first coefficient.
-PARAMETERS = ("omega", "f_e", "f_av", "h", "alpha", "a1")
+PARAMETERS = ("omega", "f_e", "f_av", "h", "alpha", "a1", "contact_ratio")
+
+
+def _rectangular(base: ModelParams) -> Stiffness:
+    s = base.stiffness
+    if s is None or s.kind != "rectangular":
+        raise InputError(
+            "contact_ratio is a parameter of a rectangular stiffness: "
+            "base=ModelParams.paper().replace(stiffness=Stiffness.rectangular(...)) (or the gear file's "
+            '[stiffness] shape = "rectangular")'
+        )
+    return s
 
 
 def _check_parameter(name: str, backlash: Backlash) -> None:
@@ -575,6 +586,9 @@ def model_at(base: ModelParams, backlash: Backlash, name: str, value: float) -> 
     _check_parameter(name, backlash)
     if name == "a1":
         return base, dataclasses.replace(backlash, a1=float(value))
+    if name == "contact_ratio":
+        s = _rectangular(base)
+        return base.replace(stiffness=Stiffness.rectangular(float(value), s.ratio, s.phase)), backlash
     return base.replace(**{name: float(value)}), backlash
 
 
@@ -592,6 +606,8 @@ def check_values(base: ModelParams, backlash: Backlash, name: str, values: np.nd
 def parameter_value(base: ModelParams, backlash: Backlash, name: str) -> float:
     """The current value of the parameter ``name``."""
     _check_parameter(name, backlash)
+    if name == "contact_ratio":
+        return _rectangular(base).contact_ratio
     return float(backlash.a1 if name == "a1" else getattr(base, name))
 
 

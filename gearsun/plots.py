@@ -21,6 +21,7 @@ PARAMETER_LABEL = {
     "f_av": r"$F_{av}$",
     "h": "$h$",
     "alpha": r"$\alpha$",
+    "contact_ratio": r"$\varepsilon_\alpha$",
     "a1": "$a_1$",
 }
 DEADZONE_COLOR = "#c0392b"  # red, as in the paper's time histories

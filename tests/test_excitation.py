@@ -149,10 +149,13 @@ def test_a_map_and_a_saved_trajectory_carry_the_profiles(tmp_path):
     assert Trajectory.load(tmp_path / "t.npz").params == REAL
 
 
-def test_a_periodic_orbit_and_its_monodromy_with_higher_harmonics():
+@pytest.mark.parametrize("kind", ["harmonics", "rectangular"])
+def test_a_periodic_orbit_and_its_monodromy_with_higher_harmonics(kind):
     from gearsun import continuation, periodic_orbit
 
     p = REAL.replace(omega=0.5)
+    if kind == "rectangular":  # the monodromy through the closed-form pieces and their switches
+        p = p.replace(stiffness=RECT)
     orb = periodic_orbit(p, DZ)
     # det M = exp(-2 h T) for any k(t): the flow's volume contraction
     assert np.linalg.det(orb.monodromy) == pytest.approx(math.exp(-2 * p.h * p.period), rel=1e-6)
@@ -165,8 +168,8 @@ def test_a_periodic_orbit_and_its_monodromy_with_higher_harmonics():
         cols.append((hi - lo) / (2 * eps))
     np.testing.assert_allclose(orb.monodromy, np.array(cols).T, atol=1e-5)
     # a branch in omega keeps the profiles at every point
-    b = continuation(DZ, bounds=(0.5, 0.52), start=0.5, base=REAL)
-    assert b.base.replace(omega=REAL.omega) == REAL and len(b) > 2
+    b = continuation(DZ, bounds=(0.5, 0.52), start=0.5, base=p)
+    assert b.base.replace(omega=REAL.omega) == p.replace(omega=REAL.omega) and len(b) > 2
     assert b.values[0] == 0.5
     np.testing.assert_allclose(b.states[0], orb.state, atol=1e-7)
     # and its points are orbits of the model with them: det M = exp(-2 h T) at each
@@ -357,3 +360,36 @@ def test_every_sweep_carries_the_profiles():
     assert h.base.stiffness == RECT
     b = basins(p, DZ, x0=[-1.0, 1.5], v0=[0.0], transient=50, record=16, progress=False, workers=1)
     assert b.params == p and len(b.attractors) >= 1
+
+
+def test_the_contact_ratio_as_an_axis():
+    from gearsun import bifurcation
+
+    p = PAPER.replace(stiffness=RECT)
+    m = lyapunov_map(
+        DZ,
+        omega=[0.5, 1.3],
+        f_e=[1.3, 1.7],
+        axes=("omega", "contact_ratio"),
+        base=p,
+        transient=50,
+        average=50,
+        progress=False,
+    )
+    for i, cr in enumerate((1.3, 1.7)):
+        for j, w in enumerate((0.5, 1.3)):
+            q = p.replace(omega=w, stiffness=Stiffness.rectangular(cr, RECT.ratio, RECT.phase))
+            assert m.values[i, j] == lyapunov(q, DZ, transient=50, average=50).value
+    d = bifurcation(
+        DZ,
+        parameter="contact_ratio",
+        values=[1.2, 1.8],
+        base=p,
+        transient=50,
+        record=10,
+        progress=False,
+        workers=1,
+    )
+    assert d.values.tolist() == [1.2, 1.8]
+    with pytest.raises(InputError, match="rectangular stiffness"):
+        lyapunov_map(DZ, omega=[0.5], f_e=[1.5], axes=("omega", "contact_ratio"), progress=False)
