@@ -158,6 +158,9 @@ class GearPair:
     #: in place of c1 (TOML: [stiffness] shape = "rectangular").
     rectangular_stiffness: bool = False
     stiffness_phase: float = 0.0  #: rad, where the two-pair part begins (rectangular)
+    #: The mesh stiffness as a one-period table of (phase in rad, stiffness in
+    #: N/m), taken relative to its mean (TOML: [stiffness] phases, values).
+    stiffness_table: tuple[tuple[float, float], ...] = ()
     #: The mesh stiffness's harmonics j = 1, 2, ... as (c_j in N/m, phase in rad):
     #: k = c0 + sum_j c_j cos(j omega t + phase_j), in place of c1 (TOML: [stiffness]).
     stiffness_harmonics: tuple[tuple[float, float], ...] = ()
@@ -170,6 +173,12 @@ class GearPair:
             value = getattr(self, f.name)
             if f.name in ("stiffness_harmonics", "error_harmonics"):
                 object.__setattr__(self, f.name, harmonic_list(f.name, value) if value else ())
+            elif f.name == "stiffness_table":
+                # checked as the Stiffness it becomes (whose samples may drop a closing one)
+                samples = tuple(map(tuple, np.asarray(value, dtype=float).tolist())) if len(value) else ()
+                if samples:
+                    Stiffness(kind="table", samples=samples)
+                object.__setattr__(self, f.name, samples)
             elif f.name == "rectangular_stiffness":
                 if not isinstance(value, bool):
                     raise InputError(f"rectangular_stiffness must be true or false, got {value!r}")
@@ -310,12 +319,14 @@ class GearPair:
         value 1.05; :attr:`omega_operating` is the rated-speed value.
         """
         stiffness = error = None
-        if self.stiffness_harmonics and self.rectangular_stiffness:
-            raise InputError("a gear's stiffness is either harmonics or rectangular, not both")
+        if sum(map(bool, (self.stiffness_harmonics, self.rectangular_stiffness, self.stiffness_table))) > 1:
+            raise InputError("a gear's stiffness is one of harmonics, rectangular or a table")
         if self.stiffness_harmonics:
             stiffness = Stiffness.harmonics([(c / self.c0, phi) for c, phi in self.stiffness_harmonics])
         if self.rectangular_stiffness:
             stiffness = self.iso_stiffness()
+        if self.stiffness_table:
+            stiffness = Stiffness(kind="table", samples=self.stiffness_table)
         if self.error_harmonics:
             error = TransmissionError.harmonics([(e / self.L_Z, phi) for e, phi in self.error_harmonics])
         return ModelParams(
@@ -369,7 +380,7 @@ class GearPair:
     def to_dict(self) -> dict[str, Any]:
         """The fields as a plain dict (the profiles only when set)."""
         d = dataclasses.asdict(self)
-        for name in ("stiffness_harmonics", "error_harmonics"):
+        for name in ("stiffness_harmonics", "error_harmonics", "stiffness_table"):
             if d[name]:
                 d[name] = [list(h) for h in d[name]]
             else:
@@ -380,7 +391,13 @@ class GearPair:
 
 
 #: The GearPair fields that the gear file's [stiffness] and [transmission_error] tables fill.
-_PROFILE_FIELDS = {"stiffness_harmonics", "error_harmonics", "rectangular_stiffness", "stiffness_phase"}
+_PROFILE_FIELDS = {
+    "stiffness_harmonics",
+    "error_harmonics",
+    "rectangular_stiffness",
+    "stiffness_phase",
+    "stiffness_table",
+}
 
 
 def _profile_tables(data: dict[str, Any], path: Path) -> dict[str, Any]:
@@ -402,10 +419,16 @@ def _profile_tables(data: dict[str, Any], path: Path) -> dict[str, Any]:
     elif isinstance(st, dict) and st.get("shape") == "rectangular" and set(st) <= {"shape", "phase"}:
         out["rectangular_stiffness"] = True
         out["stiffness_phase"] = st.get("phase", 0.0)
+    elif isinstance(st, dict) and set(st) == {"phases", "values"}:
+        ph, vals = st["phases"], st["values"]
+        if not isinstance(ph, list) or not isinstance(vals, list) or len(ph) != len(vals):
+            raise InputError(f"[stiffness] in {path}: phases and values are two lists of one length")
+        out["stiffness_table"] = list(zip(ph, vals, strict=True))
     else:
         raise InputError(
             f'[stiffness] in {path} holds harmonics = [[c_j, phase], ...], or shape = "rectangular" '
-            f"(ISO 6336-1 from the geometry) with an optional phase; got {st!r}"
+            f"(ISO 6336-1 from the geometry) with an optional phase, or a table phases = [...], "
+            f"values = [...]; got {st!r}"
         )
     return out
 

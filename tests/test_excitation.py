@@ -393,3 +393,17 @@ def test_the_contact_ratio_as_an_axis():
     assert d.values.tolist() == [1.2, 1.8]
     with pytest.raises(InputError, match="rectangular stiffness"):
         lyapunov_map(DZ, omega=[0.5], f_e=[1.5], axes=("omega", "contact_ratio"), progress=False)
+
+
+def test_a_gear_file_with_a_stiffness_table(tmp_path):
+    theta = np.linspace(0.0, 2 * math.pi, 9, endpoint=False)
+    values = 5.03e8 * (1 + 0.065 * np.cos(theta))
+    f = tmp_path / "g.toml"
+    f.write_text(f"[stiffness]\nphases = {theta.tolist()}\nvalues = {values.tolist()}\n")
+    p = GearPair.from_toml(f).dimensionless()
+    assert p.stiffness.kind == "table" and p.alpha == 0.0
+    np.testing.assert_allclose(p.stiffness.terms[0], (0.065, 0.0), atol=1e-12)
+    assert GearPair(**GearPair.from_toml(f).to_dict()) == GearPair.from_toml(f)
+    f.write_text("[stiffness]\nphases = [0.0, 1.0, 2.0]\nvalues = [1.0, -1.0, 1.0]\n")
+    with pytest.raises(InputError, match="positive"):
+        GearPair.from_toml(f)
