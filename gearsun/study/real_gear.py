@@ -66,6 +66,7 @@ def real_gear_study(
                 "accuracy": r["map"]["accuracy"],
                 "decided_accuracy": r["map"]["decided_accuracy"],
                 "kappa": r["agreement"]["kappa"],
+                "kappa_ci": list(r["agreement"]["kappa_ci"]),
                 "iou": r["map"]["iou"],
                 "correlation": r["map"]["correlation"],
                 "zones_map": r["zones_map"],
@@ -93,6 +94,23 @@ def _zones(z: list[tuple[float, float]]) -> str:
     return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
 
 
+def _kappa(m: dict[str, Any]) -> str:
+    lo, hi = m["kappa_ci"]
+    return f"{_num(m['kappa'])} ({_num(lo)}, {_num(hi)})"
+
+
+def _verdict(harmonic: dict[str, Any], rectangular: dict[str, Any]) -> str:
+    """Whether a model errs more under the rectangular stiffness: by kappa,
+    and only where the two 90 % intervals do not overlap."""
+    (lo_h, hi_h), (lo_r, hi_r) = harmonic["kappa_ci"], rectangular["kappa_ci"]
+    pair = f"kappa {_kappa(harmonic)} harmonic, {_kappa(rectangular)} rectangular"
+    if hi_r < lo_h:
+        return f"errs more under the rectangular stiffness ({pair})"
+    if lo_r > hi_h:
+        return f"errs less under the rectangular stiffness ({pair})"
+    return f"errs about as much under either (the intervals overlap: {pair})"
+
+
 def real_gear_section(d: dict[str, Any]) -> list[str]:
     """The report's section on the rectangular stiffness."""
     s = d["stiffness"]
@@ -111,8 +129,8 @@ def real_gear_section(d: dict[str, Any]) -> list[str]:
         "Both stiffnesses on the same grids, each model against the exact dead zone under the same stiffness "
         "(the study's metrics; kappa is the agreement beyond chance):",
         "",
-        "| model | stiffness | map accuracy: all / decided | kappa | chaotic IoU | corr. of lambda | "
-        "zones at F_e = 0.1 (map) | extrema distance | NPSI agreement |",
+        "| model | stiffness | map accuracy: all / decided | kappa (90 % CI) | chaotic IoU | "
+        "corr. of lambda | zones at F_e = 0.1 (map) | extrema distance | NPSI agreement |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for name in h["models"]:
@@ -120,23 +138,25 @@ def real_gear_section(d: dict[str, Any]) -> list[str]:
             m = c["models"][name]
             lines.append(
                 f"| {name} | {case} | {_pct(m['accuracy'])} / {_pct(m['decided_accuracy'])} | "
-                f"{_num(m['kappa'])} | {_num(m['iou'])} | {_num(m['correlation'])} | "
+                f"{_kappa(m)} | {_num(m['iou'])} | {_num(m['correlation'])} | "
                 f"{_zones(m['zones_map'])} | {_num(m['extrema_distance'])} | {_pct(m['npsi_agreement'])} |"
             )
-    verdicts = []
-    for name in h["models"]:
-        a, b = h["models"][name]["decided_accuracy"], r["models"][name]["decided_accuracy"]
-        if np.isfinite(a) and np.isfinite(b):
-            word = "less" if b > a else ("more" if b < a else "as much")
-            verdicts.append(
-                f"{name} errs {word} under the rectangular stiffness ({_pct(a)} -> {_pct(b)} decided)"
-            )
+    verdicts = [f"{name} {_verdict(h['models'][name], r['models'][name])}" for name in h["models"]]
     lines += [
         "",
         f"The dead zone's chaotic share of the map: {_pct(h['chaotic_share'])} (harmonic), "
         f"{_pct(r['chaotic_share'])} (rectangular); its chaotic zones along F_e = 0.1: "
         f"{_zones(h['deadzone_zones'])} (harmonic), {_zones(r['deadzone_zones'])} (rectangular). "
         + ("; ".join(verdicts) + "." if verdicts else ""),
+        "",
+        "Along the bifurcation diagram over omega (F_e = 0.1), harmonic -> rectangular: "
+        + "; ".join(
+            f"{name}: extrema distance {_num(h['models'][name]['extrema_distance'])} -> "
+            f"{_num(r['models'][name]['extrema_distance'])}, NPSI agreement "
+            f"{_pct(h['models'][name]['npsi_agreement'])} -> {_pct(r['models'][name]['npsi_agreement'])}"
+            for name in h["models"]
+        )
+        + ".",
         "",
     ]
     return lines
