@@ -251,8 +251,5 @@ void gs_contact_segment(gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg,
     coefficients(c, 0);
     seg->eval = contact_eval;
     seg->data = c;
-    seg->n_levels = 1;
-    seg->level[0] = c->r;
-    seg->next_region[0] = 0;
-    seg->out_sign[0] = tr->region > 0 ? -1 : 1;
+    gs_contact_levels(seg, c->r);
 }

@@ -325,10 +325,7 @@ static void piece_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment
     }
     seg->eval = piece_eval;
     seg->data = q;
-    seg->n_levels = 1;
-    seg->level[0] = q->r;
-    seg->next_region[0] = 0;
-    seg->out_sign[0] = tr->region > 0 ? -1 : 1;
+    gs_contact_levels(seg, q->r);
 }
 
 static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, flight_t *f)

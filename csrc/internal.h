@@ -121,6 +121,16 @@ typedef struct gs_segment {
     int out_sign[2];     /* sign of v leaving through each level */
 } gs_segment_t;
 
+/* A contact segment on flank r (+1 or -1): it ends where x comes back to r,
+ * into the free flight. */
+static inline void gs_contact_levels(gs_segment_t *seg, double r)
+{
+    seg->n_levels = 1;
+    seg->level[0] = r;
+    seg->next_region[0] = 0;
+    seg->out_sign[0] = r > 0.0 ? -1 : 1;
+}
+
 /* Event callback: invoked at every located extremum of x in [record_from, ...). */
 typedef struct {
     double record_from;
