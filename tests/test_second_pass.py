@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearsun import Backlash, InputError, ModelParams, lyapunov_map
+from gearsun import Backlash, GearPair, InputError, ModelParams, lyapunov_map
 from gearsun.cli import main
 from gearsun.coexistence.attractors import basins, multistability
 from gearsun.maps import LyapunovMap
@@ -30,7 +30,10 @@ GRIDS = {
     "h": "0.05:0.09:2",
     "alpha": "0.05:0.1:2",
     "a1": "60:100:2",
+    "contact_ratio": "1.4:1.7:2",
 }
+#: The paper's gear under its rectangular stiffness, whose contact ratio is a parameter.
+RECTANGULAR = Path(__file__).resolve().parent.parent / "examples" / "gear-rectangular.toml"
 SHORT = ["--transient", "20", "--average", "20", "--quiet", "--workers", "1"]
 
 
@@ -53,6 +56,14 @@ def test_cli_map_equals_the_api_for_every_axis_pair(axes, tmp_path, capsys):
     out = tmp_path / "m.npz"
     args = ["map", "--model", "log", "--a1", "60", "--axes", ",".join(axes)]
     args += ["--x", GRIDS[axes[0]], "--y", GRIDS[axes[1]], *SHORT, "--out", str(out)]
+    gear = GearPair.paper()
+    if "contact_ratio" in axes:
+        args += ["--toml", str(RECTANGULAR)]
+        gear = GearPair.from_toml(RECTANGULAR)
+        if "alpha" in axes:  # alpha is the harmonic stiffness's: beside a profile it is refused
+            assert main(args) == 2
+            assert "alpha" in capsys.readouterr().err
+            return
     assert main(args) == 0
     cli = LyapunovMap.load(out)
     grid = {k: np.linspace(*map(float, v.split(":")[:2]), 2) for k, v in GRIDS.items()}
@@ -60,6 +71,7 @@ def test_cli_map_equals_the_api_for_every_axis_pair(axes, tmp_path, capsys):
         Backlash.log(60.0),
         grid[axes[0]],
         grid[axes[1]],
+        base=gear.dimensionless(),
         axes=axes,
         transient=20,
         average=20,
@@ -69,7 +81,7 @@ def test_cli_map_equals_the_api_for_every_axis_pair(axes, tmp_path, capsys):
     # the base is the paper's gear (F_e = 0.1, omega = 1.05), not F_e = 0, omega = 1
     for name in ("f_e", "omega", "h", "alpha", "f_av"):
         if name not in axes:
-            assert getattr(cli.base, name) == getattr(ModelParams.paper(), name)
+            assert getattr(cli.base, name) == getattr(gear.dimensionless(), name)
     np.testing.assert_array_equal(cli.values, api.values)
 
 
