@@ -4,6 +4,7 @@ the general path, the exact dead zone and a smooth model against scipy's
 DOP853 with events, and the profiles carried through every saved result."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,6 +33,7 @@ REAL = PAPER.replace(
 
 
 INTEGRATED = {"free_flight": False, "contact_basis": False}
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def _as_profiles(p):
@@ -206,7 +208,7 @@ def test_a_gear_file_with_profile_tables(tmp_path, capsys):
     bad.write_text("[stiffness]\nshape = 'triangular'\n")
     assert main(["params", "--toml", str(bad)]) == 2
     # the paper's gear file is unchanged
-    assert GearPair.from_toml("examples/gear.toml") == GearPair.paper()
+    assert GearPair.from_toml(EXAMPLES / "gear.toml") == GearPair.paper()
 
 
 RECT = Stiffness.rectangular(1.6, 1.8, phase=0.3)
