@@ -220,7 +220,7 @@ class Comparison:
                 f"{_num(m.get('rms'))} | " + " | ".join(cells) + " |"
             )
         for r in self.rows:
-            z = ", ".join(f"({a:.3g}, {b:.3g})" for a, b in r["zones_map"]) or "none"
+            z = zones_text(r["zones_map"])
             ce_s = " / ".join(_dim_error(r, k) for k in ("1.05", "1.4"))
             st = r.get("separation_periods", {})
             st_s = " / ".join(_fmt_time(st.get(k)) for k in ("chaotic", "periodic"))
@@ -262,6 +262,11 @@ def _ci(agreement: dict[str, Any], key: str) -> str:
         return "-"
     lo, hi = agreement[f"{key}_ci"]
     return f"{agreement[key]:.3f} ({lo:.3f}, {hi:.3f})"
+
+
+def zones_text(z: list[Any]) -> str:
+    """Chaotic omega intervals as "(a, b), (c, d)", or "none"."""
+    return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
 
 
 def _pct(v: Any) -> str:

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from gearsun.params import Backlash, GearPair, ModelParams
-from gearsun.study.compare import compare
+from gearsun.study.compare import compare, zones_text
 
 #: The models compared with the dead zone.
 MODELS = (Backlash.log(60.0), Backlash.log(685.0))
@@ -90,10 +90,6 @@ def _num(v: float) -> str:
     return "-" if v is None or not np.isfinite(v) else f"{v:.3g}"
 
 
-def _zones(z: list[tuple[float, float]]) -> str:
-    return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
-
-
 def _kappa(m: dict[str, Any]) -> str:
     lo, hi = m["kappa_ci"]
     return f"{_num(m['kappa'])} ({_num(lo)}, {_num(hi)})"
@@ -138,15 +134,15 @@ def real_gear_section(d: dict[str, Any]) -> list[str]:
             m = c["models"][name]
             lines.append(
                 f"| {name} | {case} | {_pct(m['accuracy'])} / {_pct(m['decided_accuracy'])} | "
-                f"{_kappa(m)} | {_num(m['iou'])} | {_num(m['correlation'])} | "
-                f"{_zones(m['zones_map'])} | {_num(m['extrema_distance'])} | {_pct(m['npsi_agreement'])} |"
+                f"{_kappa(m)} | {_num(m['iou'])} | {_num(m['correlation'])} | {zones_text(m['zones_map'])} | "
+                f"{_num(m['extrema_distance'])} | {_pct(m['npsi_agreement'])} |"
             )
     verdicts = [f"{name} {_verdict(h['models'][name], r['models'][name])}" for name in h["models"]]
     lines += [
         "",
         f"The dead zone's chaotic share of the map: {_pct(h['chaotic_share'])} (harmonic), "
         f"{_pct(r['chaotic_share'])} (rectangular); its chaotic zones along F_e = 0.1: "
-        f"{_zones(h['deadzone_zones'])} (harmonic), {_zones(r['deadzone_zones'])} (rectangular). "
+        f"{zones_text(h['deadzone_zones'])} (harmonic), {zones_text(r['deadzone_zones'])} (rectangular). "
         + ("; ".join(verdicts) + "." if verdicts else ""),
         "",
         "Along the bifurcation diagram over omega (F_e = 0.1), harmonic -> rectangular: "

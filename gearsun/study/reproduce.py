@@ -29,7 +29,7 @@ from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study import figures as paper_figures
 from gearsun.study.attractor_compare import attractor_comparison, attractor_table
 from gearsun.study.causes import mathieu_block, npsi_windows, separation_vs_tolerance, zone_end_tests
-from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare
+from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare, zones_text
 from gearsun.study.curve_study import curve_shift, explain_map
 from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import (
@@ -137,10 +137,6 @@ def _fmt(v: Any, digits: int = 4) -> str:
     if isinstance(v, float):
         return f"{v:.{digits}g}"
     return str(v)
-
-
-def _zones(z: list[Any]) -> str:
-    return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
 
 
 class _Steps:
@@ -848,10 +844,10 @@ def _report(
         "",
         "| quantity | gearsun | paper |",
         "|---|---|---|",
-        f"| chaotic zones at F_e = 0.1, dead zone, from the map | {_zones(dz['zones_map'])} | "
-        f"{_zones(PAPER_ZONES['map'])} |",
+        f"| chaotic zones at F_e = 0.1, dead zone, from the map | {zones_text(dz['zones_map'])} | "
+        f"{zones_text(PAPER_ZONES['map'])} |",
         f"| same, from the bifurcation diagram (NPSI > {cmp.settings['npsi_chaos']}) | "
-        f"{_zones(dz['zones_bifurcation'])} | {_zones(PAPER_ZONES['bifurcation'])} |",
+        f"{zones_text(dz['zones_bifurcation'])} | {zones_text(PAPER_ZONES['bifurcation'])} |",
         "",
         "Where the zones differ, probed with the dead zone at F_e = 0.1 from zero initial conditions and "
         "from "
@@ -1325,7 +1321,8 @@ def _zone_cause(dz: dict[str, Any], up_zero: str, up_other: str, third_zero: str
     """The chaotic-zone sentence, worded by what the probes found."""
     text = (
         f"- **Chaotic zones**: our dead zone's last zone on the map's row F_e = 0.1 is "
-        f"{_zones(dz['zones_map'][-1:])}, the paper's ends at 1.6-1.645. Over 1.50-1.66 it is chaotic from "
+        f"{zones_text(dz['zones_map'][-1:])}, the paper's ends at 1.6-1.645. "
+        "Over 1.50-1.66 it is chaotic from "
         f"zero initial conditions at {up_zero}"
     )
     if up_other != "none":
