@@ -212,12 +212,12 @@ class Comparison:
         floor = self.settings.get("noise_floor")
         if floor:
             m, ag = floor["map"], floor["agreement"]
-            acc = f"{_pct(m.get('accuracy'))} / {_pct(m.get('decided_accuracy'))} ({_pct(m.get('marginal'))})"
+            acc = f"{pct(m.get('accuracy'))} / {pct(m.get('decided_accuracy'))} ({pct(m.get('marginal'))})"
             cells = ["-"] * (head.count("|") - 8)
             lines.append(
                 f"| {self.reference}, recomputed by eq. (11): the noise floor | {acc} | {_ci(ag, 'kappa')} | "
-                f"{_ci(ag, 'mcc')} | {_num(m.get('iou'))} | {_num(m.get('correlation'))} | "
-                f"{_num(m.get('rms'))} | " + " | ".join(cells) + " |"
+                f"{_ci(ag, 'mcc')} | {num(m.get('iou'))} | {num(m.get('correlation'))} | "
+                f"{num(m.get('rms'))} | " + " | ".join(cells) + " |"
             )
         for r in self.rows:
             z = zones_text(r["zones_map"])
@@ -226,19 +226,19 @@ class Comparison:
             st_s = " / ".join(_fmt_time(st.get(k)) for k in ("chaotic", "periodic"))
             paper = PAPER_SECONDS.get(r["family"])
             m = r["map"]
-            acc = f"{_pct(m.get('accuracy'))} / {_pct(m.get('decided_accuracy'))} ({_pct(m.get('marginal'))})"
+            acc = f"{pct(m.get('accuracy'))} / {pct(m.get('decided_accuracy'))} ({pct(m.get('marginal'))})"
             ag = r.get("agreement", {})
             lines.append(
-                f"| {r['model']} | {acc} | {_ci(ag, 'kappa')} | {_ci(ag, 'mcc')} | {_num(m.get('iou'))} | "
-                f"{_num(m.get('correlation'))} | {_num(m.get('rms'))} | {z} | "
-                f"{_num(r.get('extrema_distance'))} | {_pct(r.get('npsi_agreement'))} | {ce_s} | {st_s} | "
+                f"| {r['model']} | {acc} | {_ci(ag, 'kappa')} | {_ci(ag, 'mcc')} | {num(m.get('iou'))} | "
+                f"{num(m.get('correlation'))} | {num(m.get('rms'))} | {z} | "
+                f"{num(r.get('extrema_distance'))} | {pct(r.get('npsi_agreement'))} | {ce_s} | {st_s} | "
                 f"{r['cpu_seconds']:.1f} ({'-' if paper is None else f'{paper:,.0f}'}) |"
             )
         chance = next((r["agreement"]["chance_accuracy"] for r in self.rows if "agreement" in r), None)
         if chance is not None:
             lines += [
                 "",
-                f"Chance: a map that calls every point what most of the reference is scores {_pct(chance)} "
+                f"Chance: a map that calls every point what most of the reference is scores {pct(chance)} "
                 "accuracy; kappa and MCC are 0 for it and 1 for a perfect map.",
             ]
         lines += ["", TABLE_MARKS]
@@ -253,8 +253,9 @@ class Comparison:
         return {"reference": self.reference, "rows": self.rows, "settings": self.settings}
 
 
-def _num(v: Any) -> str:
-    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3f}"
+def num(v: Any, spec: str = ".3f") -> str:
+    """A number of a report's table formatted by ``spec``, "-" when unknown (None or NaN)."""
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:{spec}}"
 
 
 def _ci(agreement: dict[str, Any], key: str) -> str:
@@ -269,14 +270,15 @@ def zones_text(z: list[Any]) -> str:
     return ", ".join(f"({a:.3g}, {b:.3g})" for a, b in z) or "none"
 
 
-def _pct(v: Any) -> str:
+def pct(v: Any) -> str:
+    """A fraction of a report's table as a percentage, "-" when unknown (None or NaN)."""
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{100 * v:.1f} %"
 
 
 def _dim_error(row: dict[str, Any], key: str) -> str:
     c = row.get("corrdim", {}).get(key)
     if c is None:
-        return _pct(row.get("corrdim_error", {}).get(key))
+        return pct(row.get("corrdim_error", {}).get(key))
     star = "*" if c["significant"] else ""
     return f"{100 * abs(c['relative']):.2f} ± {100 * c['relative_sigma']:.2f} %{star}"
 

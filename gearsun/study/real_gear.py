@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from gearsun.params import Backlash, GearPair, ModelParams
-from gearsun.study.compare import compare, zones_text
+from gearsun.study.compare import compare, num, pct, zones_text
 
 #: The models compared with the dead zone.
 MODELS = (Backlash.log(60.0), Backlash.log(685.0))
@@ -82,12 +82,8 @@ def real_gear_study(
     return out
 
 
-def _pct(v: float) -> str:
-    return "-" if v is None or not np.isfinite(v) else f"{100 * v:.1f} %"
-
-
 def _num(v: float) -> str:
-    return "-" if v is None or not np.isfinite(v) else f"{v:.3g}"
+    return num(v, ".3g")
 
 
 def _kappa(m: dict[str, Any]) -> str:
@@ -133,15 +129,15 @@ def real_gear_section(d: dict[str, Any]) -> list[str]:
         for case, c in (("harmonic", h), ("rectangular", r)):
             m = c["models"][name]
             lines.append(
-                f"| {name} | {case} | {_pct(m['accuracy'])} / {_pct(m['decided_accuracy'])} | "
+                f"| {name} | {case} | {pct(m['accuracy'])} / {pct(m['decided_accuracy'])} | "
                 f"{_kappa(m)} | {_num(m['iou'])} | {_num(m['correlation'])} | {zones_text(m['zones_map'])} | "
-                f"{_num(m['extrema_distance'])} | {_pct(m['npsi_agreement'])} |"
+                f"{_num(m['extrema_distance'])} | {pct(m['npsi_agreement'])} |"
             )
     verdicts = [f"{name} {_verdict(h['models'][name], r['models'][name])}" for name in h["models"]]
     lines += [
         "",
-        f"The dead zone's chaotic share of the map: {_pct(h['chaotic_share'])} (harmonic), "
-        f"{_pct(r['chaotic_share'])} (rectangular); its chaotic zones along F_e = 0.1: "
+        f"The dead zone's chaotic share of the map: {pct(h['chaotic_share'])} (harmonic), "
+        f"{pct(r['chaotic_share'])} (rectangular); its chaotic zones along F_e = 0.1: "
         f"{zones_text(h['deadzone_zones'])} (harmonic), {zones_text(r['deadzone_zones'])} (rectangular). "
         + ("; ".join(verdicts) + "." if verdicts else ""),
         "",
@@ -149,7 +145,7 @@ def real_gear_section(d: dict[str, Any]) -> list[str]:
         + "; ".join(
             f"{name}: extrema distance {_num(h['models'][name]['extrema_distance'])} -> "
             f"{_num(r['models'][name]['extrema_distance'])}, NPSI agreement "
-            f"{_pct(h['models'][name]['npsi_agreement'])} -> {_pct(r['models'][name]['npsi_agreement'])}"
+            f"{pct(h['models'][name]['npsi_agreement'])} -> {pct(r['models'][name]['npsi_agreement'])}"
             for name in h["models"]
         )
         + ".",
