@@ -131,7 +131,7 @@ def _set_profiles(c: Any, p: ModelParams) -> None:
     if s is not None and s.width > 0.0:  # rectangular (with an integral contact ratio: k = 1)
         c.rect, c.rect_high, c.rect_low, c.rect_phase, c.rect_width = 1, s.high, s.low, s.phase, s.width
     for prefix, profile in (("stiffness", p.stiffness), ("error", p.error)):
-        terms = () if profile is None else profile.terms
+        terms = () if profile is None else profile.series
         setattr(c, f"n_{prefix}", len(terms))
         amp, phase = getattr(c, f"{prefix}_amp"), getattr(c, f"{prefix}_phase")
         for j, (a, phi) in enumerate(terms):

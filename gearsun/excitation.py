@@ -18,6 +18,7 @@ is a stop the integrator restarts from.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -87,7 +88,10 @@ class Stiffness:
       harmonics, at most 32, otherwise), relative to its mean; the series is
       what is integrated (``terms``).
 
-    Positive at every phase (checked).
+    ``scale`` multiplies any shape's variation about its mean of 1,
+    k = 1 + scale (k_shape - 1): 1 is the shape as given, 0 a constant
+    stiffness (a parameter of maps, diagrams and continuation as
+    ``stiffness_scale``). Positive at every phase (checked).
 
     Examples
     --------
@@ -97,6 +101,8 @@ class Stiffness:
     >>> r = Stiffness.rectangular(1.6, 1.8)
     >>> round(r.high, 6), round(r.low, 6), round(0.6 * r.high + 0.4 * r.low, 12)
     (1.216216, 0.675676, 1.0)
+    >>> round(dataclasses.replace(r, scale=0.5).high, 6)
+    1.108108
     """
 
     terms: tuple[tuple[float, float], ...] = ()
@@ -105,11 +111,13 @@ class Stiffness:
     ratio: float = 1.0
     phase: float = 0.0
     samples: tuple[tuple[float, float], ...] = ()
+    scale: float = 1.0
 
     def __post_init__(self) -> None:
         if self.kind not in _STIFFNESS_KINDS:
             kinds = ", ".join(_STIFFNESS_KINDS)
             raise InputError(f"stiffness kind must be one of {kinds}, got {self.kind!r}")
+        object.__setattr__(self, "scale", _validate.real("the stiffness's scale", self.scale))
         if self.kind == "rectangular":
             cr = _validate.real("contact_ratio", self.contact_ratio)
             if not 1.0 <= cr < 3.0:
@@ -118,14 +126,19 @@ class Stiffness:
             object.__setattr__(self, "contact_ratio", cr)
             object.__setattr__(self, "ratio", ratio)
             object.__setattr__(self, "phase", _validate.real("phase", self.phase))
+            if not min(self.low, self.high) > 0.0:
+                lowest = min(self.low, self.high)
+                raise InputError(
+                    f"the mesh stiffness must be positive at every phase; its least is {lowest:.6g}"
+                )
             return
         if self.kind == "table":
             samples = _table_samples(self.samples)
             object.__setattr__(self, "samples", samples)
             object.__setattr__(self, "terms", _fourier_terms(samples))
         object.__setattr__(self, "terms", harmonic_list("stiffness", self.terms))
-        if self.kind == "harmonic" and (len(self.terms) != 1 or self.terms[0][1] != 0.0):
-            raise InputError("a 'harmonic' stiffness has one harmonic of phase 0 (its alpha)")
+        if self.kind == "harmonic" and (len(self.terms) != 1 or self.terms[0][1] != 0.0 or self.scale != 1.0):
+            raise InputError("a 'harmonic' stiffness has one harmonic of phase 0 (its alpha), unscaled")
         theta = np.linspace(0.0, 2.0 * math.pi, _CHECK_SAMPLES * len(self.terms), endpoint=False)
         lowest = float(np.min(self.at(theta)))
         if not lowest > 0.0:
@@ -139,7 +152,7 @@ class Stiffness:
     @classmethod
     def harmonics(cls, harmonics: Any) -> Stiffness:
         """1 + sum_j a_j cos(j omega t + phi_j) from [(a_1, phi_1), (a_2, phi_2), ...]."""
-        return cls(harmonic_list("stiffness", harmonics))
+        return cls(harmonics)  # checked by __post_init__
 
     @classmethod
     def rectangular(cls, contact_ratio: float, ratio: float, phase: float = 0.0) -> Stiffness:
@@ -170,22 +183,33 @@ class Stiffness:
         return 2.0 * math.pi * (self.contact_ratio - math.floor(self.contact_ratio))
 
     @property
+    def series(self) -> tuple[tuple[float, float], ...]:
+        """The harmonics (a_j, phi_j) of k = 1 + sum_j a_j cos(j theta + phi_j)
+        with the scale applied (none for a rectangular wave)."""
+        return tuple((self.scale * a, phi) for a, phi in self.terms)
+
+    def _scaled(self, k: float) -> float:
+        # the shape's value itself at scale 1, bit for bit
+        return k if self.scale == 1.0 else 1.0 + self.scale * (k - 1.0)
+
+    @property
     def low(self) -> float:
         """A rectangular wave's stiffness outside its high part (a mean of 1 over a period)."""
         f = self.width / (2.0 * math.pi)
-        return 1.0 / ((1.0 - f) + self.ratio * f)
+        return self._scaled(1.0 / ((1.0 - f) + self.ratio * f))
 
     @property
     def high(self) -> float:
         """A rectangular wave's stiffness in its high part."""
-        return self.ratio * self.low
+        f = self.width / (2.0 * math.pi)
+        return self._scaled(self.ratio * (1.0 / ((1.0 - f) + self.ratio * f)))
 
     def at(self, theta: np.ndarray) -> np.ndarray:
         """k at the mesh phases theta = omega t."""
         theta = np.asarray(theta, dtype=float)
         if self.kind == "rectangular":
             return np.where(np.mod(theta - self.phase, 2.0 * math.pi) < self.width, self.high, self.low)
-        return 1.0 + _series(self.terms, theta)
+        return 1.0 + _series(self.series, theta)
 
     def switch_times(self, omega: float, t0: float, t1: float) -> np.ndarray:
         """The times in (t0, t1) where a rectangular wave switches (none for harmonics)."""
@@ -200,17 +224,21 @@ class Stiffness:
         return t[(t > t0) & (t < t1)]
 
     def to_dict(self) -> dict[str, Any]:
-        """A plain dict (JSON), read back by :meth:`from_dict`."""
+        """A plain dict (JSON), read back by :meth:`from_dict`; the scale only
+        where it is not 1 (so a profile's saved form and fingerprint stay
+        those of the shape alone)."""
+        scale = {} if self.scale == 1.0 else {"scale": self.scale}
         if self.kind == "rectangular":
             shape = {"contact_ratio": self.contact_ratio, "ratio": self.ratio, "phase": self.phase}
-            return {"kind": self.kind, **shape}
+            return {"kind": self.kind, **shape, **scale}
         if self.kind == "table":
             return {
                 "kind": self.kind,
                 "phases": [p for p, _ in self.samples],
                 "values": [v for _, v in self.samples],
+                **scale,
             }
-        return {"kind": self.kind, "harmonics": [list(h) for h in self.terms]}
+        return {"kind": self.kind, "harmonics": [list(h) for h in self.terms], **scale}
 
     @classmethod
     def from_dict(cls, d: Any) -> Stiffness:
@@ -224,17 +252,20 @@ class Stiffness:
             "table": {"kind", "phases", "values"},
         }
         kind = d.get("kind", "harmonics") if isinstance(d, dict) else None
-        # every key of its shape (kind and phase may be left out), no other
-        if kind not in shapes or not set(d) <= shapes[kind] <= set(d) | {"kind", "phase"}:
+        # every key of its shape (kind, phase and scale may be left out), no other
+        keys = set(d) if kind in shapes else set()
+        if kind not in shapes or not keys - {"scale"} <= shapes[kind] <= keys | {"kind", "phase"}:
             raise InputError(
                 "a stiffness is {'kind': 'harmonics', 'harmonics': [[a, phi], ...]} or "
                 f"{{'kind': 'rectangular', 'contact_ratio': ..., 'ratio': ..., 'phase': ...}}, got {d!r}"
             )
         if kind == "rectangular":
-            return cls.rectangular(d["contact_ratio"], d["ratio"], d.get("phase", 0.0))
-        if kind == "table":
-            return cls.table(d["phases"], d["values"])
-        return cls(d["harmonics"], kind=kind)
+            s = cls.rectangular(d["contact_ratio"], d["ratio"], d.get("phase", 0.0))
+        elif kind == "table":
+            s = cls.table(d["phases"], d["values"])
+        else:
+            s = cls(d["harmonics"], kind=kind)
+        return s if d.get("scale", 1.0) == 1.0 else dataclasses.replace(s, scale=d["scale"])
 
 
 _STIFFNESS_KINDS = ("harmonic", "harmonics", "rectangular", "table")
@@ -310,7 +341,12 @@ class TransmissionError:
     @classmethod
     def harmonics(cls, harmonics: Any) -> TransmissionError:
         """sum_j e_j (j omega)^2 cos(j omega t + phi_j) from [(e_1, phi_1), ...]."""
-        return cls(harmonic_list("transmission error", harmonics))
+        return cls(harmonics)  # checked by __post_init__
+
+    @property
+    def series(self) -> tuple[tuple[float, float], ...]:
+        """The harmonics (e_j, phi_j) as integrated (as :attr:`Stiffness.series`)."""
+        return self.terms
 
     def forcing(self, omega: float, t: np.ndarray) -> np.ndarray:
         """The forcing term at times t (without F_av)."""

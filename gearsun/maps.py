@@ -15,7 +15,7 @@ import numpy as np
 from gearsun import _core, _validate
 from gearsun._core import SolverOptions
 from gearsun.lyapunov import _check_eps0, lyapunov_settings
-from gearsun.params import Backlash, ModelParams, map_axes, model_at
+from gearsun.params import PROFILE_PARAMETERS, Backlash, ModelParams, map_axes, model_at
 from gearsun.results import load_npz, save_npz, short_repr
 from gearsun.store import open_store, swept_base
 from gearsun.sweep import failure_lines, resolve_workers, run_chunks
@@ -37,18 +37,26 @@ def _lyap_chunk(
     settings: dict[str, Any],
     a1: np.ndarray | None = None,
     profiles: dict[str, Any] | None = None,
-    contact_ratio: np.ndarray | None = None,
+    shaped: dict[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """Exponents at ``points`` (n, 5), one C batch call per value of the
     backlash's a1 when ``a1`` gives it point by point, with the stiffness and
     transmission-error profiles of the parameters ``profiles`` (None: the
-    paper's harmonics), their rectangular stiffness's contact ratio point by
-    point when ``contact_ratio`` gives it. Runs in a worker."""
+    paper's harmonics), reshaped point by point by the values of ``shaped``
+    (parameters of :data:`gearsun.params.PROFILE_PARAMETERS`). Runs in a
+    worker."""
     model, opts = Backlash.from_dict(backlash), SolverOptions(**options)
     carrier: Any = None if profiles is None else ModelParams(**profiles)
-    if contact_ratio is not None:
-        each = {v: model_at(carrier, model, "contact_ratio", float(v))[0] for v in np.unique(contact_ratio)}
-        carrier = [each[v] for v in contact_ratio]
+    if shaped:
+        names = sorted(shaped)
+        keys = list(zip(*(shaped[n].tolist() for n in names), strict=True))
+        each = {}
+        for key in set(keys):
+            p = carrier
+            for name, value in zip(names, key, strict=True):
+                p = model_at(p, model, name, value)[0]
+            each[key] = p
+        carrier = [each[k] for k in keys]
     if a1 is None:
         out = _core.lyapunov_batch(points, model, opts, settings, carrier)
         return {k: out[k] for k in _FIELDS}
@@ -238,8 +246,8 @@ def lyapunov_map(
     tasks = []
     profiles = base.to_dict() if base.stiffness is not None or base.error is not None else None
     for chunk in rows:
-        pts, a1, ratio = _points(base, backlash, (x_name, y_name), omega_arr, fe_arr[chunk])
-        tasks.append((pts, backlash.to_dict(), opts, settings, a1, profiles, ratio))
+        pts, a1, shaped = _points(base, backlash, (x_name, y_name), omega_arr, fe_arr[chunk])
+        tasks.append((pts, backlash.to_dict(), opts, settings, a1, profiles, shaped))
     identity = {
         "kind": "lyapunov_map",
         "backlash": backlash.to_dict(),
@@ -295,20 +303,21 @@ def lyapunov_map(
 
 def _points(
     base: ModelParams, backlash: Backlash, axes: tuple[str, str], xs: np.ndarray, ys: np.ndarray
-) -> tuple[np.ndarray, np.ndarray | None, list[dict[str, Any]] | None]:
+) -> tuple[np.ndarray, np.ndarray | None, dict[str, np.ndarray] | None]:
     """The C point table (h, alpha, f_av, f_e, omega) of rows ``ys`` x columns
-    ``xs``, a1 point by point when a1 is an axis (else None), and each
-    point's parameters when an axis shapes a profile (else None)."""
-    pts, a1, ratio = [], [], []
+    ``xs``, a1 point by point when a1 is an axis (else None), and the values
+    point by point of the axes that reshape the stiffness profile (else None),
+    which the worker applies to ``base``'s profile."""
+    pts, a1 = [], []
     for yv in ys:
         for xv in xs:
             p, b = model_at(*model_at(base, backlash, axes[1], float(yv)), axes[0], float(xv))
             pts.append([p.h, p.alpha, p.f_av, p.f_e, p.omega])
             a1.append(b.a1)
-            ratio.append(p.stiffness.contact_ratio if p.stiffness is not None else 0.0)
     table = np.array(pts, dtype=float).reshape(-1, 5)
-    return (
-        table,
-        (np.array(a1) if "a1" in axes else None),
-        (np.array(ratio) if "contact_ratio" in axes else None),
-    )
+    grid = {
+        axes[0]: np.tile(np.asarray(xs, dtype=float), len(ys)),
+        axes[1]: np.repeat(np.asarray(ys, dtype=float), len(xs)),
+    }
+    shaped = {n: grid[n] for n in axes if n in PROFILE_PARAMETERS}
+    return table, (np.array(a1) if "a1" in axes else None), (shaped or None)

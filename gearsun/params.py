@@ -61,7 +61,7 @@ class ModelParams:
         if stiffness is not None and stiffness.kind == "harmonic":
             # the paper's model has one spelling, alpha, so that its results
             # and stores do not depend on how it was asked for
-            object.__setattr__(self, "alpha", stiffness.terms[0][0])
+            object.__setattr__(self, "alpha", stiffness.series[0][0])
             stiffness = None
         object.__setattr__(self, "stiffness", stiffness)
         error = None if self.error is None else TransmissionError.from_dict(self.error)
@@ -581,17 +581,26 @@ class Backlash:
 
 
 #: What a sweep, a map or a continuation can vary: the five parameters of
-#: eq. (5) and the backlash's first coefficient.
-PARAMETERS = ("omega", "f_e", "f_av", "h", "alpha", "a1", "contact_ratio")
+#: eq. (5), the backlash's first coefficient, and two of a stiffness profile:
+#: a rectangular wave's contact ratio and the scale of any profile's
+#: variation about its mean (:attr:`Stiffness.scale`, 1 as given).
+PARAMETERS = ("omega", "f_e", "f_av", "h", "alpha", "a1", "contact_ratio", "stiffness_scale")
+#: The parameters that reshape the stiffness profile (rebuilt point by point).
+PROFILE_PARAMETERS = ("contact_ratio", "stiffness_scale")
 
 
-def _rectangular(base: ModelParams) -> Stiffness:
+def _profile(base: ModelParams, name: str) -> Stiffness:
     s = base.stiffness
-    if s is None or s.kind != "rectangular":
+    if name == "contact_ratio" and (s is None or s.kind != "rectangular"):
         raise InputError(
             "contact_ratio is a parameter of a rectangular stiffness: "
             "base=ModelParams.paper().replace(stiffness=Stiffness.rectangular(...)) (or the gear file's "
             '[stiffness] shape = "rectangular")'
+        )
+    if s is None:
+        raise InputError(
+            "stiffness_scale scales a stiffness profile (base=ModelParams.paper().replace(stiffness=...), "
+            "or the gear file's [stiffness]); the paper's harmonic stiffness's amplitude is alpha"
         )
     return s
 
@@ -610,8 +619,11 @@ def model_at(base: ModelParams, backlash: Backlash, name: str, value: float) -> 
     if name == "a1":
         return base, dataclasses.replace(backlash, a1=float(value))
     if name == "contact_ratio":
-        s = _rectangular(base)
-        return base.replace(stiffness=Stiffness.rectangular(float(value), s.ratio, s.phase)), backlash
+        return base.replace(
+            stiffness=dataclasses.replace(_profile(base, name), contact_ratio=value)
+        ), backlash
+    if name == "stiffness_scale":
+        return base.replace(stiffness=dataclasses.replace(_profile(base, name), scale=value)), backlash
     return base.replace(**{name: float(value)}), backlash
 
 
@@ -630,7 +642,9 @@ def parameter_value(base: ModelParams, backlash: Backlash, name: str) -> float:
     """The current value of the parameter ``name``."""
     _check_parameter(name, backlash)
     if name == "contact_ratio":
-        return _rectangular(base).contact_ratio
+        return _profile(base, name).contact_ratio
+    if name == "stiffness_scale":
+        return _profile(base, name).scale
     return float(backlash.a1 if name == "a1" else getattr(base, name))
 
 

@@ -22,6 +22,7 @@ PARAMETER_LABEL = {
     "h": "$h$",
     "alpha": r"$\alpha$",
     "contact_ratio": r"$\varepsilon_\alpha$",
+    "stiffness_scale": "stiffness scale",
     "a1": "$a_1$",
 }
 DEADZONE_COLOR = "#c0392b"  # red, as in the paper's time histories
@@ -56,9 +57,19 @@ def profile_label(params: Any, short: bool = False) -> str:
             parts.append(f"rectangular stiffness (contact ratio {s.contact_ratio:.4g}, ratio {s.ratio:.3g})")
         else:
             parts.append(f"stiffness: {len(s.terms)} harmonics" + (" (table)" if s.kind == "table" else ""))
+        if s.scale != 1.0:
+            parts[-1] += f" scaled by {s.scale:.3g}"
     if e is not None:
         parts.append(f"transmission error: {len(e.terms)} harmonics")
     return "".join(", " + p for p in parts)
+
+
+def wrapped(text: str, width: int = 60) -> str:
+    """A title broken at spaces into lines of at most ``width`` characters,
+    so that a long one (a profile's note) stays inside the figure."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width)) or text
 
 
 def _pyplot() -> Any:
@@ -141,7 +152,9 @@ def trajectory_figure(traj: Trajectory, path: str | Path | None = None) -> Any:
     ax_t.set_xlabel(TIME_LABEL)
     ax_t.set_ylabel("$x$")
     p = traj.params
-    ax_t.set_title(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}" + profile_label(p))
+    ax_t.set_title(
+        wrapped(rf"{traj.backlash.name}: $\omega$={p.omega:g}, $F_e$={p.f_e:g}" + profile_label(p), 90)
+    )
     ax_p.set_xlabel("$x$")
     xdot_ylabel(ax_p)
     ax_p.set_title("phase portrait")
@@ -205,7 +218,7 @@ def lyapunov_map_figure(lmap: Any, ax: Any = None, path: str | Path | None = Non
     x_name, y_name = getattr(lmap, "axes", ("omega", "f_e"))
     ax.set_xlabel(PARAMETER_LABEL[x_name])
     ax.set_ylabel(PARAMETER_LABEL[y_name])
-    ax.set_title(f"{lmap.backlash.name}, zero initial conditions" + profile_label(lmap.base))
+    ax.set_title(wrapped(f"{lmap.backlash.name}, zero initial conditions" + profile_label(lmap.base)))
     return finish(fig, path)
 
 

@@ -409,3 +409,78 @@ def test_a_gear_file_with_a_stiffness_table(tmp_path):
     f.write_text("[stiffness]\nphases = [0.0, 1.0, 2.0]\nvalues = [1.0, -1.0, 1.0]\n")
     with pytest.raises(InputError, match="positive"):
         GearPair.from_toml(f)
+
+
+def test_the_stiffness_scale_scales_every_shape_about_its_mean():
+    import dataclasses
+
+    theta = np.linspace(0.0, 2 * math.pi, 1000, endpoint=False)
+    table = Stiffness.table(theta[::100], 2.0 + np.cos(theta[::100]) + 0.3 * np.sin(2 * theta[::100]))
+    for shape in (RECT, Stiffness.harmonics([(0.15, 0.0), (0.06, 0.7)]), table):
+        for scale in (0.0, 0.4, -0.7, 1.6):
+            scaled = dataclasses.replace(shape, scale=scale)
+            np.testing.assert_allclose(scaled.at(theta), 1 + scale * (shape.at(theta) - 1), atol=1e-14)
+            assert np.mean(scaled.at(theta)) == pytest.approx(1.0, abs=2e-3)  # the wave's edges
+            assert Stiffness.from_dict(scaled.to_dict()) == scaled
+            assert ModelParams(**PAPER.replace(stiffness=scaled).to_dict()).stiffness == scaled
+        # scale 1 is the shape itself, bit for bit, and its saved form has no scale
+        same = dataclasses.replace(shape, scale=1.0)
+        assert (same.high, same.low, same.series) == (shape.high, shape.low, shape.terms)
+        assert "scale" not in same.to_dict()
+    # too large a scale makes the stiffness negative somewhere
+    with pytest.raises(InputError, match="positive at every phase"):
+        dataclasses.replace(RECT, scale=4.0)
+    with pytest.raises(InputError, match="positive at every phase"):
+        Stiffness([(0.5, 0.0)], scale=3.0)
+    with pytest.raises(InputError, match="scale"):
+        Stiffness([(0.5, 0.0)], scale=math.nan)
+
+
+def test_the_stiffness_scale_as_an_axis():
+    import dataclasses
+
+    from gearsun import bifurcation, continuation, periodic_orbit
+    from gearsun.params import model_at, parameter_value
+
+    # a one-harmonic profile scaled is the paper's alpha, through the general path bit for bit
+    one = PAPER.replace(stiffness=Stiffness.harmonics([(0.2, 0.0)]))
+    opts = {"transient": 50, "average": 50, "progress": False}
+    scaled = lyapunov_map(
+        DZ, omega=[0.5, 1.3], f_e=[0.25, 0.5], axes=("omega", "stiffness_scale"), base=one, **opts
+    )
+    alpha = lyapunov_map(DZ, omega=[0.5, 1.3], f_e=[0.05, 0.1], axes=("omega", "alpha"), **opts)
+    assert scaled.values.tolist() == alpha.values.tolist()
+    # beside the contact ratio (either order of the axes) each point is its own profile
+    p = PAPER.replace(stiffness=RECT)
+    for axes in (("stiffness_scale", "contact_ratio"), ("contact_ratio", "stiffness_scale")):
+        xs, ys = ([0.5, 1.5], [1.3, 1.7]) if axes[0] == "stiffness_scale" else ([1.3, 1.7], [0.5, 1.5])
+        m = lyapunov_map(DZ, omega=xs, f_e=ys, axes=axes, base=p, workers=2, **opts)
+        for i, y in enumerate(ys):
+            for j, x in enumerate(xs):
+                values = dict(zip(axes, (x, y), strict=True))
+                profile = Stiffness.rectangular(values["contact_ratio"], RECT.ratio, RECT.phase)
+                q = p.replace(stiffness=dataclasses.replace(profile, scale=values["stiffness_scale"]))
+                assert m.values[i, j] == lyapunov(q, DZ, transient=50, average=50).value
+    # the figure's title names the profile within the figure's width
+    from gearsun import plots
+
+    title = plots.lyapunov_map_figure(m).axes[0].get_title()
+    assert "rectangular stiffness" in title and max(map(len, title.splitlines())) <= 60
+    d = bifurcation(
+        DZ, parameter="stiffness_scale", values=[0.5, 1.5], base=p, transient=50, record=10, progress=False
+    )
+    assert d.values.tolist() == [0.5, 1.5]
+    # the value is absolute: setting it twice is setting it once
+    q, _ = model_at(*model_at(p, DZ, "stiffness_scale", 0.5), "stiffness_scale", 0.7)
+    assert parameter_value(q, DZ, "stiffness_scale") == 0.7 and q.stiffness.scale == 0.7
+    # continued from a scale other than the profile's, the orbits are those of their scales
+    br = continuation(
+        DZ, parameter="stiffness_scale", bounds=(0.6, 0.8), start=0.7, base=p.replace(omega=0.5), direction=0
+    )
+    assert br.values.min() == pytest.approx(0.6) and br.values.max() == pytest.approx(0.8)
+    for i in (0, len(br) - 1):
+        q = p.replace(omega=0.5, stiffness=dataclasses.replace(RECT, scale=float(br.values[i])))
+        np.testing.assert_allclose(periodic_orbit(q, DZ, guess=br.states[i]).state, br.states[i], atol=1e-8)
+    # without a profile the scale has nothing to scale
+    with pytest.raises(InputError, match="alpha"):
+        lyapunov_map(DZ, omega=[0.5], f_e=[1.0], axes=("omega", "stiffness_scale"), progress=False)

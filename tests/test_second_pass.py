@@ -31,8 +31,9 @@ GRIDS = {
     "alpha": "0.05:0.1:2",
     "a1": "60:100:2",
     "contact_ratio": "1.4:1.7:2",
+    "stiffness_scale": "0.5:1.5:2",
 }
-#: The paper's gear under its rectangular stiffness, whose contact ratio is a parameter.
+#: The paper's gear under its rectangular stiffness, whose contact ratio and scale are parameters.
 RECTANGULAR = Path(__file__).resolve().parent.parent / "examples" / "gear-rectangular.toml"
 SHORT = ["--transient", "20", "--average", "20", "--quiet", "--workers", "1"]
 
@@ -57,7 +58,7 @@ def test_cli_map_equals_the_api_for_every_axis_pair(axes, tmp_path, capsys):
     args = ["map", "--model", "log", "--a1", "60", "--axes", ",".join(axes)]
     args += ["--x", GRIDS[axes[0]], "--y", GRIDS[axes[1]], *SHORT, "--out", str(out)]
     gear = GearPair.paper()
-    if "contact_ratio" in axes:
+    if {"contact_ratio", "stiffness_scale"} & set(axes):
         args += ["--toml", str(RECTANGULAR)]
         gear = GearPair.from_toml(RECTANGULAR)
         if "alpha" in axes:  # alpha is the harmonic stiffness's: beside a profile it is refused
