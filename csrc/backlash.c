@@ -6,14 +6,13 @@
 
 #include "internal.h"
 
-/* Beyond |z| = GS_FLAT, e^-|z| < 4.3e-18: ln(1 + e^z) is z for z > GS_FLAT
- * (the correction is below half an ulp of z: exact), and below 4.3e-18 for
- * z < -GS_FLAT, where the log model's f takes it divided by a1, under the
- * rounding of the right-hand side's other terms (F_av alone has ulps of
- * 3.5e-18); 1 / (1 + e^-z) is 1 (exact) or 0 to 4.3e-18.  A stiff log model
- * evaluates almost every right-hand side there (at a1 = 685, |x -+ 1| > 0.06),
- * without an exp or log1p. */
-#define GS_FLAT 40.0
+/* Beyond |z| = GS_FLAT (internal.h), e^-|z| < 4.3e-18: ln(1 + e^z) is z for
+ * z > GS_FLAT (the correction is below half an ulp of z: exact), and below
+ * 4.3e-18 for z < -GS_FLAT, where the log model's f takes it divided by a1,
+ * under the rounding of the right-hand side's other terms (F_av alone has
+ * ulps of 3.5e-18); 1 / (1 + e^-z) is 1 (exact) or 0 to 4.3e-18.  A stiff log
+ * model evaluates almost every right-hand side there (at a1 = 685,
+ * |x -+ 1| > 0.06), without an exp or log1p. */
 
 /* ln(1 + e^z) without overflow for large |z|: e^z is only formed for z <= 0. */
 static double softplus(double z)

@@ -251,5 +251,5 @@ void gs_contact_segment(gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg,
     coefficients(c, 0);
     seg->eval = contact_eval;
     seg->data = c;
-    gs_contact_levels(seg, c->r);
+    gs_contact_levels(seg, c->r, tr->zoned, gs_flat_edge(&s->backlash));
 }

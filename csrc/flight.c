@@ -11,6 +11,11 @@
  * closed form, and the next segment (or the integrator, restarted) takes over.
  * Grazing (x touching a flank between two evaluation points) is caught
  * because every extremum of x is located and tested.
+ *
+ * A zoned log model (internal.h, gs_flat_edge) uses the same segments
+ * outside its bands, where its equation is the dead zone's in double
+ * precision: the flight ends at the bands' inner edges |x| = 1 - edge,
+ * contact at their outer edges |x| = 1 + edge, and the band is integrated.
  */
 #include <math.h>
 
@@ -41,6 +46,9 @@ typedef struct {
 
 int gs_closed_applies(gs_solver_t *s, const gs_track_t *tr)
 {
+    if (tr->zoned) {
+        return tr->band == 0; /* (gs_zoned checked the closed forms' conditions) */
+    }
     if (s->backlash.model != GS_MODEL_DEADZONE) {
         return 0;
     }
@@ -325,7 +333,7 @@ static void piece_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment
     }
     seg->eval = piece_eval;
     seg->data = q;
-    gs_contact_levels(seg, q->r);
+    gs_contact_levels(seg, q->r, tr->zoned, gs_flat_edge(&s->backlash));
 }
 
 static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, flight_t *f)
@@ -334,10 +342,14 @@ static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segmen
     seg->eval = flight_eval;
     seg->data = f;
     seg->n_levels = 2;
-    seg->level[0] = 1.0;
-    seg->level[1] = -1.0;
+    /* the dead zone's flanks, or a zoned track's bands' inner edges */
+    double edge = tr->zoned ? 1.0 - gs_flat_edge(&s->backlash) : 1.0;
+    seg->level[0] = edge;
+    seg->level[1] = -edge;
     seg->next_region[0] = 1;
     seg->next_region[1] = -1;
+    seg->next_band[0] = tr->zoned ? 1 : 0;
+    seg->next_band[1] = tr->zoned ? -1 : 0;
     seg->out_sign[0] = 1;
     seg->out_sign[1] = -1;
 }
@@ -389,6 +401,7 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             seg.eval(&seg, t_exit, &x, &v, y);
             int from = tr->region;
             tr->region = seg.next_region[which];
+            tr->band = seg.next_band[which];
             if (t_exit > a && v * seg.out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
                 /* Reached the flank at an extremum, crossing at most at
                  * GS_TOUCH_SPEED: a grazing touch, whose excursion (depth
@@ -399,15 +412,18 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
                  * take the motion's leaving for its start.  This segment
                  * goes on from the flank instead. */
                 tr->region = from;
+                tr->band = 0;
                 a = t_exit;
                 xa = seg.level[which];
                 va = v;
                 continue;
             }
             tr->t = t_exit;
-            tr->stats.kinks++;
-            if (rec != NULL) {
-                gs_record_kink(rec, t_exit, x);
+            if (!tr->zoned) { /* a band's edge is not a kink of the model */
+                tr->stats.kinks++;
+                if (rec != NULL) {
+                    gs_record_kink(rec, t_exit, x);
+                }
             }
             *exited = 1;
             return GS_OK;

@@ -126,6 +126,11 @@ typedef struct {
     int method;                /* enum gs_method */
     int free_flight;           /* dead zone: the motion inside |x| <= 1 in closed form (default 1) */
     int contact_basis;         /* dead zone: contact phases from a precomputed Floquet basis (default 1) */
+    /* With both on, the log model with a1 >= 500 is evaluated so too where
+     * a1 |x -/+ 1| > 40 (there its f and f' are the dead zone's in double
+     * precision) and integrated only inside the bands between: every track
+     * of one trajectory (its tangent vectors with it); the Benettin pair stays
+     * one integrated system. */
 } gs_options_t;
 
 typedef struct {

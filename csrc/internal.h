@@ -65,7 +65,10 @@ typedef struct {
     int partner;         /* smooth models: y[2..3] is a second trajectory (Benettin in one integrator) */
     int kinks;           /* the model's kinks are root-located and region holds the branch (gs_has_kinks) */
     int region2;         /* the partner trajectory's region (partner and kinks) */
-    int region;          /* -1: u < -1, 0: |u| <= 1, +1: u > 1, u = gs_kink_u(x) (models with kinks) */
+    int region;          /* -1: u < -1, 0: |u| <= 1, +1: u > 1, u = gs_kink_u(x) (models with kinks);
+                            zoned: the closed-form region (0 flight, +-1 contact) when band is 0 */
+    int zoned;           /* the log model in the dead zone's closed forms outside its bands (gs_zoned) */
+    int band;            /* zoned: 0 outside the bands, +-1 in the band around x = +-1 (integrated) */
     int stiff_high;      /* rectangular stiffness: the side held until the next switch (as region for kinks) */
     int want_extrema;
     int n_roots;         /* root functions currently registered */
@@ -118,16 +121,31 @@ typedef struct gs_segment {
     int n_levels;
     double level[2];     /* boundaries x = level that end the segment */
     int next_region[2];  /* region entered through each level */
+    int next_band[2];    /* zoned tracks: the band entered through each level (0 for the dead zone) */
     int out_sign[2];     /* sign of v leaving through each level */
 } gs_segment_t;
 
+/* The log model with a1 > GS_FLAT: where a1 |x -/+ 1| > GS_FLAT its f and
+ * f' are the dead zone's in double precision (backlash.c evaluates them so:
+ * f = 0 or x -/+ 1 to an ulp, f' = 0 or 1 exactly), so the integrator would
+ * solve the dead zone's equations there: the tracks of such a model use the
+ * dead zone's closed forms outside the bands |x -/+ 1| <= gs_flat_edge(b)
+ * and integrate the log model inside them (gs_zoned). */
+#define GS_FLAT 40.0
+static inline double gs_flat_edge(const gs_backlash_t *b)
+{
+    return GS_FLAT / b->a1;
+}
+
 /* A contact segment on flank r (+1 or -1): it ends where x comes back to r,
- * into the free flight. */
-static inline void gs_contact_levels(gs_segment_t *seg, double r)
+ * into the free flight (the dead zone), or to the band's outer edge
+ * r (1 + edge), into the band (a zoned track). */
+static inline void gs_contact_levels(gs_segment_t *seg, double r, int zoned, double edge)
 {
     seg->n_levels = 1;
-    seg->level[0] = r;
-    seg->next_region[0] = 0;
+    seg->level[0] = zoned ? r * (1.0 + edge) : r;
+    seg->next_region[0] = zoned ? (int)r : 0;
+    seg->next_band[0] = zoned ? (int)r : 0;
     seg->out_sign[0] = r > 0.0 ? -1 : 1;
 }
 
@@ -196,6 +214,10 @@ double gs_backlash_f_region(const gs_backlash_t *b, double x, int region);
 double gs_backlash_df_region(const gs_backlash_t *b, double x, int region);
 
 int gs_region_at(const struct gs_solver *s, double t, double x, double v);
+/* Whether this solver's tracks are zoned (the log model outside its bands in
+ * the dead zone's closed forms), and a track's region and band from its state. */
+int gs_zoned(struct gs_solver *s);
+void gs_track_locate(struct gs_solver *s, gs_track_t *tr);
 gs_status gs_region_check(struct gs_solver *s, const gs_track_t *tr);
 
 /* partner: a second trajectory in y[2..3] instead of tangent vectors (n_tangent = 0, smooth models) */

@@ -168,12 +168,14 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     const double T = s->period;
     const long N = r->transient + r->average;
     const int tangent = r->method == GS_LYAP_TANGENT;
-    const int deadzone = s->backlash.model == GS_MODEL_DEADZONE;
     /* A smooth model's two Benettin trajectories share one integrator, so
      * they share its steps and a renormalisation costs one restart (the
      * modified cubic's kinks are root-located for each of the two); the dead
-     * zone's keep their own, for their closed-form segments. */
-    const int paired = !tangent && !deadzone;
+     * zone's keep their own, for their closed-form segments.  A log model
+     * zoned for its other tracks is paired too: apart, the two would be
+     * integrated through their bands with errors of their own, whose
+     * difference (1e-9 at rtol 1e-9) is a tenth of their distance eps0. */
+    const int paired = !tangent && s->backlash.model != GS_MODEL_DEADZONE;
     gs_track_t *ref = tangent ? &s->track[2] : &s->track[0];
     gs_track_t *pert = (tangent || paired) ? NULL : &s->track[1];
     const double e = r->eps0 / sqrt(2.0);
@@ -293,7 +295,7 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
                 }
                 st = gs_track_restart(s, ref);
             } else {
-                pert->region = gs_region_at(s, t, yp[0], yp[1]);
+                gs_track_locate(s, pert);
                 st = gs_track_restart(s, pert);
             }
         }

@@ -178,6 +178,50 @@ int gs_region_at(const gs_solver_t *s, double t, double x, double v)
     return u > 1.0 ? 1 : (u < -1.0 ? -1 : 0);
 }
 
+/* The widest bands (a1 = GS_FLAT / edge) a zoned log model has: with wider
+ * ones the integrated bands cost about what the whole integration does
+ * (measured at a1 = 200 and 400 against 685 and 6980, RESULTS.md). */
+#define GS_ZONED_MAX_EDGE 0.08
+
+int gs_zoned(gs_solver_t *s)
+{
+    /* Free flight and contact both in closed form, as for the dead zone (its
+     * options switch these off too). */
+    return s->backlash.model == GS_MODEL_LOG && s->backlash.a1 >= GS_FLAT / GS_ZONED_MAX_EDGE &&
+           s->options.free_flight &&
+           s->options.contact_basis && s->params.h > 1e-8 && (s->params.rect || gs_contact_ready(s));
+}
+
+void gs_track_locate(gs_solver_t *s, gs_track_t *tr)
+{
+    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    if (tr->kinks) {
+        tr->region = gs_region_at(s, tr->t, y[0], y[1]);
+        if (tr->partner) {
+            tr->region2 = gs_region_at(s, tr->t, y[2], y[3]);
+        }
+        return;
+    }
+    if (!tr->zoned) {
+        return;
+    }
+    /* A closed-form region where x lies strictly inside it, or on its edge
+     * moving inward; the band otherwise (the integrator leaves it through
+     * either edge: an edge at its start is no root). */
+    double x = y[0], v = y[1], ax = fabs(x), edge = gs_flat_edge(&s->backlash);
+    double inner = 1.0 - edge, outer = 1.0 + edge, out = x >= 0.0 ? v : -v;
+    int side = x >= 0.0 ? 1 : -1;
+    tr->band = 0;
+    if (ax < inner || (ax == inner && out < 0.0)) {
+        tr->region = 0;
+    } else if (ax > outer || (ax == outer && out > 0.0)) {
+        tr->region = side;
+    } else {
+        tr->region = side;
+        tr->band = side;
+    }
+}
+
 static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
 {
     gs_track_t *tr = user_data;
@@ -237,6 +281,12 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
             g[i++] = up - 1.0;
             g[i++] = up + 1.0;
         }
+    }
+    if (tr->zoned) {
+        /* the band's inner and outer edges (its side: tr->band, nonzero while integrated) */
+        double edge = gs_flat_edge(&tr->owner->backlash), side = tr->band >= 0 ? 1.0 : -1.0;
+        g[i++] = y[0] - side * (1.0 - edge);
+        g[i++] = y[0] - side * (1.0 + edge);
     }
     if (tr->want_extrema) {
         g[i] = y[1];
@@ -365,10 +415,12 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
         y[i] = y0[i];
     }
     tr->kinks = gs_has_kinks(&s->backlash);
-    tr->region = tr->kinks ? gs_region_at(s, t0, y[0], y[1]) : 0;
-    tr->region2 = tr->kinks && partner ? gs_region_at(s, t0, y[2], y[3]) : 0;
-    tr->stiff_high = s->params.rect ? gs_rect_high(&s->params, t0) : 0;
+    /* a zoned track holds one trajectory: a Benettin pair is two tracks, as for the dead zone */
+    tr->zoned = !partner && gs_zoned(s);
+    tr->region = tr->region2 = tr->band = 0;
     tr->t = t0;
+    gs_track_locate(s, tr);
+    tr->stiff_high = s->params.rect ? gs_rect_high(&s->params, t0) : 0;
     tr->escaped = 0;
     tr->exact_outputs = 0;
     memset(&tr->stats, 0, sizeof tr->stats);
@@ -376,7 +428,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
         return GS_ERR_SOLVER;
     }
     tr->want_extrema = want_extrema;
-    int n_kink_roots = tr->kinks ? (partner ? 4 : 2) : 0;
+    int n_kink_roots = (tr->kinks || tr->zoned) ? (partner ? 4 : 2) : 0;
     int n_roots = n_kink_roots + (want_extrema ? 1 : 0);
     tr->extremum_root = want_extrema ? n_kink_roots : -1;
     if (n_roots != tr->n_roots) {
@@ -424,6 +476,21 @@ static int region_holds(double u, int region)
 
 gs_status gs_region_check(gs_solver_t *s, const gs_track_t *tr)
 {
+    if (tr->zoned) {
+        /* as for kinks: the state lies in its region or band (to GS_REGION_TOL) */
+        double x = N_VGetArrayPointer(tr->y)[0], ax = fabs(x), edge = gs_flat_edge(&s->backlash);
+        int side = x >= 0.0 ? 1 : -1;
+        int holds = tr->band != 0   ? tr->band == side && ax >= 1.0 - edge - GS_REGION_TOL &&
+                                        ax <= 1.0 + edge + GS_REGION_TOL
+                    : tr->region == 0 ? ax <= 1.0 - edge + GS_REGION_TOL
+                                      : tr->region == side && ax >= 1.0 + edge - GS_REGION_TOL;
+        if (holds) {
+            return GS_OK;
+        }
+        s->last_flag = 0;
+        s->fail_time = tr->t;
+        return GS_ERR_KINK;
+    }
     if (!tr->kinks) {
         return GS_OK;
     }
@@ -579,6 +646,27 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         const sunrealtype *y = N_VGetArrayPointer(tr->y);
         if (tr->extremum_root >= 0 && found[tr->extremum_root] != 0 && rec != NULL) {
             gs_record_extremum(rec, tret, y[0], y[1], found[tr->extremum_root] < 0);
+        }
+        if (tr->zoned && (found[0] != 0 || found[1] != 0)) {
+            /* out of the band: through its inner edge into the flight, through
+             * its outer edge into contact, where the closed forms take over
+             * (an edge crossed into the band is one the band's start lay a
+             * rounding beyond: the band goes on) */
+            const int side = tr->band;
+            const int outward = found[1] * side > 0;
+            if (!outward && !(found[0] * side < 0)) {
+                continue;
+            }
+            tr->region = outward ? side : 0;
+            tr->band = 0;
+            gs_status st = gs_region_check(s, tr);
+            if (st == GS_OK) {
+                st = gs_track_restart(s, tr);
+            }
+            if (st != GS_OK) {
+                return st;
+            }
+            continue;
         }
         if (!tr->kinks) {
             continue;

@@ -106,6 +106,13 @@ class SolverOptions:
     is built), 6 kB at the paper's omega = 1.05; periods longer than 6,554
     time units (omega below about 9.6e-4) integrate their contact phases
     instead.  Every other per-point buffer is a few kB.
+    With both on, the log model with a1 >= 500 is evaluated so too where
+    a1 |x -/+ 1| > 40, where its f and f' equal the dead zone's in double
+    precision (so the integrator would solve the dead zone's equations
+    there), and integrated only inside the bands |x -/+ 1| <= 40 / a1: a
+    trajectory, its tangent vectors, the tangent method's exponents and
+    periodic orbits (the paper's two-trajectory exponents stay one
+    integrated pair). Both off integrate it throughout.
     """
 
     rtol: float = 1e-9

@@ -265,7 +265,9 @@ def add_dead_zone_arg(p: argparse.ArgumentParser) -> None:
         choices=tuple(DEAD_ZONE_MODES),
         default="basis",
         help="dead zone: flight in closed form and contact from its Floquet basis (default), "
-        "closed-form flight with integrated contact, or integrated throughout",
+        "closed-form flight with integrated contact, or integrated throughout; the log model with "
+        "a1 >= 500 uses the first two outside its bands |x -/+ 1| <= 40/a1 by default, 'flight' "
+        "or 'integrate' integrate it throughout",
     )
 
 
