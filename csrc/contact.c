@@ -221,19 +221,19 @@ static void contact_eval(gs_segment_t *seg, double t, double *x, double *v, sunr
     }
 }
 
-void gs_contact_segment(gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, gs_contact_t *c)
+void gs_contact_segment(gs_solver_t *s, const gs_member_t *m, gs_segment_t *seg, gs_contact_t *c)
 {
-    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    const sunrealtype *y = m->y;
     c->b = &s->basis;
     c->T = s->period;
-    c->r = (double)tr->region;
-    double nf = floor(tr->t / c->T);
-    double s0 = tr->t - nf * c->T;
+    c->r = (double)m->region;
+    double nf = floor(m->t / c->T);
+    double s0 = m->t - nf * c->T;
     if (s0 < 0.0) {
         s0 = 0.0;
     }
     c->n0 = (long)nf;
-    c->n_vec = 1 + tr->n_tangent;
+    c->n_vec = 1 + m->n_tangent;
     double e[3][2];
     basis_eval(c->b, s0, e);
     /* Phi(s0)^-1 by its adjugate: det Phi = exp(-2 h s0) (Liouville), far from 0. */
@@ -251,5 +251,5 @@ void gs_contact_segment(gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg,
     coefficients(c, 0);
     seg->eval = contact_eval;
     seg->data = c;
-    gs_contact_levels(seg, c->r, tr->zoned, gs_flat_edge(&s->backlash));
+    gs_contact_levels(seg, c->r, m->zoned, gs_flat_edge(&s->backlash));
 }

@@ -47,7 +47,8 @@ typedef struct {
 int gs_closed_applies(gs_solver_t *s, const gs_track_t *tr)
 {
     if (tr->zoned) {
-        return tr->band == 0; /* (gs_zoned checked the closed forms' conditions) */
+        /* (gs_zoned checked the closed forms' conditions) */
+        return tr->band == 0 && (!tr->partner || tr->band2 == 0);
     }
     if (s->backlash.model != GS_MODEL_DEADZONE) {
         return 0;
@@ -74,10 +75,10 @@ static double v_particular(const flight_t *f, double t)
     return v;
 }
 
-static void flight_init(flight_t *f, const gs_solver_t *s, const gs_track_t *tr)
+static void flight_init(flight_t *f, const gs_solver_t *s, const gs_member_t *tr)
 {
     const gs_params_t *p = &s->params;
-    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    const sunrealtype *y = tr->y;
     double b = p->f_e * p->omega * p->omega;
     f->k = 2.0 * p->h;
     f->w = p->omega;
@@ -301,10 +302,10 @@ static void piece_eval(gs_segment_t *seg, double t, double *x, double *v, sunrea
     }
 }
 
-static void piece_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, piece_t *q)
+static void piece_segment(const gs_solver_t *s, const gs_member_t *tr, gs_segment_t *seg, piece_t *q)
 {
     const gs_params_t *p = &s->params;
-    const sunrealtype *y = N_VGetArrayPointer(tr->y);
+    const sunrealtype *y = tr->y;
     q->t0 = tr->t;
     q->r = (double)tr->region;
     q->k = tr->stiff_high ? p->rect_high : p->rect_low;
@@ -336,7 +337,7 @@ static void piece_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment
     gs_contact_levels(seg, q->r, tr->zoned, gs_flat_edge(&s->backlash));
 }
 
-static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segment_t *seg, flight_t *f)
+static void flight_segment(const gs_solver_t *s, const gs_member_t *tr, gs_segment_t *seg, flight_t *f)
 {
     flight_init(f, s, tr);
     seg->eval = flight_eval;
@@ -354,28 +355,149 @@ static void flight_segment(const gs_solver_t *s, const gs_track_t *tr, gs_segmen
     seg->out_sign[1] = -1;
 }
 
-gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec, int *exited)
-{
+/* The segment a member starts in: the flight, a rectangular stiffness's
+ * piece, or the contact basis's phase (its data kept beside it). */
+typedef struct {
     gs_segment_t seg;
     flight_t f;
     gs_contact_t c;
     piece_t q;
+} closed_t;
+
+static gs_member_t member_of(const gs_track_t *tr, int j)
+{
+    gs_member_t m = {tr->t, N_VGetArrayPointer(tr->y) + 2 * j, j ? 0 : tr->n_tangent,
+                     j ? tr->region2 : tr->region, tr->zoned, tr->stiff_high};
+    return m;
+}
+
+static void closed_begin(gs_solver_t *s, const gs_member_t *m, closed_t *k)
+{
+    if (m->region == 0) {
+        flight_segment(s, m, &k->seg, &k->f);
+    } else if (s->params.rect) {
+        piece_segment(s, m, &k->seg, &k->q);
+    } else {
+        gs_contact_segment(s, m, &k->seg, &k->c);
+    }
+}
+
+/* The closed forms' evaluation step: the excitation's harmonic m makes v
+ * oscillate m times faster. */
+static double closed_dt(const gs_solver_t *s)
+{
+    return fmin(s->period / (GS_FLIGHT_POINTS_PER_PERIOD * gs_excitation_order(&s->params)), GS_FLIGHT_MAX_DT);
+}
+
+/* A zoned Benettin pair (a log model's two trajectories in one integrator,
+ * y = (x, v, x', v')) while both lie outside the bands: each in its own
+ * closed-form segment, over the same evaluation points, until the first of
+ * them reaches a band, where the pair is integrated again (so that in the
+ * bands the two share the integrator's steps and their errors).  No extrema
+ * or kinks are recorded (the exponents need none); a grazing touch of a
+ * band's edge is taken for an entry, the band's integration sorting it out. */
+static gs_status closed_pair_advance(gs_solver_t *s, gs_track_t *tr, double tout, int *exited)
+{
+    closed_t k[2];
+    sunrealtype *y = N_VGetArrayPointer(tr->y);
+    double t_switch = INFINITY;
+    if (s->params.rect) {
+        tr->stiff_high = gs_rect_high(&s->params, tr->t);
+        t_switch = gs_rect_next_switch(&s->params, tr->t);
+    }
+    for (int j = 0; j < 2; j++) {
+        gs_member_t m = member_of(tr, j);
+        closed_begin(s, &m, &k[j]);
+    }
+    const double dt = closed_dt(s);
+    double a = tr->t, xa[2] = {y[0], y[2]}, va[2] = {y[1], y[3]};
+    *exited = 0;
+    while (a < tout) {
+        double b = fmin(fmin(a + dt, tout), t_switch);
+        if (!(b > a)) {
+            s->last_flag = 0;
+            s->fail_time = a;
+            return GS_ERR_KINK;
+        }
+        double xb[2], vb[2];
+        for (int j = 0; j < 2; j++) {
+            k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], NULL);
+            if (!(fabs(xb[j]) < GS_CLOSED_STATE_LIMIT && fabs(vb[j]) < GS_CLOSED_STATE_LIMIT)) {
+                s->last_flag = 0;
+                s->fail_time = b;
+                return GS_ERR_DIVERGED;
+            }
+        }
+        tr->stats.closed_steps += 2;
+        double t_first = INFINITY;
+        int who = -1, level = 0;
+        for (int j = 0; j < 2; j++) {
+            double t_exit;
+            int which;
+            if (find_exit(&k[j].seg, a, xa[j], va[j], b, xb[j], vb[j], NULL, 0, &t_exit, &which) &&
+                t_exit < t_first) {
+                t_first = t_exit;
+                who = j;
+                level = which;
+            }
+        }
+        if (who >= 0) {
+            for (int j = 0; j < 2; j++) {
+                double x, v;
+                k[j].seg.eval(&k[j].seg, t_first, &x, &v, y + 2 * j);
+            }
+            int *region = who ? &tr->region2 : &tr->region, *band = who ? &tr->band2 : &tr->band;
+            *region = k[who].seg.next_region[level];
+            *band = k[who].seg.next_band[level];
+            tr->t = t_first;
+            *exited = 1;
+            return GS_OK;
+        }
+        if (b == t_switch && b < tout) {
+            for (int j = 0; j < 2; j++) {
+                k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], y + 2 * j);
+            }
+            tr->t = b;
+            tr->stats.switches++;
+            tr->stiff_high = gs_rect_high(&s->params, b);
+            t_switch = gs_rect_next_switch(&s->params, b);
+            for (int j = 0; j < 2; j++) {
+                gs_member_t m = member_of(tr, j);
+                closed_begin(s, &m, &k[j]);
+            }
+        }
+        a = b;
+        for (int j = 0; j < 2; j++) {
+            xa[j] = xb[j];
+            va[j] = vb[j];
+        }
+    }
+    for (int j = 0; j < 2; j++) {
+        double x, v;
+        k[j].seg.eval(&k[j].seg, tout, &x, &v, y + 2 * j);
+    }
+    tr->t = tout;
+    return GS_OK;
+}
+
+gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec, int *exited)
+{
+    if (tr->partner) {
+        return closed_pair_advance(s, tr, tout, exited);
+    }
+    closed_t k;
+    gs_segment_t *const seg = &k.seg;
     /* a rectangular stiffness's contact: one closed-form piece per switch interval */
     int pieces = tr->region != 0 && s->params.rect;
     double t_switch = INFINITY;
-    if (tr->region == 0) {
-        flight_segment(s, tr, &seg, &f);
-    } else if (pieces) {
+    if (pieces) {
         tr->stiff_high = gs_rect_high(&s->params, tr->t);
         t_switch = gs_rect_next_switch(&s->params, tr->t);
-        piece_segment(s, tr, &seg, &q);
-    } else {
-        gs_contact_segment(s, tr, &seg, &c);
     }
+    gs_member_t m = member_of(tr, 0);
+    closed_begin(s, &m, &k);
     sunrealtype *y = N_VGetArrayPointer(tr->y);
-    /* the excitation's harmonic m makes v oscillate m times faster */
-    double dt = fmin(s->period / (GS_FLIGHT_POINTS_PER_PERIOD * gs_excitation_order(&s->params)),
-                     GS_FLIGHT_MAX_DT);
+    double dt = closed_dt(s);
     double a = tr->t, xa = y[0], va = y[1];
     *exited = 0;
     while (a < tout) {
@@ -386,7 +508,7 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             return GS_ERR_KINK;
         }
         double xb, vb;
-        seg.eval(&seg, b, &xb, &vb, NULL);
+        seg->eval(seg, b, &xb, &vb, NULL);
         tr->stats.closed_steps++;
         if (!(fabs(xb) < GS_CLOSED_STATE_LIMIT && fabs(vb) < GS_CLOSED_STATE_LIMIT)) {
             /* Only a contact phase can grow (a parametrically unstable one). */
@@ -396,13 +518,13 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         }
         double t_exit;
         int which;
-        if (find_exit(&seg, a, xa, va, b, xb, vb, rec, tr->want_extrema, &t_exit, &which)) {
+        if (find_exit(seg, a, xa, va, b, xb, vb, rec, tr->want_extrema, &t_exit, &which)) {
             double x, v;
-            seg.eval(&seg, t_exit, &x, &v, y);
+            seg->eval(seg, t_exit, &x, &v, y);
             int from = tr->region;
-            tr->region = seg.next_region[which];
-            tr->band = seg.next_band[which];
-            if (t_exit > a && v * seg.out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
+            tr->region = seg->next_region[which];
+            tr->band = seg->next_band[which];
+            if (t_exit > a && v * seg->out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
                 /* Reached the flank at an extremum, crossing at most at
                  * GS_TOUCH_SPEED: a grazing touch, whose excursion (depth
                  * v^2 / 2|x''|, below 1e-17 for any x'' above 1e-2) no
@@ -414,7 +536,7 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
                 tr->region = from;
                 tr->band = 0;
                 a = t_exit;
-                xa = seg.level[which];
+                xa = seg->level[which];
                 va = v;
                 continue;
             }
@@ -431,19 +553,20 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         if (b == t_switch && b < tout) {
             /* the stiffness switches: the state (tangents too) is continuous
              * there, and the next piece starts from it */
-            seg.eval(&seg, b, &xb, &vb, y);
+            seg->eval(seg, b, &xb, &vb, y);
             tr->t = b;
             tr->stats.switches++;
             tr->stiff_high = gs_rect_high(&s->params, b);
             t_switch = gs_rect_next_switch(&s->params, b);
-            piece_segment(s, tr, &seg, &q);
+            m = member_of(tr, 0);
+            closed_begin(s, &m, &k);
         }
         a = b;
         xa = xb;
         va = vb;
     }
     double x, v;
-    seg.eval(&seg, tout, &x, &v, y);
+    seg->eval(seg, tout, &x, &v, y);
     tr->t = tout;
     return GS_OK;
 }

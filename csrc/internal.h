@@ -69,6 +69,7 @@ typedef struct {
                             zoned: the closed-form region (0 flight, +-1 contact) when band is 0 */
     int zoned;           /* the log model in the dead zone's closed forms outside its bands (gs_zoned) */
     int band;            /* zoned: 0 outside the bands, +-1 in the band around x = +-1 (integrated) */
+    int band2;           /* zoned: the partner trajectory's band (its region in region2) */
     int stiff_high;      /* rectangular stiffness: the side held until the next switch (as region for kinks) */
     int want_extrema;
     int n_roots;         /* root functions currently registered */
@@ -137,6 +138,14 @@ static inline double gs_flat_edge(const gs_backlash_t *b)
     return GS_FLAT / b->a1;
 }
 
+/* What a closed-form segment starts from: one trajectory's state at t (its
+ * tangent vectors after it in y), its region, and the stiffness's side. */
+typedef struct {
+    double t;
+    sunrealtype *y;
+    int n_tangent, region, zoned, stiff_high;
+} gs_member_t;
+
 /* A contact segment on flank r (+1 or -1): it ends where x comes back to r,
  * into the free flight (the dead zone), or to the band's outer edge
  * r (1 + edge), into the band (a zoned track). */
@@ -193,7 +202,7 @@ typedef struct {
     double cm[2][1 + GS_MAX_TANGENT][2];
 } gs_contact_t;
 int gs_contact_ready(struct gs_solver *s);
-void gs_contact_segment(struct gs_solver *s, const gs_track_t *tr, gs_segment_t *seg, gs_contact_t *c);
+void gs_contact_segment(struct gs_solver *s, const gs_member_t *m, gs_segment_t *seg, gs_contact_t *c);
 void gs_basis_free(gs_basis_t *b);
 
 /* solver.c: the contact equation (region +1) with two tangent vectors from
@@ -217,7 +226,7 @@ int gs_region_at(const struct gs_solver *s, double t, double x, double v);
 /* Whether this solver's tracks are zoned (the log model outside its bands in
  * the dead zone's closed forms), and a track's region and band from its state. */
 int gs_zoned(struct gs_solver *s);
-void gs_track_locate(struct gs_solver *s, gs_track_t *tr);
+void gs_track_locate(struct gs_solver *s, gs_track_t *tr, int partner_only);
 gs_status gs_region_check(struct gs_solver *s, const gs_track_t *tr);
 
 /* partner: a second trajectory in y[2..3] instead of tangent vectors (n_tangent = 0, smooth models) */

@@ -171,10 +171,11 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     /* A smooth model's two Benettin trajectories share one integrator, so
      * they share its steps and a renormalisation costs one restart (the
      * modified cubic's kinks are root-located for each of the two); the dead
-     * zone's keep their own, for their closed-form segments.  A log model
-     * zoned for its other tracks is paired too: apart, the two would be
-     * integrated through their bands with errors of their own, whose
-     * difference (1e-9 at rtol 1e-9) is a tenth of their distance eps0. */
+     * zone's keep their own, for their closed-form segments.  A zoned log
+     * model's pair is one track too, in closed form while both trajectories
+     * are outside the bands: apart, the two would be integrated through
+     * their bands with errors of their own, whose difference (1e-9 at rtol
+     * 1e-9) is a tenth of their distance eps0. */
     const int paired = !tangent && s->backlash.model != GS_MODEL_DEADZONE;
     gs_track_t *ref = tangent ? &s->track[2] : &s->track[0];
     gs_track_t *pert = (tangent || paired) ? NULL : &s->track[1];
@@ -290,12 +291,10 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
             yp[0] = y[0] + r->eps0 * dx / d;
             yp[1] = y[1] + r->eps0 * dv / d;
             if (paired) {
-                if (ref->kinks) {
-                    ref->region2 = gs_region_at(s, t, yp[0], yp[1]);
-                }
+                gs_track_locate(s, ref, 1);
                 st = gs_track_restart(s, ref);
             } else {
-                gs_track_locate(s, pert);
+                gs_track_locate(s, pert, 0);
                 st = gs_track_restart(s, pert);
             }
         }

@@ -192,34 +192,94 @@ int gs_zoned(gs_solver_t *s)
            s->options.contact_basis && s->params.h > 1e-8 && (s->params.rect || gs_contact_ready(s));
 }
 
-void gs_track_locate(gs_solver_t *s, gs_track_t *tr)
+/* A zoned trajectory's region and band from its state: a closed-form
+ * region where x lies strictly inside it, or on its edge moving inward; the
+ * band otherwise (the integrator leaves it through either edge: an edge at
+ * its start is no root). */
+static void zone_of(const gs_solver_t *s, double x, double v, int *region, int *band)
+{
+    double ax = fabs(x), edge = gs_flat_edge(&s->backlash);
+    double inner = 1.0 - edge, outer = 1.0 + edge, out = x >= 0.0 ? v : -v;
+    int side = x >= 0.0 ? 1 : -1;
+    *band = 0;
+    if (ax < inner || (ax == inner && out < 0.0)) {
+        *region = 0;
+    } else if (ax > outer || (ax == outer && out > 0.0)) {
+        *region = side;
+    } else {
+        *region = side;
+        *band = side;
+    }
+}
+
+void gs_track_locate(gs_solver_t *s, gs_track_t *tr, int partner_only)
 {
     const sunrealtype *y = N_VGetArrayPointer(tr->y);
     if (tr->kinks) {
-        tr->region = gs_region_at(s, tr->t, y[0], y[1]);
+        if (!partner_only) {
+            tr->region = gs_region_at(s, tr->t, y[0], y[1]);
+        }
         if (tr->partner) {
             tr->region2 = gs_region_at(s, tr->t, y[2], y[3]);
         }
-        return;
+    } else if (tr->zoned) {
+        if (!partner_only) {
+            zone_of(s, y[0], y[1], &tr->region, &tr->band);
+        }
+        if (tr->partner) {
+            zone_of(s, y[2], y[3], &tr->region2, &tr->band2);
+        }
     }
-    if (!tr->zoned) {
-        return;
-    }
-    /* A closed-form region where x lies strictly inside it, or on its edge
-     * moving inward; the band otherwise (the integrator leaves it through
-     * either edge: an edge at its start is no root). */
-    double x = y[0], v = y[1], ax = fabs(x), edge = gs_flat_edge(&s->backlash);
-    double inner = 1.0 - edge, outer = 1.0 + edge, out = x >= 0.0 ? v : -v;
-    int side = x >= 0.0 ? 1 : -1;
-    tr->band = 0;
-    if (ax < inner || (ax == inner && out < 0.0)) {
-        tr->region = 0;
-    } else if (ax > outer || (ax == outer && out > 0.0)) {
-        tr->region = side;
+}
+
+/* A zoned trajectory's two root functions: the edges it can leave its band
+ * through, or (integrated beside a partner in a band) enter one through
+ * from its flight or contact. */
+static void zone_roots(double x, int region, int band, double edge, sunrealtype *g)
+{
+    if (band != 0) {
+        g[0] = x - band * (1.0 - edge);
+        g[1] = x - band * (1.0 + edge);
+    } else if (region == 0) {
+        g[0] = x - (1.0 - edge);
+        g[1] = x + (1.0 - edge);
     } else {
-        tr->region = side;
-        tr->band = side;
+        g[0] = x - region * (1.0 + edge);
+        g[1] = 1.0; /* contact has one edge */
     }
+}
+
+/* The region and band after the roots f0, f1 (crossing directions, 0: none)
+ * of zone_roots; 1 if they changed.  An edge crossed the other way is one
+ * the start lay a rounding beyond: nothing changes. */
+static int zone_after_roots(int *region, int *band, int f0, int f1)
+{
+    if (*band != 0) {
+        const int side = *band;
+        if (f1 * side > 0) { /* out through the outer edge, into contact */
+            *region = side;
+            *band = 0;
+            return 1;
+        }
+        if (f0 * side < 0) { /* in through the inner edge, into the flight */
+            *region = 0;
+            *band = 0;
+            return 1;
+        }
+        return 0;
+    }
+    if (*region == 0) {
+        if (f0 > 0 || f1 < 0) {
+            *band = *region = f0 > 0 ? 1 : -1;
+            return 1;
+        }
+        return 0;
+    }
+    if (f0 * *region < 0) {
+        *band = *region;
+        return 1;
+    }
+    return 0;
 }
 
 static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
@@ -283,10 +343,13 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
         }
     }
     if (tr->zoned) {
-        /* the band's inner and outer edges (its side: tr->band, nonzero while integrated) */
-        double edge = gs_flat_edge(&tr->owner->backlash), side = tr->band >= 0 ? 1.0 : -1.0;
-        g[i++] = y[0] - side * (1.0 - edge);
-        g[i++] = y[0] - side * (1.0 + edge);
+        double edge = gs_flat_edge(&tr->owner->backlash);
+        zone_roots(y[0], tr->region, tr->band, edge, g + i);
+        i += 2;
+        if (tr->partner) {
+            zone_roots(y[2], tr->region2, tr->band2, edge, g + i);
+            i += 2;
+        }
     }
     if (tr->want_extrema) {
         g[i] = y[1];
@@ -415,11 +478,10 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
         y[i] = y0[i];
     }
     tr->kinks = gs_has_kinks(&s->backlash);
-    /* a zoned track holds one trajectory: a Benettin pair is two tracks, as for the dead zone */
-    tr->zoned = !partner && gs_zoned(s);
-    tr->region = tr->region2 = tr->band = 0;
+    tr->zoned = gs_zoned(s);
+    tr->region = tr->region2 = tr->band = tr->band2 = 0;
     tr->t = t0;
-    gs_track_locate(s, tr);
+    gs_track_locate(s, tr, 0);
     tr->stiff_high = s->params.rect ? gs_rect_high(&s->params, t0) : 0;
     tr->escaped = 0;
     tr->exact_outputs = 0;
@@ -467,6 +529,16 @@ gs_status gs_track_restart(gs_solver_t *s, gs_track_t *tr)
  * GS_REGION_TOL, the accuracy a located kink leaves).  A violated one means a
  * kink was missed or misplaced, and every later step would integrate the
  * wrong equation: the run stops instead. */
+static int zone_holds(double x, int region, int band, double edge)
+{
+    double ax = fabs(x);
+    int side = x >= 0.0 ? 1 : -1;
+    if (band != 0) {
+        return band == side && ax >= 1.0 - edge - GS_REGION_TOL && ax <= 1.0 + edge + GS_REGION_TOL;
+    }
+    return region == 0 ? ax <= 1.0 - edge + GS_REGION_TOL : region == side && ax >= 1.0 + edge - GS_REGION_TOL;
+}
+
 static int region_holds(double u, int region)
 {
     return region == 0  ? fabs(u) <= 1.0 + GS_REGION_TOL
@@ -477,14 +549,11 @@ static int region_holds(double u, int region)
 gs_status gs_region_check(gs_solver_t *s, const gs_track_t *tr)
 {
     if (tr->zoned) {
-        /* as for kinks: the state lies in its region or band (to GS_REGION_TOL) */
-        double x = N_VGetArrayPointer(tr->y)[0], ax = fabs(x), edge = gs_flat_edge(&s->backlash);
-        int side = x >= 0.0 ? 1 : -1;
-        int holds = tr->band != 0   ? tr->band == side && ax >= 1.0 - edge - GS_REGION_TOL &&
-                                        ax <= 1.0 + edge + GS_REGION_TOL
-                    : tr->region == 0 ? ax <= 1.0 - edge + GS_REGION_TOL
-                                      : tr->region == side && ax >= 1.0 + edge - GS_REGION_TOL;
-        if (holds) {
+        /* as for kinks: each trajectory lies in its region or band (to GS_REGION_TOL) */
+        const sunrealtype *y = N_VGetArrayPointer(tr->y);
+        double edge = gs_flat_edge(&s->backlash);
+        if (zone_holds(y[0], tr->region, tr->band, edge) &&
+            (!tr->partner || zone_holds(y[2], tr->region2, tr->band2, edge))) {
             return GS_OK;
         }
         s->last_flag = 0;
@@ -647,18 +716,18 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
         if (tr->extremum_root >= 0 && found[tr->extremum_root] != 0 && rec != NULL) {
             gs_record_extremum(rec, tret, y[0], y[1], found[tr->extremum_root] < 0);
         }
-        if (tr->zoned && (found[0] != 0 || found[1] != 0)) {
-            /* out of the band: through its inner edge into the flight, through
-             * its outer edge into contact, where the closed forms take over
-             * (an edge crossed into the band is one the band's start lay a
-             * rounding beyond: the band goes on) */
-            const int side = tr->band;
-            const int outward = found[1] * side > 0;
-            if (!outward && !(found[0] * side < 0)) {
+        if (tr->zoned) {
+            /* A band left (into the flight or contact, where the closed forms
+             * take over once no trajectory of the track is in a band), or
+             * entered by a Benettin partner: the root functions change with
+             * the zones, so the integrator restarts (an ERK reset keeps its step). */
+            int changed = zone_after_roots(&tr->region, &tr->band, found[0], found[1]);
+            if (tr->partner && zone_after_roots(&tr->region2, &tr->band2, found[2], found[3])) {
+                changed = 1;
+            }
+            if (!changed) {
                 continue;
             }
-            tr->region = outward ? side : 0;
-            tr->band = 0;
             gs_status st = gs_region_check(s, tr);
             if (st == GS_OK) {
                 st = gs_track_restart(s, tr);

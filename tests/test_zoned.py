@@ -59,10 +59,14 @@ def test_exponents_match_the_integrated_model(a1, omega):
     early_plain = lyapunov(p, b, method="tangent", early_stop=True, **INTEGRATED)
     assert early.orbit_period == early_plain.orbit_period >= 1
     assert early.value == pytest.approx(early_plain.value, abs=1e-7)
-    # the paper's two trajectories stay one integrated pair (apart, their own
-    # band errors would be a tenth of their distance): zoning changes nothing there
-    ben = lyapunov(p, b, transient=200, average=300)
-    assert ben.value == lyapunov(p, b, transient=200, average=300, **INTEGRATED).value
+    # the paper's two trajectories: one integrated pair in the bands (apart,
+    # their own band errors would be a tenth of their distance), each in its
+    # closed form while both are outside them
+    ben = lyapunov(p, b, transient=200, average=300, **TIGHT)
+    ben_plain = lyapunov(p, b, transient=200, average=300, **TIGHT, **INTEGRATED)
+    assert ben.stats["closed_form_steps"] > 0 and ben.value == pytest.approx(ben_plain.value, abs=1e-7)
+    default = lyapunov(p, b, transient=200, average=300)
+    assert default.value == pytest.approx(ben_plain.value, abs=2e-5)
 
 
 def test_a_periodic_orbits_monodromy_against_scipys_flow():
