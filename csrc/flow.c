@@ -28,10 +28,14 @@ gs_status gs_flow(gs_solver_t *s, double x0, double v0, long periods, double *st
     gs_stats_t acc;
     memset(&acc, 0, sizeof acc);
     gs_status st = gs_track_start(s, tr, 2, 0, 0, 0.0, y0);
-    if (st == GS_OK) {
-        /* the end of the window is an output time, not a point interpolated inside a step */
-        tr->exact_outputs = 1;
-        st = gs_track_advance(s, tr, (double)periods * s->period, NULL);
+    /* Period by period, so that max_steps bounds one period's work, as it
+     * does between any two outputs, not the whole window's (a long transient
+     * at a low omega would exceed it).  The integrator's steps run on across
+     * the intermediate outputs (interpolated there, not landed on); the end
+     * of the window is landed on, not interpolated inside a step. */
+    for (long n = 1; st == GS_OK && n <= periods; n++) {
+        tr->exact_outputs = n == periods;
+        st = gs_track_advance(s, tr, (double)n * s->period, NULL);
     }
     gs_track_collect_stats(tr, &acc);
     if (stats != NULL) {

@@ -91,3 +91,16 @@ def test_a_rectangular_stiffness_in_the_bands_and_the_closed_forms():
     assert zoned.stats["closed_form_steps"] > 0 and zoned.stats["switches"] > 0
     _, ref = reference.integrate(p, b, (0.0, 0.0), 0.0, zoned.t[-1], t_eval=zoned.t)
     assert np.max(np.abs(zoned.x - ref[0])) < 1e-7
+
+
+def test_a_long_transient_is_bounded_per_period_not_in_all():
+    # 300 periods of transient at omega = 0.35: about 101,000 steps in all, over
+    # max_steps (100,000), which bounds the work between two outputs
+    from gearsun import GearPair
+
+    gear = GearPair.paper()
+    p = gear.dimensionless().replace(stiffness=gear.iso_stiffness(), omega=0.35)
+    b = Backlash.log(685.0)
+    orb = periodic_orbit(p, b, transient=300)
+    end = reference.integrate(p, b, tuple(orb.state), 0.0, p.period * orb.period)[0]
+    np.testing.assert_allclose(end, orb.state, atol=1e-7)
