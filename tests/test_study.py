@@ -264,7 +264,15 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
     gear = numbers["real_gear"]
     assert 1.6 < gear["stiffness"]["contact_ratio"] < 1.7
     for case in ("harmonic", "rectangular"):
-        assert set(gear["cases"][case]["models"]) == {"log(a1=60)", "log(a1=685)"}
+        c = gear["cases"][case]
+        assert set(c["models"]) == {"log(a1=60)", "log(a1=685)"}
+        # the folds of each model's period-1 branch, and its 2T zone
+        assert len(c["folds"]["deadzone"]) >= 2 and {r["a1"] for r in c["folds"]["log"]} == {60.0, 685.0}
+        near = next(r for r in c["folds"]["log"] if r["a1"] == 685.0)
+        assert near["distance"] < 5e-3  # a1 = 685 folds where the dead zone does, under either stiffness
+        assert set(c["zone_2T"]) == {"deadzone", "log(a1=60)", "log(a1=685)"}
+        assert c["zone_2T"]["log(a1=60)"]["has_zone"]
+    assert "The period-1 branch's folds" in text and "The 2T zone (the a1 study's reading" in text
     # a second run resumes every sweep from the store
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     assert again.exists()

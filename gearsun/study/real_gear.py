@@ -13,9 +13,17 @@ import numpy as np
 
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study.compare import compare, num, pct, zones_text
+from gearsun.study.folds import fold_convergence
+from gearsun.study.optimize_a1 import omega1
 
 #: The models compared with the dead zone.
 MODELS = (Backlash.log(60.0), Backlash.log(685.0))
+#: Where the period-1 branch's folds are sought under either stiffness: the
+#: paper's hysteresis band (0.40-0.56) widened, for the rectangular
+#: stiffness moves it.
+FOLD_BOUNDS = (0.35, 0.65)
+#: What the report keeps of each model's 2T zone (the a1 study's readings).
+ZONE_KEYS = ("has_zone", "zone_lower", "zone_upper", "jump")
 
 
 def real_gear_study(
@@ -28,9 +36,13 @@ def real_gear_study(
     store: Path | None = None,
     progress: bool = True,
     workers: int | str | None = None,
+    zone_scan: int = 101,
 ) -> dict[str, Any]:
-    """Both comparisons and their headline numbers (JSON); ``figure`` gets
-    the rectangular stiffness's maps beside the dead zone's."""
+    """Both comparisons and their headline numbers (JSON): the maps and
+    bifurcation diagrams by the study's metrics, the period-1 branch's folds
+    (continued over :data:`FOLD_BOUNDS`) and the 2T zone (the a1 study's
+    readings, ``zone_scan`` frequencies over its range) of each model;
+    ``figure`` gets the rectangular stiffness's maps beside the dead zone's."""
     rect = gear.iso_stiffness()
     out: dict[str, Any] = {
         "stiffness": rect.to_dict(),
@@ -74,10 +86,17 @@ def real_gear_study(
                 "npsi_agreement": r["npsi_agreement"],
             }
         ref_row = next(r for r in cmp.rows if r["model"] == Backlash.deadzone().name)
+        conv = fold_convergence(params, a1_values=tuple(m.a1 for m in MODELS), bounds=FOLD_BOUNDS)
+        zone = {}
+        for model in (Backlash.deadzone(), *MODELS):
+            reading = omega1(model, base=params, n_scan=zone_scan, workers=workers)
+            zone[model.name] = {k: reading[k] for k in ZONE_KEYS}
         out["cases"][case] = {
             "chaotic_share": chaotic,
             "deadzone_zones": ref_row["zones_map"],
             "models": rows,
+            "folds": {"deadzone": conv["deadzone"], "log": conv["log"]},
+            "zone_2T": zone,
         }
     return out
 
@@ -150,5 +169,46 @@ def real_gear_section(d: dict[str, Any]) -> list[str]:
         )
         + ".",
         "",
+        f"The period-1 branch's folds over omega {FOLD_BOUNDS[0]:g}-{FOLD_BOUNDS[1]:g} (continuation), "
+        "harmonic -> rectangular: " + "; ".join(_fold_text(name, h, r) for name in _names(h)) + ".",
+        "",
+        "The 2T zone (the a1 study's reading: "
+        "NPSI = 2 with stroboscopic period 1, over omega 0.25-0.50), harmonic -> rectangular: "
+        + "; ".join(f"{name}: {_zone_text(h, name)} -> {_zone_text(r, name)}" for name in _names(h))
+        + ".",
+        "",
     ]
     return lines
+
+
+def _names(case: dict[str, Any]) -> list[str]:
+    """The dead zone first, then the models compared with it."""
+    return [Backlash.deadzone().name, *case["models"]]
+
+
+def _folds_of(case: dict[str, Any], name: str) -> tuple[list[float], float | None]:
+    """A model's folds and their largest distance to the dead zone's (None for the dead zone)."""
+    if name == Backlash.deadzone().name:
+        return case["folds"]["deadzone"], None
+    row = next(r for r in case["folds"]["log"] if Backlash.log(r["a1"]).name == name)
+    return row["folds"], row["distance"]
+
+
+def _fold_text(name: str, h: dict[str, Any], r: dict[str, Any]) -> str:
+    parts = []
+    for case in (h, r):
+        f, dist = _folds_of(case, name)
+        where = ", ".join(f"{v:.4f}" for v in f) or "none"
+        if dist is not None:
+            where += (
+                f" (off the dead zone's by {_num(dist)})"
+                if np.isfinite(dist)
+                else " (not as many as the dead zone's)"
+            )
+        parts.append(where)
+    return f"{name}: {parts[0]} -> {parts[1]}"
+
+
+def _zone_text(case: dict[str, Any], name: str) -> str:
+    z = case["zone_2T"][name]
+    return f"({z['zone_lower']:.4f}, {z['zone_upper']:.4f})" if z["has_zone"] else "none"

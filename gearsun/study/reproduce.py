@@ -271,8 +271,11 @@ def reproduce(
             ),
             (
                 "beyond the paper: the log model against the dead zone under a rectangular mesh stiffness",
-                # two stiffnesses: three maps and three diagrams each, as the comparison's
-                2 * 3 * (0.0035 * res.gear_map[0] * res.gear_map[1] + 0.02 * res.gear_bif) + 10.0,
+                # two stiffnesses: three maps and three diagrams each, as the comparison's, three
+                # models' folds (as the folds step's) and 2T zones (as the a1 study's)
+                2 * 3 * (0.0035 * res.gear_map[0] * res.gear_map[1] + 0.02 * res.gear_bif)
+                + 2 * (5.0 + 3 * 0.03 * (res.a1_scan + 36))
+                + 10.0,
                 True,
             ),
             ("report.md", 0.0, False),
@@ -513,6 +516,7 @@ def reproduce(
         store=store,
         progress=progress,
         workers=workers,
+        zone_scan=res.a1_scan,
     )
 
     steps.next()
