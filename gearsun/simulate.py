@@ -41,8 +41,9 @@ class Trajectory:
     ``kink_times`` the times at which |x| crossed 1 (dead zone) or |a2 x| crossed 1
     (modified cubic), ``kink_x`` x there.
     ``stats``: the work along the whole run, transient included: integrator
-    ``steps`` and ``rhs_evals``, the dead zone's ``closed_form_steps`` (its
-    flight and contact-basis evaluations, where it takes no integrator step;
+    ``steps`` and ``rhs_evals``, ``closed_form_steps`` (the flight and
+    contact-basis evaluations of the dead zone, and of the log model at
+    a1 >= 500 outside its bands, where no integrator step is taken;
     building the basis, once per parameter point, is not counted),
     integrator ``restarts``; ``kinks`` the kink crossings in the recorded
     window (as many as ``kink_times`` holds when kinks are recorded) and
