@@ -319,3 +319,26 @@ def test_attractors_by_initial_state_in_the_bistable_band():
     assert max(a["distance"] for a in log60) > max(a["distance"] for a in log685)
     table = attractor_table(rows)
     assert len(table) == 2 + len(dz) + len(log685) + len(log60)
+
+
+def test_the_paper_like_cost_ratio_integrates_both_models():
+    from gearsun import Backlash
+    from gearsun.study.work_precision import CASES, one_integrator_ratio, work_precision
+
+    # like for like: the dead zone integrated throughout against log a1 = 685
+    # integrated throughout, as the paper had (the log model's default takes the
+    # dead zone's closed forms outside its bands)
+    assert (Backlash.log(685.0), "integrate") in CASES
+    opts = {"n_points": 3, "rtols": (1e-8,), "transient": 30, "average": 30}
+    runs = {
+        (m.model, path): work_precision(m, dead_zone=path, **opts)
+        for m in (Backlash.deadzone(), Backlash.log(685.0))
+        for path in ("basis", "integrate")
+    }
+    assert runs[("log", "integrate")].label == "log(a1=685) (integrate)"
+    r = one_integrator_ratio(list(runs.values()))
+    sec = {k: float(w.seconds[0]) for k, w in runs.items()}
+    assert r["integrate_over_log685"] == pytest.approx(
+        sec[("deadzone", "integrate")] / sec[("log", "integrate")]
+    )
+    assert r["basis_over_log685"] == pytest.approx(sec[("deadzone", "basis")] / sec[("log", "basis")])

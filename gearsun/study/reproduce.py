@@ -255,7 +255,7 @@ def reproduce(
             (
                 "what explains the differences: the chaotic zones' edges under each candidate cause, "
                 "separation against tolerance, the Mathieu tongue, the paper's algorithm, work-precision",
-                8.0 + 4.6 * res.work_precision_points,
+                8.0 + 5.2 * res.work_precision_points,
                 False,
             ),
             (
@@ -1114,10 +1114,12 @@ def _work_precision_text(wp: dict[str, Any], res: Resolution) -> list[str]:
     return [
         "- **Work-precision** (like for like): over "
         f"{res.work_precision_points} random map points per model, at rtol {r['rtol']:g}, the dead zone "
-        "integrated throughout by CVODE (one general-purpose integrator for both, as the paper had) costs "
-        f"{r['integrate_over_log685']:.1f} times log a1 = 685 per point, against the paper's "
+        "integrated throughout by CVODE costs "
+        f"{r['integrate_over_log685']:.1f} times log a1 = 685 integrated throughout by ARKODE per point "
+        "(one general-purpose integrator for each, as the paper had), against the paper's "
         f"{r['paper']:.1f}; by its closed forms and contact basis "
-        f"{r['basis_over_log685']:.2f} times. Each cell: CPU time per point, median error of the exponent on "
+        f"{r['basis_over_log685']:.2f} times log a1 = 685 by its default (the dead zone's closed forms "
+        "outside its bands). Each cell: CPU time per point, median error of the exponent on "
         "the periodic points against rtol 1e-13:",
         "",
         wp["table"],

@@ -41,10 +41,21 @@ CASES = (
     (Backlash.modcubic(), "basis"),
     (Backlash.log(60.0), "basis"),
     (Backlash.log(685.0), "basis"),
+    # integrated throughout, as the paper integrated it (at a1 >= 500 the
+    # default takes the dead zone's closed forms outside the bands)
+    (Backlash.log(685.0), "integrate"),
     (Backlash.log(6980.0), "basis"),
 )
 #: A point is periodic (its error is measured) when its reference exponent is below this.
 PERIODIC_BELOW = -1e-3
+
+
+def _label(backlash: Backlash, path: str) -> str:
+    """The dead zone by its path; another model by its name, with the path
+    where it is not the default."""
+    if backlash.model == "deadzone":
+        return f"deadzone ({path})"
+    return backlash.name if path == "basis" else f"{backlash.name} ({path})"
 
 
 def random_points(
@@ -149,7 +160,7 @@ def work_precision(
         error.append(float(np.median(diff)) if diff.size else float("nan"))
         error_max.append(float(diff.max()) if diff.size else float("nan"))
     return WorkPrecision(
-        label=label or (backlash.name if backlash.model != "deadzone" else f"deadzone ({dead_zone})"),
+        label=label or _label(backlash, dead_zone),
         backlash=backlash,
         rtols=tols,
         seconds=np.array(seconds),
@@ -207,9 +218,11 @@ def study_work_precision(
 
 
 def one_integrator_ratio(results: Sequence[WorkPrecision], rtol: float = 1e-8) -> dict[str, float]:
-    """Cost per point at ``rtol`` of the dead zone integrated throughout (one
-    general-purpose integrator, as the paper had) and by its closed forms,
-    each against log a1 = 685: the paper's 41,000 s / 10,000 s is 4.1."""
+    """Cost per point at ``rtol`` of the dead zone integrated throughout
+    against log a1 = 685 integrated throughout (one general-purpose
+    integrator for both, as the paper had: its 41,000 s / 10,000 s is 4.1),
+    and of each by its default path (the dead zone's closed forms and basis,
+    the log model's outside its bands)."""
     by = {wp.label: wp for wp in results}
 
     def cost(label: str) -> float:
@@ -217,9 +230,10 @@ def one_integrator_ratio(results: Sequence[WorkPrecision], rtol: float = 1e-8) -
         return float(wp.seconds[int(np.argmin(np.abs(np.log(wp.rtols / rtol))))])
 
     log = cost("log(a1=685)")
+    log_integrated = cost("log(a1=685) (integrate)") if "log(a1=685) (integrate)" in by else log
     return {
         "rtol": rtol,
-        "integrate_over_log685": cost("deadzone (integrate)") / log,
+        "integrate_over_log685": cost("deadzone (integrate)") / log_integrated,
         "basis_over_log685": cost("deadzone (basis)") / log,
         "paper": 41000.0 / 10000.0,
     }
