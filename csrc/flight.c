@@ -389,116 +389,39 @@ static double closed_dt(const gs_solver_t *s)
     return fmin(s->period / (GS_FLIGHT_POINTS_PER_PERIOD * gs_excitation_order(&s->params)), GS_FLIGHT_MAX_DT);
 }
 
-/* A zoned Benettin pair (a log model's two trajectories in one integrator,
- * y = (x, v, x', v')) while both lie outside the bands: each in its own
- * closed-form segment, over the same evaluation points, until the first of
- * them reaches a band, where the pair is integrated again (so that in the
- * bands the two share the integrator's steps and their errors).  No extrema
- * or kinks are recorded (the exponents need none); a grazing touch of a
- * band's edge is taken for an entry, the band's integration sorting it out. */
-static gs_status closed_pair_advance(gs_solver_t *s, gs_track_t *tr, double tout, int *exited)
+/* Advances a track in closed form: one member, or a zoned Benettin pair
+ * (a log model's two trajectories in one integrator, y = (x, v, x', v'))
+ * while both lie outside the bands, each in its own segment over the same
+ * evaluation points, until the first of them reaches a band, where the pair
+ * is integrated again (so that in the bands the two share the integrator's
+ * steps and their errors).  A pair records no extrema or kinks (the
+ * exponents need none), and a grazing touch of a band's edge is taken for
+ * an entry, the band's integration sorting it out. */
+gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec, int *exited)
 {
+    const int n = tr->partner ? 2 : 1;
+    int *const region[2] = {&tr->region, &tr->region2};
+    int *const band[2] = {&tr->band, &tr->band2};
     closed_t k[2];
-    sunrealtype *y = N_VGetArrayPointer(tr->y);
+    /* a rectangular stiffness's contact: one closed-form piece per switch
+     * interval (a single flight does not depend on the stiffness; a pair's
+     * members restart together at every switch, whatever their segments) */
     double t_switch = INFINITY;
-    if (s->params.rect) {
+    if (s->params.rect && (n == 2 || tr->region != 0)) {
         tr->stiff_high = gs_rect_high(&s->params, tr->t);
         t_switch = gs_rect_next_switch(&s->params, tr->t);
     }
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < n; j++) {
         gs_member_t m = member_of(tr, j);
         closed_begin(s, &m, &k[j]);
     }
-    const double dt = closed_dt(s);
-    double a = tr->t, xa[2] = {y[0], y[2]}, va[2] = {y[1], y[3]};
-    *exited = 0;
-    while (a < tout) {
-        double b = fmin(fmin(a + dt, tout), t_switch);
-        if (!(b > a)) {
-            s->last_flag = 0;
-            s->fail_time = a;
-            return GS_ERR_KINK;
-        }
-        double xb[2], vb[2];
-        for (int j = 0; j < 2; j++) {
-            k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], NULL);
-            if (!(fabs(xb[j]) < GS_CLOSED_STATE_LIMIT && fabs(vb[j]) < GS_CLOSED_STATE_LIMIT)) {
-                s->last_flag = 0;
-                s->fail_time = b;
-                return GS_ERR_DIVERGED;
-            }
-        }
-        tr->stats.closed_steps += 2;
-        double t_first = INFINITY;
-        int who = -1, level = 0;
-        for (int j = 0; j < 2; j++) {
-            double t_exit;
-            int which;
-            if (find_exit(&k[j].seg, a, xa[j], va[j], b, xb[j], vb[j], NULL, 0, &t_exit, &which) &&
-                t_exit < t_first) {
-                t_first = t_exit;
-                who = j;
-                level = which;
-            }
-        }
-        if (who >= 0) {
-            for (int j = 0; j < 2; j++) {
-                double x, v;
-                k[j].seg.eval(&k[j].seg, t_first, &x, &v, y + 2 * j);
-            }
-            int *region = who ? &tr->region2 : &tr->region, *band = who ? &tr->band2 : &tr->band;
-            *region = k[who].seg.next_region[level];
-            *band = k[who].seg.next_band[level];
-            tr->t = t_first;
-            *exited = 1;
-            return GS_OK;
-        }
-        if (b == t_switch && b < tout) {
-            for (int j = 0; j < 2; j++) {
-                k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], y + 2 * j);
-            }
-            tr->t = b;
-            tr->stats.switches++;
-            tr->stiff_high = gs_rect_high(&s->params, b);
-            t_switch = gs_rect_next_switch(&s->params, b);
-            for (int j = 0; j < 2; j++) {
-                gs_member_t m = member_of(tr, j);
-                closed_begin(s, &m, &k[j]);
-            }
-        }
-        a = b;
-        for (int j = 0; j < 2; j++) {
-            xa[j] = xb[j];
-            va[j] = vb[j];
-        }
-    }
-    for (int j = 0; j < 2; j++) {
-        double x, v;
-        k[j].seg.eval(&k[j].seg, tout, &x, &v, y + 2 * j);
-    }
-    tr->t = tout;
-    return GS_OK;
-}
-
-gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recorder_t *rec, int *exited)
-{
-    if (tr->partner) {
-        return closed_pair_advance(s, tr, tout, exited);
-    }
-    closed_t k;
-    gs_segment_t *const seg = &k.seg;
-    /* a rectangular stiffness's contact: one closed-form piece per switch interval */
-    int pieces = tr->region != 0 && s->params.rect;
-    double t_switch = INFINITY;
-    if (pieces) {
-        tr->stiff_high = gs_rect_high(&s->params, tr->t);
-        t_switch = gs_rect_next_switch(&s->params, tr->t);
-    }
-    gs_member_t m = member_of(tr, 0);
-    closed_begin(s, &m, &k);
     sunrealtype *y = N_VGetArrayPointer(tr->y);
-    double dt = closed_dt(s);
-    double a = tr->t, xa = y[0], va = y[1];
+    const double dt = closed_dt(s);
+    double a = tr->t, xa[2], va[2];
+    for (int j = 0; j < n; j++) {
+        xa[j] = y[2 * j];
+        va[j] = y[2 * j + 1];
+    }
     *exited = 0;
     while (a < tout) {
         double b = fmin(fmin(a + dt, tout), t_switch);
@@ -507,24 +430,46 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             s->fail_time = a;
             return GS_ERR_KINK;
         }
-        double xb, vb;
-        seg->eval(seg, b, &xb, &vb, NULL);
-        tr->stats.closed_steps++;
-        if (!(fabs(xb) < GS_CLOSED_STATE_LIMIT && fabs(vb) < GS_CLOSED_STATE_LIMIT)) {
-            /* Only a contact phase can grow (a parametrically unstable one). */
-            s->last_flag = 0;
-            s->fail_time = b;
-            return GS_ERR_DIVERGED;
+        double xb[2], vb[2];
+        for (int j = 0; j < n; j++) {
+            k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], NULL);
+            if (!(fabs(xb[j]) < GS_CLOSED_STATE_LIMIT && fabs(vb[j]) < GS_CLOSED_STATE_LIMIT)) {
+                /* Only a contact phase can grow (a parametrically unstable one). */
+                s->last_flag = 0;
+                s->fail_time = b;
+                return GS_ERR_DIVERGED;
+            }
         }
-        double t_exit;
-        int which;
-        if (find_exit(seg, a, xa, va, b, xb, vb, rec, tr->want_extrema, &t_exit, &which)) {
-            double x, v;
-            seg->eval(seg, t_exit, &x, &v, y);
-            int from = tr->region;
-            tr->region = seg->next_region[which];
-            tr->band = seg->next_band[which];
-            if (t_exit > a && v * seg->out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
+        tr->stats.closed_steps += n;
+        /* the first exit of any member (a single track's extrema recorded on the way) */
+        double t_exit = INFINITY;
+        int who = -1, which = 0;
+        for (int j = 0; j < n; j++) {
+            double t_j;
+            int w_j;
+            if (find_exit(&k[j].seg, a, xa[j], va[j], b, xb[j], vb[j], n == 1 ? rec : NULL,
+                          n == 1 && tr->want_extrema, &t_j, &w_j) &&
+                t_j < t_exit) {
+                t_exit = t_j;
+                who = j;
+                which = w_j;
+            }
+        }
+        if (who >= 0) {
+            double x = 0.0, v = 0.0;
+            for (int j = 0; j < n; j++) {
+                double xj, vj;
+                k[j].seg.eval(&k[j].seg, t_exit, &xj, &vj, y + 2 * j);
+                if (j == who) {
+                    x = xj;
+                    v = vj;
+                }
+            }
+            const gs_segment_t *seg = &k[who].seg;
+            int from = *region[who];
+            *region[who] = seg->next_region[which];
+            *band[who] = seg->next_band[which];
+            if (n == 1 && t_exit > a && v * seg->out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
                 /* Reached the flank at an extremum, crossing at most at
                  * GS_TOUCH_SPEED: a grazing touch, whose excursion (depth
                  * v^2 / 2|x''|, below 1e-17 for any x'' above 1e-2) no
@@ -536,8 +481,8 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
                 tr->region = from;
                 tr->band = 0;
                 a = t_exit;
-                xa = seg->level[which];
-                va = v;
+                xa[0] = seg->level[which];
+                va[0] = v;
                 continue;
             }
             tr->t = t_exit;
@@ -552,21 +497,29 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         }
         if (b == t_switch && b < tout) {
             /* the stiffness switches: the state (tangents too) is continuous
-             * there, and the next piece starts from it */
-            seg->eval(seg, b, &xb, &vb, y);
+             * there, and the next pieces start from it */
+            for (int j = 0; j < n; j++) {
+                k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], y + 2 * j);
+            }
             tr->t = b;
             tr->stats.switches++;
             tr->stiff_high = gs_rect_high(&s->params, b);
             t_switch = gs_rect_next_switch(&s->params, b);
-            m = member_of(tr, 0);
-            closed_begin(s, &m, &k);
+            for (int j = 0; j < n; j++) {
+                gs_member_t m = member_of(tr, j);
+                closed_begin(s, &m, &k[j]);
+            }
         }
         a = b;
-        xa = xb;
-        va = vb;
+        for (int j = 0; j < n; j++) {
+            xa[j] = xb[j];
+            va[j] = vb[j];
+        }
     }
-    double x, v;
-    seg->eval(seg, tout, &x, &v, y);
+    for (int j = 0; j < n; j++) {
+        double x, v;
+        k[j].seg.eval(&k[j].seg, tout, &x, &v, y + 2 * j);
+    }
     tr->t = tout;
     return GS_OK;
 }
