@@ -7,6 +7,7 @@
  * multistep method restarts at order 1 after every kink of the dead zone,
  * while a one-step method restarts at full order.
  */
+#include <math.h>
 #include <string.h>
 
 #include <arkode/arkode_erkstep.h>
@@ -41,55 +42,234 @@ static void silent_arkode(int code, const char *module, const char *function, ch
 }
 #endif
 
-/* The serial vector's linear combination for our short vectors (2-6
- * components): ERKStep calls it for every stage, the solution and the error
- * estimate, and on Debian's SUNDIALS build it was a fifth of a smooth
- * model's profile.  The same operations in the same order as
- * N_VLinearCombination_Serial (each component c[0] x[0] + c[1] x[1] + ...
- * summed left to right), so the same results; only each component's sum is
- * kept in a register across the terms instead of stored after each one.
- * Anything else (one or two terms, longer vectors, an output that is also a
- * later term) goes to the serial version itself. */
+/* The serial vector's operations for our short vectors (2-6 components).
+ * ERKStep calls a linear combination for every stage, the solution and the
+ * error estimate, and per step a few copies, two weighted norms and the
+ * error weights' four elementwise operations; on Debian's SUNDIALS build
+ * their generic loops cost more than the model's right-hand sides.  Each
+ * replacement takes the same cases in the same order and does the same
+ * operations in the same order as its N_V*_Serial (the linear combination:
+ * each component c[0] x[0] + c[1] x[1] + ... summed left to right), so the
+ * results are the same to the bit; only the loops are the short vectors'.
+ * Anything else (a linear combination of one or two terms, or whose output
+ * is also a later term) goes to the serial version itself. */
 #define GS_SHORT_TERMS 16
 #define GS_SHORT_LENGTH 8
 
+static void short_scale(sunrealtype c, N_Vector x, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(x);
+    const sunrealtype *xd = NV_DATA_S(x);
+    sunrealtype *zd = NV_DATA_S(z);
+    if (z == x) {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] *= c;
+        }
+    } else if (c == 1.0) {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = xd[i];
+        }
+    } else if (c == -1.0) {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = -xd[i];
+        }
+    } else {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = c * xd[i];
+        }
+    }
+}
+
+/* N_VLinearSum_Serial's cases, in its order: which of them applies changes
+ * the rounding (c (x + y) is not c x + c y). */
+static void short_linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(x);
+    const sunrealtype *xd = NV_DATA_S(x), *yd = NV_DATA_S(y);
+    sunrealtype *zd = NV_DATA_S(z);
+    if ((b == 1.0 && z == y) || (a == 1.0 && z == x)) {
+        /* axpy into the vector with the coefficient 1 */
+        const int into_y = b == 1.0 && z == y;
+        const sunrealtype c = into_y ? a : b, *u = into_y ? xd : yd;
+        if (c == 1.0) {
+            for (sunindextype i = 0; i < n; i++) {
+                zd[i] += u[i];
+            }
+        } else if (c == -1.0) {
+            for (sunindextype i = 0; i < n; i++) {
+                zd[i] -= u[i];
+            }
+        } else {
+            for (sunindextype i = 0; i < n; i++) {
+                zd[i] += c * u[i];
+            }
+        }
+    } else if (a == 1.0 && b == 1.0) {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = xd[i] + yd[i];
+        }
+    } else if ((a == 1.0 && b == -1.0) || (a == -1.0 && b == 1.0)) {
+        const sunrealtype *p = a == 1.0 ? xd : yd, *m = a == 1.0 ? yd : xd;
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = p[i] - m[i];
+        }
+    } else if (a == 1.0 || b == 1.0) {
+        const sunrealtype c = a == 1.0 ? b : a, *u = a == 1.0 ? yd : xd, *w = a == 1.0 ? xd : yd;
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = (c * u[i]) + w[i];
+        }
+    } else if (a == -1.0 || b == -1.0) {
+        const sunrealtype c = a == -1.0 ? b : a, *u = a == -1.0 ? yd : xd, *w = a == -1.0 ? xd : yd;
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = (c * u[i]) - w[i];
+        }
+    } else if (a == b) {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = a * (xd[i] + yd[i]);
+        }
+    } else if (a == -b) {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = a * (xd[i] - yd[i]);
+        }
+    } else {
+        for (sunindextype i = 0; i < n; i++) {
+            zd[i] = (a * xd[i]) + (b * yd[i]);
+        }
+    }
+}
+
+/* z = c[0] X[0] + c[1] X[1] + ... for a known short n: the sums are
+ * kept in registers across the terms (the compiler unrolls and pairs the
+ * components), each still summed left to right. */
+#if defined(__GNUC__)
+#define GS_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define GS_ALWAYS_INLINE inline
+#endif
+
+static GS_ALWAYS_INLINE void combine(sunindextype n, int nvec, const sunrealtype *c, N_Vector *X, N_Vector z)
+{
+    sunrealtype acc[GS_SHORT_LENGTH];
+    sunrealtype *zd = NV_DATA_S(z);
+    if (X[0] == z) {
+        for (sunindextype j = 0; j < n; j++) {
+            acc[j] = c[0] == 1.0 ? zd[j] : zd[j] * c[0];
+        }
+    } else {
+        const sunrealtype *x0 = NV_DATA_S(X[0]);
+        for (sunindextype j = 0; j < n; j++) {
+            acc[j] = c[0] * x0[j];
+        }
+    }
+    for (int i = 1; i < nvec; i++) {
+        const sunrealtype ci = c[i], *xi = NV_DATA_S(X[i]);
+        for (sunindextype j = 0; j < n; j++) {
+            acc[j] += ci * xi[j];
+        }
+    }
+    for (sunindextype j = 0; j < n; j++) {
+        zd[j] = acc[j];
+    }
+}
+
 static int short_linear_combination(int nvec, sunrealtype *c, N_Vector *X, N_Vector z)
 {
-    const sunindextype n = NV_LENGTH_S(z);
-    if (nvec < 3 || nvec > GS_SHORT_TERMS || n > GS_SHORT_LENGTH) {
+    /* (the serial version's own shortcuts for one and two terms) */
+    if (nvec == 1) {
+        short_scale(c[0], X[0], z);
+        return 0;
+    }
+    if (nvec == 2) {
+        short_linear_sum(c[0], X[0], c[1], X[1], z);
+        return 0;
+    }
+    if (nvec > GS_SHORT_TERMS) {
         return N_VLinearCombination_Serial(nvec, c, X, z);
     }
-    const sunrealtype *xd[GS_SHORT_TERMS];
     for (int i = 1; i < nvec; i++) {
-        if (X[i] == z) {
+        if (X[i] == z) { /* the serial loop reads the output as it updates it */
             return N_VLinearCombination_Serial(nvec, c, X, z);
         }
-        xd[i] = NV_DATA_S(X[i]);
     }
-    sunrealtype *zd = NV_DATA_S(z);
-    const int in_place = X[0] == z;
-    const sunrealtype *x0 = NV_DATA_S(X[0]);
-    for (sunindextype j = 0; j < n; j++) {
-        sunrealtype acc;
-        if (in_place) {
-            acc = c[0] == 1.0 ? zd[j] : zd[j] * c[0];
-        } else {
-            acc = c[0] * x0[j];
-        }
-        for (int i = 1; i < nvec; i++) {
-            acc += c[i] * xd[i][j];
-        }
-        zd[j] = acc;
+    switch (NV_LENGTH_S(z)) {
+    case 2:
+        combine(2, nvec, c, X, z);
+        break;
+    case 4:
+        combine(4, nvec, c, X, z);
+        break;
+    case 6:
+        combine(6, nvec, c, X, z);
+        break;
+    default:
+        combine(NV_LENGTH_S(z), nvec, c, X, z);
     }
     return 0;
+}
+
+static sunrealtype short_wsqrsum(N_Vector x, N_Vector w)
+{
+    const sunindextype n = NV_LENGTH_S(x);
+    const sunrealtype *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
+    sunrealtype sum = 0.0;
+    for (sunindextype i = 0; i < n; i++) {
+        sunrealtype p = xd[i] * wd[i];
+        sum += p * p;
+    }
+    return sum;
+}
+
+static sunrealtype short_wrms_norm(N_Vector x, N_Vector w)
+{
+    sunrealtype mean = short_wsqrsum(x, w) / (sunrealtype)NV_LENGTH_S(x);
+    return mean <= 0.0 ? 0.0 : sqrt(mean);
+}
+
+static void short_abs(N_Vector x, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(x);
+    const sunrealtype *xd = NV_DATA_S(x);
+    sunrealtype *zd = NV_DATA_S(z);
+    for (sunindextype i = 0; i < n; i++) {
+        zd[i] = fabs(xd[i]);
+    }
+}
+
+static void short_add_const(N_Vector x, sunrealtype b, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(x);
+    const sunrealtype *xd = NV_DATA_S(x);
+    sunrealtype *zd = NV_DATA_S(z);
+    for (sunindextype i = 0; i < n; i++) {
+        zd[i] = xd[i] + b;
+    }
+}
+
+static void short_inv(N_Vector x, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(x);
+    const sunrealtype *xd = NV_DATA_S(x);
+    sunrealtype *zd = NV_DATA_S(z);
+    for (sunindextype i = 0; i < n; i++) {
+        zd[i] = 1.0 / xd[i];
+    }
 }
 
 void gs_integ_short_vector(N_Vector y)
 {
     /* clones (the integrators' work vectors) copy the operation table */
-    if (NV_LENGTH_S(y) <= GS_SHORT_LENGTH && y->ops->nvlinearcombination == N_VLinearCombination_Serial) {
-        y->ops->nvlinearcombination = short_linear_combination;
+    struct _generic_N_Vector_Ops *ops = y->ops;
+    if (NV_LENGTH_S(y) > GS_SHORT_LENGTH || ops->nvlinearcombination != N_VLinearCombination_Serial) {
+        return;
     }
+    ops->nvlinearcombination = short_linear_combination;
+    ops->nvscale = short_scale;
+    ops->nvlinearsum = short_linear_sum;
+    ops->nvwrmsnorm = short_wrms_norm;
+    ops->nvwsqrsumlocal = short_wsqrsum;
+    ops->nvabs = short_abs;
+    ops->nvaddconst = short_add_const;
+    ops->nvinv = short_inv;
 }
 
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0)

@@ -287,8 +287,9 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
     gs_track_t *tr = user_data;
     const gs_solver_t *s = tr->owner;
     const gs_params_t *p = &s->params;
-    const sunrealtype *y = N_VGetArrayPointer(yv);
-    sunrealtype *yd = N_VGetArrayPointer(ydotv);
+    /* (the integrators' vectors are serial: their data without a call) */
+    const sunrealtype *y = NV_DATA_S(yv);
+    sunrealtype *yd = NV_DATA_S(ydotv);
     double x = y[0], v = y[1];
     if (!(fabs(x) < GS_STATE_LIMIT && fabs(v) < GS_STATE_LIMIT)) {
         tr->escaped = 1;
@@ -330,7 +331,7 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
 {
     (void)t;
     const gs_track_t *tr = user_data;
-    const sunrealtype *y = N_VGetArrayPointer(yv);
+    const sunrealtype *y = NV_DATA_S(yv);
     int i = 0;
     if (tr->kinks) {
         double u = gs_kink_u(&tr->owner->backlash, y[0]);
@@ -372,8 +373,8 @@ static int state_weights(N_Vector yv, N_Vector wv, void *user_data)
 {
     const gs_track_t *tr = user_data;
     const gs_options_t *o = &tr->owner->options;
-    const sunrealtype *y = N_VGetArrayPointer(yv);
-    sunrealtype *w = N_VGetArrayPointer(wv);
+    const sunrealtype *y = NV_DATA_S(yv);
+    sunrealtype *w = NV_DATA_S(wv);
     const double scale = sqrt(1.0 + (double)tr->n_tangent);
     for (int i = 0; i < 2; i++) {
         w[i] = scale / (o->rtol * fabs(y[i]) + o->atol);
