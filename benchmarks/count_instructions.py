@@ -14,7 +14,11 @@ point as ``bench_peers.py`` (F_e = 0.1, 200 + 300 periods, rtol 1e-8,
 atol 1e-10). Needs valgrind (``apt-get install valgrind``).
 
 Run: ``python benchmarks/count_instructions.py [--models "log a1=685,cubic"]
-[--omegas 0.5,1.05] [--out benchmarks/instructions.json]``.
+[--omegas 0.5,1.05] [--out benchmarks/instructions.json]
+[--yardstick-from benchmarks/instructions.json]``. The last takes the
+yardstick's counts from an earlier run of the same points instead of
+counting them again (its code and the point unchanged, callgrind's counts
+are the same from run to run); only gearsun is counted then.
 """
 
 from __future__ import annotations
@@ -88,11 +92,18 @@ def main() -> None:
     ap.add_argument("--models", default="cubic,log a1=60,log a1=685,log a1=6980")
     ap.add_argument("--omegas", default="0.5,1.05,1.4,1.8")
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--yardstick-from", type=Path, default=None, help="an earlier run's JSON")
     args = ap.parse_args()
+    earlier = {}
+    if args.yardstick_from:
+        for row in json.loads(args.yardstick_from.read_text())["points"]:
+            earlier[(row["model"], row["omega"])] = row
     lib_dir = Path(tempfile.mkdtemp(prefix="gearsun-yardstick-"))
     lib_path = lib_dir / "libdopri5.so"
     yardstick(lib_path)  # compiled once, loaded by each child
     report: dict = {"machine": machine(), "points": []}
+    if args.yardstick_from:
+        report["yardstick_from"] = str(args.yardstick_from)
     print(
         "| model | omega | gearsun benettin | yardstick shared | ratio | gearsun tangent "
         "| yardstick tangent | ratio |"
@@ -102,7 +113,10 @@ def main() -> None:
         for omega in (float(w) for w in args.omegas.split(",")):
             row = {"model": model, "omega": omega}
             for c in CONTENDERS:
-                row[c] = count(c, model, omega, lib_path)
+                if c.startswith("yardstick") and (model, omega) in earlier:
+                    row[c] = earlier[(model, omega)][c]
+                else:
+                    row[c] = count(c, model, omega, lib_path)
             report["points"].append(row)
             gb, gt, ys, yt = (row[c] for c in CONTENDERS)
             print(
