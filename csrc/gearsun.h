@@ -246,6 +246,15 @@ gs_status gs_lyapunov_batch(const gs_params_t *params, size_t n, const gs_backla
  * saltation term enters at the kinks).  stats may be NULL. */
 gs_status gs_flow(gs_solver_t *solver, double x0, double v0, long periods, double *state,
                   double *jacobian, gs_stats_t *stats);
+/* Test support: the short-vector operations libgearsun gives its state
+ * vectors (a linear combination, scale, linear sum, weighted norms, abs,
+ * add-constant, inverse) against SUNDIALS' serial ones on the same inputs:
+ * n components (1-8), nvec (3-16) vectors X row by row (X[0], X[1], X[2]
+ * serve as x, y and the weights), coefficients c[nvec], a and b.  *mismatch
+ * gets a bit set for each operation whose result differs in any bit (0: all
+ * agree). */
+gs_status gs_vector_check(int n, int nvec, const double *X, const double *c, double a, double b,
+                          int *mismatch);
 /* GS_CDEF_END */
 
 #ifdef __cplusplus

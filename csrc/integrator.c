@@ -272,6 +272,116 @@ void gs_integ_short_vector(N_Vector y)
     ops->nvinv = short_inv;
 }
 
+/* Test support (gearsun.h): each short-vector operation against SUNDIALS'
+ * serial one on the same inputs, compared to the bit. */
+static int same_bits(N_Vector u, N_Vector v)
+{
+    return memcmp(NV_DATA_S(u), NV_DATA_S(v), (size_t)NV_LENGTH_S(u) * sizeof(sunrealtype)) == 0;
+}
+
+static void load(N_Vector v, const double *data)
+{
+    for (sunindextype i = 0; i < NV_LENGTH_S(v); i++) {
+        NV_DATA_S(v)[i] = data[i];
+    }
+}
+
+gs_status gs_vector_check(int n, int nvec, const double *X, const double *c, double a, double b, int *mismatch)
+{
+    if (X == NULL || c == NULL || mismatch == NULL) {
+        return GS_ERR_NULL;
+    }
+    if (n < 1 || n > GS_SHORT_LENGTH || nvec < 3 || nvec > GS_SHORT_TERMS) {
+        return GS_ERR_REQUEST;
+    }
+    SUNContext ctx;
+    if (SUNContext_Create(GS_SUN_COMM_NULL, &ctx) != 0) {
+        return GS_ERR_MEMORY;
+    }
+    N_Vector V[GS_SHORT_TERMS + 2] = {NULL};
+    gs_status st = GS_OK;
+    for (int i = 0; i < nvec + 2; i++) {
+        V[i] = N_VNew_Serial(n, ctx);
+        if (V[i] == NULL) {
+            st = GS_ERR_MEMORY;
+            goto done;
+        }
+        if (i < nvec) {
+            load(V[i], X + (size_t)i * (size_t)n);
+        }
+    }
+    N_Vector x = V[0], y = V[1], w = V[2], z1 = V[nvec], z2 = V[nvec + 1];
+    int bad = 0, bit = 0;
+    /* the linear combination: into another vector, in place of its first
+     * term, and of one and two terms (the serial version's shortcuts) */
+    for (int terms = 1; terms <= 3; terms++) {
+        int m = terms == 3 ? nvec : terms;
+        short_linear_combination(m, (sunrealtype *)c, V, z1);
+        N_VLinearCombination_Serial(m, (sunrealtype *)c, V, z2);
+        bad |= !same_bits(z1, z2) << bit++;
+    }
+    N_Vector Z1[GS_SHORT_TERMS], Z2[GS_SHORT_TERMS];
+    for (int i = 0; i < nvec; i++) {
+        Z1[i] = i ? V[i] : z1;
+        Z2[i] = i ? V[i] : z2;
+    }
+    load(z1, X);
+    load(z2, X);
+    short_linear_combination(nvec, (sunrealtype *)c, Z1, z1);
+    N_VLinearCombination_Serial(nvec, (sunrealtype *)c, Z2, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    /* the scale, into another vector and in place */
+    short_scale(a, x, z1);
+    N_VScale_Serial(a, x, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    load(z1, X);
+    load(z2, X);
+    short_scale(a, z1, z1);
+    N_VScale_Serial(a, z2, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    /* the linear sum, into another vector and into either operand */
+    short_linear_sum(a, x, b, y, z1);
+    N_VLinearSum_Serial(a, x, b, y, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    for (int into = 0; into < 2; into++) {
+        N_Vector other = into ? x : y;
+        load(z1, X + (size_t)(into ? 1 : 0) * (size_t)n);
+        load(z2, X + (size_t)(into ? 1 : 0) * (size_t)n);
+        if (into) {
+            short_linear_sum(a, other, b, z1, z1);
+            N_VLinearSum_Serial(a, other, b, z2, z2);
+        } else {
+            short_linear_sum(a, z1, b, other, z1);
+            N_VLinearSum_Serial(a, z2, b, other, z2);
+        }
+        bad |= !same_bits(z1, z2) << bit++;
+    }
+    /* the norms and the error weights' elementwise operations */
+    sunrealtype r1[2] = {short_wrms_norm(x, w), short_wsqrsum(x, w)};
+    sunrealtype r2[2] = {N_VWrmsNorm_Serial(x, w), N_VWSqrSumLocal_Serial(x, w)};
+    for (int k = 0; k < 2; k++) {
+        bad |= (memcmp(&r1[k], &r2[k], sizeof r1[k]) != 0) << bit++;
+    }
+    short_abs(x, z1);
+    N_VAbs_Serial(x, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    short_add_const(x, b, z1);
+    N_VAddConst_Serial(x, b, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    short_inv(x, z1);
+    N_VInv_Serial(x, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    *mismatch = bad;
+done:
+    for (int i = 0; i < nvec + 2; i++) {
+        if (V[i] != NULL) {
+            N_VDestroy(V[i]);
+        }
+    }
+    SUNContext_Free(&ctx);
+    return st;
+}
+
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0)
 {
     int dim = (int)N_VGetLength(tr->y);

@@ -10,6 +10,7 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_types.h>
+#include <sundials/sundials_version.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
@@ -17,6 +18,13 @@
 #include "gearsun.h"
 
 #define GS_MAX_TANGENT 2
+
+/* SUNContext_Create's communicator argument: 7.x names "none" */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define GS_SUN_COMM_NULL SUN_COMM_NULL
+#else
+#define GS_SUN_COMM_NULL NULL
+#endif
 #define GS_TWO_PI 6.283185307179586476925286766559
 
 _Static_assert(sizeof(((gs_params_t *)0)->stiffness_amp) == GS_MAX_HARMONICS * sizeof(double),

@@ -33,11 +33,6 @@
  * anywhere (the band is 2 wide): beyond it the kink was not resolved. */
 #define GS_REGION_TOL 1e-3
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-#define GS_SUN_COMM_NULL SUN_COMM_NULL
-#else
-#define GS_SUN_COMM_NULL NULL
-#endif
 
 const char *gs_version(void)
 {
