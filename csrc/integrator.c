@@ -56,12 +56,32 @@ static void silent_arkode(int code, const char *module, const char *function, ch
 #define GS_SHORT_TERMS 16
 #define GS_SHORT_LENGTH 8
 
-static void short_scale(sunrealtype c, N_Vector x, N_Vector z)
+/* The short loops below are instantiated for 2, 4 and 6 components, which
+ * the compiler unrolls (and pairs the components of). */
+#if defined(__GNUC__)
+#define GS_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define GS_ALWAYS_INLINE inline
+#endif
+#define GS_SHORT_SWITCH(n, call)                                                                     \
+    switch (n) {                                                                                     \
+    case 2:                                                                                          \
+        call(2);                                                                                     \
+        break;                                                                                       \
+    case 4:                                                                                          \
+        call(4);                                                                                     \
+        break;                                                                                       \
+    case 6:                                                                                          \
+        call(6);                                                                                     \
+        break;                                                                                       \
+    default:                                                                                         \
+        call(n);                                                                                     \
+    }
+
+static GS_ALWAYS_INLINE void scale(sunindextype n, sunrealtype c, const sunrealtype *xd, sunrealtype *zd,
+                                   int in_place)
 {
-    const sunindextype n = NV_LENGTH_S(x);
-    const sunrealtype *xd = NV_DATA_S(x);
-    sunrealtype *zd = NV_DATA_S(z);
-    if (z == x) {
+    if (in_place) {
         for (sunindextype i = 0; i < n; i++) {
             zd[i] *= c;
         }
@@ -78,6 +98,16 @@ static void short_scale(sunrealtype c, N_Vector x, N_Vector z)
             zd[i] = c * xd[i];
         }
     }
+}
+
+static void short_scale(sunrealtype c, N_Vector x, N_Vector z)
+{
+    const sunrealtype *xd = NV_DATA_S(x);
+    sunrealtype *zd = NV_DATA_S(z);
+    const int in_place = z == x;
+#define GS_SCALE(n) scale(n, c, xd, zd, in_place)
+    GS_SHORT_SWITCH(NV_LENGTH_S(x), GS_SCALE)
+#undef GS_SCALE
 }
 
 /* N_VLinearSum_Serial's cases, in its order: which of them applies changes
@@ -138,15 +168,8 @@ static void short_linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector 
     }
 }
 
-/* z = c[0] X[0] + c[1] X[1] + ... for a known short n: the sums are
- * kept in registers across the terms (the compiler unrolls and pairs the
- * components), each still summed left to right. */
-#if defined(__GNUC__)
-#define GS_ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define GS_ALWAYS_INLINE inline
-#endif
-
+/* z = c[0] X[0] + c[1] X[1] + ...: the sums are kept in registers across
+ * the terms, each still summed left to right. */
 static GS_ALWAYS_INLINE void combine(sunindextype n, int nvec, const sunrealtype *c, N_Vector *X, N_Vector z)
 {
     sunrealtype acc[GS_SHORT_LENGTH];
@@ -191,19 +214,9 @@ static int short_linear_combination(int nvec, sunrealtype *c, N_Vector *X, N_Vec
             return N_VLinearCombination_Serial(nvec, c, X, z);
         }
     }
-    switch (NV_LENGTH_S(z)) {
-    case 2:
-        combine(2, nvec, c, X, z);
-        break;
-    case 4:
-        combine(4, nvec, c, X, z);
-        break;
-    case 6:
-        combine(6, nvec, c, X, z);
-        break;
-    default:
-        combine(NV_LENGTH_S(z), nvec, c, X, z);
-    }
+#define GS_COMBINE(n) combine(n, nvec, c, X, z)
+    GS_SHORT_SWITCH(NV_LENGTH_S(z), GS_COMBINE)
+#undef GS_COMBINE
     return 0;
 }
 

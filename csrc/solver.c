@@ -354,27 +354,36 @@ static int roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *user_data)
 }
 
 
-/* Error weights of a track with tangent vectors: the state's alone.  A
- * tangent vector's scale is arbitrary (it is renormalised only when it has
- * grown or shrunk a hundredfold) and its equation is the state's linearised
- * along the same solution, so the steps the state needs serve it as well;
- * weighing it too shortened every step near |x| = 1, where f' changes
- * fastest.  The state's weights are scaled so that the WRMS norm over the
- * whole vector equals the norm over the state alone (every kink of f' is
- * root-located, so none lies inside a step).  Explicit steps only: the implicit
- * methods' nonlinear iterations test their convergence in the same norm, and
- * the tangent vectors must converge too. */
+/* Error weights of an explicit track, in one pass over the vector (ARKODE's
+ * own, arkEwtSetSS, makes four vector operations of it every step).  The
+ * states' weights are 1 / (rtol |y| + atol), computed so, operation by
+ * operation, as arkEwtSetSS computes them.  A track with tangent vectors
+ * weighs its state alone: a tangent vector's scale is arbitrary (it is
+ * renormalised only when it has grown or shrunk a hundredfold) and its
+ * equation is the state's linearised along the same solution, so the steps
+ * the state needs serve it as well; weighing it too shortened every step
+ * near |x| = 1, where f' changes fastest.  There the state's weights are
+ * scaled so that the WRMS norm over the whole vector equals the norm over
+ * the state alone (every kink of f' is root-located, so none lies inside a
+ * step).  Explicit steps only: the implicit methods' nonlinear iterations
+ * test their convergence in the same norm, and the tangent vectors must
+ * converge too. */
 static int state_weights(N_Vector yv, N_Vector wv, void *user_data)
 {
     const gs_track_t *tr = user_data;
     const gs_options_t *o = &tr->owner->options;
     const sunrealtype *y = NV_DATA_S(yv);
     sunrealtype *w = NV_DATA_S(wv);
-    const double scale = sqrt(1.0 + (double)tr->n_tangent);
-    for (int i = 0; i < 2; i++) {
-        w[i] = scale / (o->rtol * fabs(y[i]) + o->atol);
+    const int n_state = 2 + 2 * tr->partner;
+    const double scale = tr->n_tangent > 0 ? sqrt(1.0 + (double)tr->n_tangent) : 1.0;
+    for (int i = 0; i < n_state; i++) {
+        double d = o->rtol * fabs(y[i]) + o->atol;
+        if (d <= 0.0) {
+            return -1; /* as arkEwtSetSS: a weight must be positive */
+        }
+        w[i] = scale / d;
     }
-    for (int i = 2; i < 2 + 2 * tr->n_tangent; i++) {
+    for (int i = n_state; i < n_state + 2 * tr->n_tangent; i++) {
         w[i] = 0.0;
     }
     return 0;
@@ -418,7 +427,7 @@ static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int
     if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
         goto fail;
     }
-    if (n_tangent > 0 && o->method == GS_METHOD_ERK && gs_integ_weights(tr, state_weights) != 0) {
+    if (o->method == GS_METHOD_ERK && gs_integ_weights(tr, state_weights) != 0) {
         goto fail;
     }
     tr->ready = 1;
