@@ -51,8 +51,10 @@ static void silent_arkode(int code, const char *module, const char *function, ch
  * operations in the same order as its N_V*_Serial (the linear combination:
  * each component c[0] x[0] + c[1] x[1] + ... summed left to right), so the
  * results are the same to the bit; only the loops are the short vectors'.
- * Anything else (a linear combination of one or two terms, or whose output
- * is also a later term) goes to the serial version itself. */
+ * A linear combination of one or two terms is the short scale or linear
+ * sum, as the serial version's shortcuts are; one of more than
+ * GS_SHORT_TERMS terms, or whose output is also a later term, goes to the
+ * serial version itself. */
 #define GS_SHORT_TERMS 16
 #define GS_SHORT_LENGTH 8
 
@@ -356,19 +358,16 @@ gs_status gs_vector_check(int n, int nvec, const double *X, const double *c, dou
     short_linear_sum(a, x, b, y, z1);
     N_VLinearSum_Serial(a, x, b, y, z2);
     bad |= !same_bits(z1, z2) << bit++;
-    for (int into = 0; into < 2; into++) {
-        N_Vector other = into ? x : y;
-        load(z1, X + (size_t)(into ? 1 : 0) * (size_t)n);
-        load(z2, X + (size_t)(into ? 1 : 0) * (size_t)n);
-        if (into) {
-            short_linear_sum(a, other, b, z1, z1);
-            N_VLinearSum_Serial(a, other, b, z2, z2);
-        } else {
-            short_linear_sum(a, z1, b, other, z1);
-            N_VLinearSum_Serial(a, z2, b, other, z2);
-        }
-        bad |= !same_bits(z1, z2) << bit++;
-    }
+    load(z1, X); /* z = x */
+    load(z2, X);
+    short_linear_sum(a, z1, b, y, z1);
+    N_VLinearSum_Serial(a, z2, b, y, z2);
+    bad |= !same_bits(z1, z2) << bit++;
+    load(z1, X + n); /* z = y */
+    load(z2, X + n);
+    short_linear_sum(a, x, b, z1, z1);
+    N_VLinearSum_Serial(a, x, b, z2, z2);
+    bad |= !same_bits(z1, z2) << bit++;
     /* the norms and the error weights' elementwise operations */
     sunrealtype r1[2] = {short_wrms_norm(x, w), short_wsqrsum(x, w)};
     sunrealtype r2[2] = {N_VWrmsNorm_Serial(x, w), N_VWSqrSumLocal_Serial(x, w)};

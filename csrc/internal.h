@@ -18,6 +18,7 @@
 #include "gearsun.h"
 
 #define GS_MAX_TANGENT 2
+#define GS_TWO_PI 6.283185307179586476925286766559
 
 /* SUNContext_Create's communicator argument: 7.x names "none" */
 #if SUNDIALS_VERSION_MAJOR >= 7
@@ -25,7 +26,6 @@
 #else
 #define GS_SUN_COMM_NULL NULL
 #endif
-#define GS_TWO_PI 6.283185307179586476925286766559
 
 _Static_assert(sizeof(((gs_params_t *)0)->stiffness_amp) == GS_MAX_HARMONICS * sizeof(double),
                "gs_params_t's profile arrays hold GS_MAX_HARMONICS harmonics");

@@ -33,7 +33,6 @@
  * anywhere (the band is 2 wide): beyond it the kink was not resolved. */
 #define GS_REGION_TOL 1e-3
 
-
 const char *gs_version(void)
 {
     return GS_VERSION;
