@@ -11,6 +11,9 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_types.h>
 #include <sundials/sundials_version.h>
+#if SUNDIALS_VERSION_MAJOR >= 7
+#include <sundials/sundials_adaptcontroller.h>
+#endif
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
@@ -68,6 +71,9 @@ typedef struct {
     SUNMatrix A;
     SUNLinearSolver LS;
     SUNNonlinearSolver NLS;
+#if SUNDIALS_VERSION_MAJOR >= 7
+    SUNAdaptController controller; /* ERK tracks: the step-size controller (gs_integ_create) */
+#endif
     const struct gs_solver *owner;
     int n_tangent;
     int partner;         /* smooth models: y[2..3] is a second trajectory (Benettin in one integrator) */
