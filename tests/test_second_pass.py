@@ -149,8 +149,14 @@ def _alive(pid):
         return False
 
 
+# 60 chunks (rows) of 120 points: seconds of work after the first chunk, so
+# that the signals find the map running (with 40 points a row it could end
+# between its first chunk and the signal on a fast build)
+_MAP = ("map", "--omega", "0.2:2:120", "--fe", "0:0.4:60")
+
+
 def _start_map(store):
-    cmd = [sys.executable, "-m", "gearsun", "map", "--omega", "0.2:2:40", "--fe", "0:0.4:60"]
+    cmd = [sys.executable, "-m", "gearsun", *_MAP]
     proc = subprocess.Popen(
         [*cmd, "--store", str(store), "--quiet", "--workers", "2"],
         start_new_session=True,  # its own process group, as a terminal's job
@@ -203,7 +209,7 @@ def test_signals_end_a_pool_command_within_seconds(signals, status, word, tmp_pa
     assert not any(_alive(w) for w in workers)
     # the store is intact: a rerun reuses its chunks and reports it
     done = len(list(store.glob("chunk_*.npz")))
-    res = _cli("map", "--omega", "0.2:2:40", "--fe", "0:0.4:60", "--store", str(store), "--workers", "2")
+    res = _cli(*_MAP, "--store", str(store), "--workers", "2")
     assert res.returncode == 0, res.stderr
     assert f"{done} of 60 chunks reused" in res.stderr
 
