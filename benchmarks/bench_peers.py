@@ -17,8 +17,11 @@ alike:
   trajectories one 4-component system sharing its steps ("yardstick shared",
   the least work that algorithm allows, and what gearsun does), the same
   with each trajectory apart ("yardstick apart"), and the tangent method
-  ("yardstick tangent"); gearsun's ratios are taken against the shared one
-  and, for its tangent method, against the tangent one;
+  ("yardstick tangent"); for the modified cubic also both with its kinks
+  located as gearsun locates them ("yardstick kinks", "yardstick tangent
+  kinks"); gearsun's ratios are taken against the shared one (for the
+  modified cubic the kink-locating one) and, for its tangent method,
+  against the tangent one (likewise);
 - scipy (``--scipy``): the paper's algorithm with ``solve_ivp`` DOP853, once
   per point (it is slow).
 
@@ -70,7 +73,13 @@ def yardstick(out: Path | None = None) -> ctypes.CDLL:
     if not out.exists():
         subprocess.run(["cc", "-O2", "-shared", "-fPIC", "-o", str(out), str(src), "-lm"], check=True)
     lib = ctypes.CDLL(str(out))
-    for fn in (lib.yard_lyapunov, lib.yard_lyapunov_shared, lib.yard_lyapunov_tangent):
+    for fn in (
+        lib.yard_lyapunov,
+        lib.yard_lyapunov_shared,
+        lib.yard_lyapunov_tangent,
+        lib.yard_lyapunov_kinks,
+        lib.yard_lyapunov_tangent_kinks,
+    ):
         fn.restype = ctypes.c_double
         fn.argtypes = (
             [ctypes.c_int]
@@ -83,11 +92,14 @@ def yardstick(out: Path | None = None) -> ctypes.CDLL:
 
 
 def run_yardstick(lib: ctypes.CDLL, b: Backlash, p: ModelParams, variant: str = "shared") -> dict:
-    """One point of a yardstick: ``variant`` "apart", "shared" or "tangent"."""
+    """One point of a yardstick: ``variant`` "apart", "shared" or "tangent", or
+    for the modified cubic "kinks" or "tangent kinks" (its kinks located)."""
     fn = {
         "apart": lib.yard_lyapunov,
         "shared": lib.yard_lyapunov_shared,
         "tangent": lib.yard_lyapunov_tangent,
+        "kinks": lib.yard_lyapunov_kinks,
+        "tangent kinks": lib.yard_lyapunov_tangent_kinks,
     }
     steps, rejected = ctypes.c_long(), ctypes.c_long()
     t0 = time.perf_counter()
@@ -233,6 +245,9 @@ def main() -> None:
                 "yardstick apart": lambda p=p, b=b: run_yardstick(lib, b, p, "apart"),
                 "yardstick tangent": lambda p=p, b=b: run_yardstick(lib, b, p, "tangent"),
             }
+            if b.model == "modcubic":
+                for v in ("kinks", "tangent kinks"):
+                    runners[f"yardstick {v}"] = lambda p=p, b=b, v=v: run_yardstick(lib, b, p, v)
             if jit is not None:
                 runners["jitcode_lyap"] = lambda p=p, jit=jit: run_jitcode(jit, p)
             best: dict[str, dict] = {}
@@ -268,22 +283,34 @@ def _ms(row: dict, key: str) -> str:
     return f"{row[key]['seconds'] * 1e3:.1f}" if key in row else "-"
 
 
+def _reference(row: dict, variant: str) -> str:
+    """The yardstick gearsun is measured against: ``variant`` ("yardstick
+    shared" or "yardstick tangent"), or its kink-locating version where the
+    point has one (the modified cubic)."""
+    kinks = variant.replace("shared", "").strip() + " kinks"
+    return kinks if kinks in row else variant
+
+
 def markdown(report: dict) -> str:
-    """The report's table: times, ratios, steps per period and microseconds per step."""
+    """The report's table: times, ratios, steps per period and microseconds per step.
+    For the modified cubic, the ratios, steps and microseconds are the
+    kink-locating yardstick's (marked "k")."""
     m = report["machine"]
     lines = [
         f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, SUNDIALS {m['sundials_major']}.x; "
         f"{m['date']}, commit {m['commit']}.",
         "",
         "| model | omega | gearsun benettin ms | tangent ms | tangent+early ms | jitcode ms "
-        "| yardstick shared ms | apart ms | tangent ms | scipy ms | jitcode / gearsun "
-        "| gearsun / yardstick shared | gearsun tangent / yardstick tangent | gearsun steps/T "
-        "| yardstick shared steps/T | gearsun us/step | yardstick shared us/step "
+        "| yardstick shared ms | apart ms | tangent ms | kinks ms | tangent kinks ms | scipy ms "
+        "| jitcode / gearsun | gearsun / yardstick shared | gearsun tangent / yardstick tangent "
+        "| gearsun steps/T | yardstick shared steps/T | gearsun us/step | yardstick shared us/step "
         "| lambda: gearsun / jitcode / yardstick shared |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in report["points"]:
-        g, y = r["gearsun benettin"], r["yardstick shared"]
+        shared, tangent = _reference(r, "yardstick shared"), _reference(r, "yardstick tangent")
+        mark = " (k)" if shared != "yardstick shared" else ""
+        g, y = r["gearsun benettin"], r[shared]
         jit_value = r["jitcode_lyap"]["value"] if "jitcode_lyap" in r else math.nan
         cells = [
             r["model"],
@@ -298,17 +325,19 @@ def markdown(report: dict) -> str:
                     "yardstick shared",
                     "yardstick apart",
                     "yardstick tangent",
+                    "yardstick kinks",
+                    "yardstick tangent kinks",
                     "scipy",
                 )
             ),
             f"{_ratio(r, 'jitcode_lyap', 'gearsun benettin'):.2f}",
-            f"{_ratio(r, 'gearsun benettin', 'yardstick shared'):.2f}",
-            f"{_ratio(r, 'gearsun tangent', 'yardstick tangent'):.2f}",
+            f"{_ratio(r, 'gearsun benettin', shared):.2f}{mark}",
+            f"{_ratio(r, 'gearsun tangent', tangent):.2f}{mark}",
             f"{g['steps_per_period']:.1f}",
-            f"{y['steps_per_period']:.1f}",
+            f"{y['steps_per_period']:.1f}{mark}",
             f"{g['us_per_step']:.2f}",
-            f"{y['us_per_step']:.2f}",
-            f"{g['value']:.5f} / {jit_value:.5f} / {y['value']:.5f}",
+            f"{y['us_per_step']:.2f}{mark}",
+            f"{g['value']:.5f} / {jit_value:.5f} / {y['value']:.5f}{mark}",
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

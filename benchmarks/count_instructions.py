@@ -9,7 +9,9 @@ Each contender runs in its own child process under
 so that only the instructions of ``gs_lyapunov`` (gearsun's C entry, the
 integrator, the right-hand sides and libm included) or of the yardstick's
 ``yard_lyapunov_shared`` / ``yard_lyapunov_tangent`` (through the static
-function both reach) are counted. The same
+function both reach; for the modified cubic their kink-locating versions,
+``yard_lyapunov_kinks`` / ``yard_lyapunov_tangent_kinks``, which gearsun's
+own kink location is to be measured against) are counted. The same
 point as ``bench_peers.py`` (F_e = 0.1, 200 + 300 periods, rtol 1e-8,
 atol 1e-10). Needs valgrind (``apt-get install valgrind``).
 
@@ -45,6 +47,18 @@ CONTENDERS = {
 }
 
 
+def kinks_located(model: str) -> bool:
+    """The modified cubic is measured against the yardstick that locates its
+    kinks, as gearsun does."""
+    return MODELS[model].model == "modcubic"
+
+
+def yard_variant(model: str, what: str) -> str:
+    """The yardstick's variant for a model: "shared"/"tangent", or their
+    kink-locating versions."""
+    return {"shared": "kinks", "tangent": "tangent kinks"}[what] if kinks_located(model) else what
+
+
 def child(contender: str, model: str, omega: float, lib_path: str) -> None:
     """One point, as the parent's valgrind counts it."""
     p = PAPER.replace(omega=omega, f_e=F_E)
@@ -54,7 +68,7 @@ def child(contender: str, model: str, omega: float, lib_path: str) -> None:
         run_gearsun(b, p, what, early_stop=False)
     else:
         lib = yardstick(Path(lib_path))
-        run_yardstick(lib, b, p, what)
+        run_yardstick(lib, b, p, yard_variant(model, what))
 
 
 def count(contender: str, model: str, omega: float, lib_path: Path) -> int:
@@ -111,16 +125,19 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for model in args.models.split(","):
         for omega in (float(w) for w in args.omegas.split(",")):
-            row = {"model": model, "omega": omega}
+            row = {"model": model, "omega": omega, "yardstick kinks located": kinks_located(model)}
+            old = earlier.get((model, omega))
+            reuse = old is not None and old.get("yardstick kinks located", False) == kinks_located(model)
             for c in CONTENDERS:
-                if c.startswith("yardstick") and (model, omega) in earlier:
+                if c.startswith("yardstick") and reuse:
                     row[c] = earlier[(model, omega)][c]
                 else:
                     row[c] = count(c, model, omega, lib_path)
             report["points"].append(row)
             gb, gt, ys, yt = (row[c] for c in CONTENDERS)
+            label = f"{model} (kinks located)" if kinks_located(model) else model
             print(
-                f"| {model} | {omega:g} | {gb / 1e6:.1f} M | {ys / 1e6:.1f} M | {gb / ys:.2f} "
+                f"| {label} | {omega:g} | {gb / 1e6:.1f} M | {ys / 1e6:.1f} M | {gb / ys:.2f} "
                 f"| {gt / 1e6:.1f} M | {yt / 1e6:.1f} M | {gt / yt:.2f} |",
                 flush=True,
             )

@@ -13,7 +13,16 @@
  *                          the paper's algorithm allows: what gearsun does);
  *   yard_lyapunov_tangent  the state and one tangent vector of the
  *                          variational equation, the error measured on the
- *                          state alone (as gearsun's tangent method).
+ *                          state alone (as gearsun's tangent method);
+ *   yard_lyapunov_kinks,   the shared and the tangent version for the
+ *   yard_lyapunov_tangent_kinks  modified cubic with its kinks |a2 x| = 1
+ *                          located, as gearsun locates them: f on the
+ *                          branch of each trajectory's region, a crossing
+ *                          found on the step's dense output (Hairer's
+ *                          continuous extension), the step cut there, and
+ *                          the integration continued from the kink on the
+ *                          new branch with the step size it had (the least
+ *                          a one-step method needs: one new f evaluation).
  * Error control as in Hairer, Norsett & Wanner's DOPRI5: the RMS norm of the
  * embedded error against atol + rtol max(|y_old|, |y_new|), PI step control
  * (beta = 0.04, safety 0.9, step ratio in [0.2, 10]); the step size is carried
@@ -49,6 +58,25 @@ static double sigmoid(double z)
     return e / (1.0 + e);
 }
 
+/* The modified cubic's region: -1 for a2 x < -1, 0 for |a2 x| <= 1, +1 above. */
+static int region_of(const yard_model_t *m, double x)
+{
+    double u = m->a2 * x;
+    return u > 1.0 ? 1 : (u < -1.0 ? -1 : 0);
+}
+
+/* The modified cubic on the branch of region r, continued smoothly past its
+ * kinks (|u - 1| - |u + 1| is -2, -2u or 2 there). */
+static double modcubic_branch(const yard_model_t *m, double x, int r)
+{
+    return m->a1 * (r == 0 ? -2.0 * m->a2 * x : -2.0 * r) + m->a3 * x * x * x;
+}
+
+static double modcubic_branch_df(const yard_model_t *m, double x, int r)
+{
+    return (r == 0 ? -2.0 * m->a1 * m->a2 : 0.0) + 3.0 * m->a3 * x * x;
+}
+
 static double backlash(const yard_model_t *m, double x)
 {
     switch (m->model) {
@@ -77,7 +105,14 @@ static double backlash_df(const yard_model_t *m, double x)
 typedef struct {
     const yard_model_t *m;
     int n, tangent, n_norm; /* n_norm: the leading components the error is measured on */
+    int kinks;              /* the modified cubic on branches, its kinks located */
+    int region[2];          /* kinks: the region of x = y[0] and (two trajectories) of y[2] */
 } yard_system_t;
+
+static double f_of(const yard_system_t *s, double x, int which)
+{
+    return s->kinks ? modcubic_branch(s->m, x, s->region[which]) : backlash(s->m, x);
+}
 
 static void rhs(const yard_system_t *s, double t, const double *y, double *dy)
 {
@@ -85,12 +120,75 @@ static void rhs(const yard_system_t *s, double t, const double *y, double *dy)
     double c = cos(m->omega * t);
     double force = m->f_av + m->f_e * m->omega * m->omega * c, k = 1.0 + m->alpha * c;
     dy[0] = y[1];
-    dy[1] = force - 2.0 * m->h * y[1] - k * backlash(m, y[0]);
+    dy[1] = force - 2.0 * m->h * y[1] - k * f_of(s, y[0], 0);
     if (s->n == 4) {
         dy[2] = y[3];
-        dy[3] = s->tangent ? -2.0 * m->h * y[3] - k * backlash_df(m, y[0]) * y[2]
-                           : force - 2.0 * m->h * y[3] - k * backlash(m, y[2]);
+        if (s->tangent) {
+            double df = s->kinks ? modcubic_branch_df(m, y[0], s->region[0]) : backlash_df(m, y[0]);
+            dy[3] = -2.0 * m->h * y[3] - k * df * y[2];
+        } else {
+            dy[3] = force - 2.0 * m->h * y[3] - k * f_of(s, y[2], 1);
+        }
     }
+}
+
+/* The regions of the system's trajectories at y (after a renormalisation). */
+static void locate(yard_system_t *s, const double *y)
+{
+    if (s->kinks) {
+        s->region[0] = region_of(s->m, y[0]);
+        s->region[1] = s->tangent ? 0 : region_of(s->m, y[2]);
+    }
+}
+
+/* Hairer's continuous extension of DOPRI5 at theta in [0, 1] of the step,
+ * component i, from its five coefficients r[5 * i ...]. */
+static double dense(const double *r, int i, double theta)
+{
+    const double *c = r + 5 * i, u = 1.0 - theta;
+    return c[0] + theta * (c[1] + u * (c[2] + theta * (c[3] + u * c[4])));
+}
+
+/* The first kink crossed in a step whose end regions differ from the start's,
+ * by the Illinois method on the dense output: the fraction of the step, and
+ * which trajectory (0 or 1) in *which; 2 when none. */
+static double first_kink(const yard_system_t *s, const double *r, const double *yn, int *which)
+{
+    double best = 2.0;
+    *which = -1;
+    for (int j = 0; j < (s->tangent ? 1 : 2); j++) {
+        int i = 2 * j, r0 = s->region[j], r1 = region_of(s->m, yn[i]);
+        if (r1 == r0) {
+            continue;
+        }
+        /* from |u| <= 1 the boundary on the side it left by; from outside, its own */
+        double b = r0 == 0 ? (double)r1 : (double)r0;
+        double lo = 0.0, hi = 1.0, glo = s->m->a2 * dense(r, i, 0.0) - b, ghi = s->m->a2 * yn[i] - b;
+        int side = 0;
+        for (int it = 0; it < 60 && hi - lo > 1e-13; it++) {
+            double th = (lo * ghi - hi * glo) / (ghi - glo);
+            if (!(th > lo && th < hi)) {
+                th = 0.5 * (lo + hi);
+            }
+            double g = s->m->a2 * dense(r, i, th) - b;
+            if ((g > 0.0) == (glo > 0.0)) {
+                lo = th;
+                glo = g;
+                if (side == -1) ghi *= 0.5;
+                side = -1;
+            } else {
+                hi = th;
+                ghi = g;
+                if (side == 1) glo *= 0.5;
+                side = 1;
+            }
+        }
+        if (hi < best) {
+            best = hi; /* the kink's far side: the new region holds there */
+            *which = j;
+        }
+    }
+    return best;
 }
 
 typedef struct {
@@ -100,7 +198,7 @@ typedef struct {
 } yard_stepper_t;
 
 /* Integrate y from t0 to t1 (the last step shortened to land on t1). */
-static int integrate(const yard_system_t *s, yard_stepper_t *st, double t0, double t1, double *y,
+static int integrate(yard_system_t *s, yard_stepper_t *st, double t0, double t1, double *y,
                      double rtol, double atol)
 {
     static const double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
@@ -115,6 +213,9 @@ static int integrate(const yard_system_t *s, yard_stepper_t *st, double t0, doub
                         a76 = 11.0 / 84;
     static const double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
                         e6 = 22.0 / 525, e7 = -1.0 / 40;
+    static const double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+                        d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+                        d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
     const double beta = 0.04, expo = 0.2 - beta * 0.75, safety = 0.9;
     const int n = s->n;
     double t = t0, k1[4], k2[4], k3[4], k4[4], k5[4], k6[4], k7[4], yt[4], yn[4];
@@ -158,6 +259,30 @@ static int integrate(const yard_system_t *s, yard_stepper_t *st, double t0, doub
             fac = fmin(10.0, fmax(0.2, fac));
             st->err_old = fmax(err, 1e-4);
             st->accepted++;
+            int which = -1;
+            double theta = 2.0, r[20];
+            if (s->kinks) {
+                for (int i = 0; i < n; i++) {
+                    double dy = yn[i] - y[i], bspl = h * k1[i] - dy;
+                    r[5 * i] = y[i];
+                    r[5 * i + 1] = dy;
+                    r[5 * i + 2] = bspl;
+                    r[5 * i + 3] = dy - h * k7[i] - bspl;
+                    r[5 * i + 4] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
+                }
+                theta = first_kink(s, r, yn, &which);
+            }
+            if (which >= 0) {
+                /* cut at the kink, continue on the new branch */
+                for (int i = 0; i < n; i++) {
+                    y[i] = dense(r, i, theta);
+                }
+                t += theta * h;
+                s->region[which] = region_of(s->m, y[2 * which]);
+                rhs(s, t, y, k1);
+                st->h = h * fac;
+                continue;
+            }
             t = last ? t1 : t + h;
             for (int i = 0; i < n; i++) {
                 y[i] = yn[i];
@@ -187,7 +312,7 @@ double yard_lyapunov(int model, double a1, double a2, double a3, double h, doubl
                      double atol, long *steps, long *rejected)
 {
     yard_model_t m = {model, a1, a2, a3, h, alpha, f_av, f_e, omega};
-    yard_system_t one = {&m, 2, 0, 2};
+    yard_system_t one = {&m, 2, 0, 2, 0, {0, 0}};
     const double T = 6.283185307179586476925286766559 / omega;
     const double e = eps0 / sqrt(2.0);
     double y[2] = {0.0, 0.0}, z[2] = {e, e};
@@ -215,13 +340,13 @@ double yard_lyapunov(int model, double a1, double a2, double a3, double h, doubl
  * on the state.  Renormalised to eps after every period. */
 /* Not inlined, and the entry callgrind's --toggle-collect names
  * (benchmarks/count_instructions.py): its two callers reach it by a tail jump. */
-__attribute__((noinline)) static double shared_or_tangent(int tangent, int model, double a1, double a2, double a3, double h,
+__attribute__((noinline)) static double shared_or_tangent(int tangent, int kinks, int model, double a1, double a2, double a3, double h,
                                 double alpha, double f_av, double f_e, double omega, long transient,
                                 long average, double eps0, double rtol, double atol, long *steps,
                                 long *rejected)
 {
     yard_model_t m = {model, a1, a2, a3, h, alpha, f_av, f_e, omega};
-    yard_system_t sys = {&m, 4, tangent, tangent ? 2 : 4};
+    yard_system_t sys = {&m, 4, tangent, tangent ? 2 : 4, kinks && model == 2, {0, 0}};
     const double T = 6.283185307179586476925286766559 / omega;
     const double eps = tangent ? 1.0 : eps0, e = eps / sqrt(2.0);
     /* from rest, the second trajectory at (e, e) (the separate version's
@@ -229,6 +354,7 @@ __attribute__((noinline)) static double shared_or_tangent(int tangent, int model
     double y[4] = {0.0, 0.0, e, e};
     yard_stepper_t st = {T / 100.0, 1e-4, 0, 0};
     double acc = 0.0;
+    locate(&sys, y);
     for (long n = 1; n <= transient + average; n++) {
         if (integrate(&sys, &st, (n - 1) * T, n * T, y, rtol, atol) != 0) {
             return NAN;
@@ -239,6 +365,7 @@ __attribute__((noinline)) static double shared_or_tangent(int tangent, int model
         }
         y[2] = (tangent ? 0.0 : y[0]) + eps * dx / d;
         y[3] = (tangent ? 0.0 : y[1]) + eps * dv / d;
+        locate(&sys, y);
     }
     *steps = st.accepted;
     *rejected = st.rejected;
@@ -249,7 +376,7 @@ double yard_lyapunov_shared(int model, double a1, double a2, double a3, double h
                             double f_e, double omega, long transient, long average, double eps0, double rtol,
                             double atol, long *steps, long *rejected)
 {
-    return shared_or_tangent(0, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
+    return shared_or_tangent(0, 0, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
                              atol, steps, rejected);
 }
 
@@ -257,6 +384,22 @@ double yard_lyapunov_tangent(int model, double a1, double a2, double a3, double 
                              double f_e, double omega, long transient, long average, double eps0, double rtol,
                              double atol, long *steps, long *rejected)
 {
-    return shared_or_tangent(1, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
+    return shared_or_tangent(1, 0, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
+                             atol, steps, rejected);
+}
+
+double yard_lyapunov_kinks(int model, double a1, double a2, double a3, double h, double alpha, double f_av,
+                           double f_e, double omega, long transient, long average, double eps0, double rtol,
+                           double atol, long *steps, long *rejected)
+{
+    return shared_or_tangent(0, 1, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
+                             atol, steps, rejected);
+}
+
+double yard_lyapunov_tangent_kinks(int model, double a1, double a2, double a3, double h, double alpha,
+                                   double f_av, double f_e, double omega, long transient, long average,
+                                   double eps0, double rtol, double atol, long *steps, long *rejected)
+{
+    return shared_or_tangent(1, 1, model, a1, a2, a3, h, alpha, f_av, f_e, omega, transient, average, eps0, rtol,
                              atol, steps, rejected);
 }
