@@ -48,3 +48,19 @@ def test_the_shared_yardstick_agrees_with_gearsun_on_a_periodic_point(peers, ome
     # one step sequence for both trajectories: about half the steps of two apart
     apart = mod.run_yardstick(lib, b, p, "apart")
     assert shared["steps_per_period"] < 0.7 * apart["steps_per_period"]
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.05])
+def test_the_kink_locating_yardstick_agrees_with_gearsun_on_the_modified_cubic(peers, omega):
+    # both locate |a2 x| = 1 and integrate each branch smoothly: the same
+    # exponent at a periodic point to well below the plain yardstick's error,
+    # and almost no rejected step where the plain one straddles kinks
+    mod, lib = peers
+    p = ModelParams.paper().replace(omega=omega, f_e=0.1)
+    b = Backlash.modcubic()
+    g = lyapunov(p, b, transient=mod.TRANSIENT, average=mod.AVERAGE, rtol=mod.RTOL, atol=mod.ATOL)
+    plain = mod.run_yardstick(lib, b, p, "shared")
+    for variant in ("kinks", "tangent kinks"):
+        r = mod.run_yardstick(lib, b, p, variant)
+        assert r["value"] == pytest.approx(g.value, abs=2e-5), variant
+        assert r["rejected_per_period"] < 0.25 * plain["rejected_per_period"], variant
