@@ -401,11 +401,11 @@ done:
  * order p + 1 with no error bias and no band of kept step sizes, where 6.x
  * has a PI controller (0.8, 0.31) on the embedding's order p, an error bias
  * of 1.2 and steps kept when the controller would grow them by at most 1.5.
- * With 7's defaults 28-55 % of the step attempts are rejected here (4-46 %
- * on 6.x) and the attempts per period rise by up to 25 %.  6.x's control is
- * restored, so both builds take the same steps and the tolerance study (made
- * with it) holds for both.  The safety factor (0.99) and the growth limit
- * (25) are the same in both. */
+ * With 7's defaults 28-55 % of the step attempts are rejected here (4-48 %
+ * with 6.x's control) and the attempts per period change by -2 to +38 %
+ * (benchmarks/RESULTS.md).  6.x's control is restored, so both builds take
+ * the same steps and the tolerance study (made with it) holds for both.  The
+ * safety factor (0.99) and the growth limit (25) are the same in both. */
 static int set_erk_control(gs_track_t *tr, SUNContext ctx)
 {
 #if SUNDIALS_VERSION_MAJOR >= 7

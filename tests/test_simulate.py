@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from gearsun import Backlash, InputError, ModelParams, SolverError, Trajectory, reference, simulate
+from gearsun import Backlash, InputError, ModelParams, SolverError, Trajectory, lyapunov, reference, simulate
 
 PAPER = ModelParams.paper()
 
@@ -120,6 +120,17 @@ def test_erk_failure_names_the_arkode_flag():
         # whatever the SUNDIALS version's step-size controller.
         simulate(PAPER, Backlash.log(60.0), periods=50, samples_per_period=1, max_steps=10, method="erk")
     assert info.value.flag == "ARK_TOO_MUCH_WORK"
+
+
+@pytest.mark.parametrize("backlash", [Backlash.cubic(), Backlash.log(60.0)])
+def test_erk_rejects_few_step_attempts_on_every_sundials_build(backlash):
+    # ERKStep's step-size control is SUNDIALS 6.x's on every build: with 7's
+    # own defaults (an I controller, no error bias, no kept-step band) these
+    # points take 8.3-9.6 evaluations a step (a third of the attempts
+    # rejected), with 6.x's about 6.5 (6 a step attempt, few rejected)
+    p = PAPER.replace(omega=1.05, f_e=0.1)
+    r = lyapunov(p, backlash, transient=20, average=30, solver="erk", rtol=1e-8, atol=1e-10)
+    assert r.stats["rhs_evals"] / r.stats["steps"] < 7.5
 
 
 def test_bdf_agrees_with_adams():
