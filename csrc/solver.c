@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include <sundials/sundials_context.h>
+#include <sundials/sundials_logger.h>
 #include <sundials/sundials_version.h>
 
 #include "internal.h"
@@ -856,8 +857,15 @@ gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash
         return GS_ERR_MEMORY;
     }
 #if SUNDIALS_VERSION_MAJOR >= 7
-    /* Failures are reported through gs_status; nothing is printed to stderr. */
+    /* Failures are reported through gs_status; nothing is printed to stderr.
+     * SUNDIALS 7 also logs its warnings (e.g. "t + h = t on the next step",
+     * seen once in a full reproduction) to stdout, where a command's JSON goes:
+     * they are sent nowhere (6.x's silent error handlers drop them too). */
     SUNContext_ClearErrHandlers(s->ctx);
+    SUNLogger logger = NULL;
+    if (SUNContext_GetLogger(s->ctx, &logger) == SUN_SUCCESS && logger != NULL) {
+        (void)SUNLogger_SetWarningFilename(logger, "/dev/null");
+    }
 #endif
     s->params = *params;
     s->backlash = *backlash;
