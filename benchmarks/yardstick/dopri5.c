@@ -149,6 +149,12 @@ static double dense(const double *r, int i, double theta)
     return c[0] + theta * (c[1] + u * (c[2] + theta * (c[3] + u * c[4])));
 }
 
+/* Whether a trajectory's region at the step's end yn differs from its start's. */
+static int crossed(const yard_system_t *s, const double *yn)
+{
+    return region_of(s->m, yn[0]) != s->region[0] || (!s->tangent && region_of(s->m, yn[2]) != s->region[1]);
+}
+
 /* The first kink crossed in a step whose end regions differ from the start's,
  * by the Illinois method on the dense output: the fraction of the step, and
  * which trajectory (0 or 1) in *which; 2 when none. */
@@ -261,7 +267,8 @@ static int integrate(yard_system_t *s, yard_stepper_t *st, double t0, double t1,
             st->accepted++;
             int which = -1;
             double theta = 2.0, r[20];
-            if (s->kinks) {
+            /* the dense output only for a step that crossed a kink */
+            if (s->kinks && crossed(s, yn)) {
                 for (int i = 0; i < n; i++) {
                     double dy = yn[i] - y[i], bspl = h * k1[i] - dy;
                     r[5 * i] = y[i];
