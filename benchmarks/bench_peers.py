@@ -91,6 +91,12 @@ def yardstick(out: Path | None = None) -> ctypes.CDLL:
     return lib
 
 
+def kinks_located(b: Backlash) -> bool:
+    """Whether a model is measured against the yardstick's kink-locating
+    versions (the modified cubic, whose kinks gearsun locates)."""
+    return b.model == "modcubic"
+
+
 def run_yardstick(lib: ctypes.CDLL, b: Backlash, p: ModelParams, variant: str = "shared") -> dict:
     """One point of a yardstick: ``variant`` "apart", "shared" or "tangent", or
     for the modified cubic "kinks" or "tangent kinks" (its kinks located)."""
@@ -245,7 +251,7 @@ def main() -> None:
                 "yardstick apart": lambda p=p, b=b: run_yardstick(lib, b, p, "apart"),
                 "yardstick tangent": lambda p=p, b=b: run_yardstick(lib, b, p, "tangent"),
             }
-            if b.model == "modcubic":
+            if kinks_located(b):
                 for v in ("kinks", "tangent kinks"):
                     runners[f"yardstick {v}"] = lambda p=p, b=b, v=v: run_yardstick(lib, b, p, v)
             if jit is not None:

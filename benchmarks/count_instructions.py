@@ -35,7 +35,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_lyapunov import machine
-from bench_peers import F_E, MODELS, PAPER, run_gearsun, run_yardstick, yardstick
+from bench_peers import F_E, MODELS, PAPER, kinks_located, run_gearsun, run_yardstick, yardstick
 
 CONTENDERS = {
     # name: (toggle-collect function, gearsun method or yardstick variant)
@@ -47,16 +47,10 @@ CONTENDERS = {
 }
 
 
-def kinks_located(model: str) -> bool:
-    """The modified cubic is measured against the yardstick that locates its
-    kinks, as gearsun does."""
-    return MODELS[model].model == "modcubic"
-
-
 def yard_variant(model: str, what: str) -> str:
     """The yardstick's variant for a model: "shared"/"tangent", or their
-    kink-locating versions."""
-    return {"shared": "kinks", "tangent": "tangent kinks"}[what] if kinks_located(model) else what
+    kink-locating versions (:func:`bench_peers.kinks_located`)."""
+    return {"shared": "kinks", "tangent": "tangent kinks"}[what] if kinks_located(MODELS[model]) else what
 
 
 def child(contender: str, model: str, omega: float, lib_path: str) -> None:
@@ -125,9 +119,10 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for model in args.models.split(","):
         for omega in (float(w) for w in args.omegas.split(",")):
-            row = {"model": model, "omega": omega, "yardstick kinks located": kinks_located(model)}
+            located = kinks_located(MODELS[model])
+            row = {"model": model, "omega": omega, "yardstick kinks located": located}
             old = earlier.get((model, omega))
-            reuse = old is not None and old.get("yardstick kinks located", False) == kinks_located(model)
+            reuse = old is not None and old.get("yardstick kinks located", False) == located
             for c in CONTENDERS:
                 if c.startswith("yardstick") and reuse:
                     row[c] = earlier[(model, omega)][c]
@@ -135,7 +130,7 @@ def main() -> None:
                     row[c] = count(c, model, omega, lib_path)
             report["points"].append(row)
             gb, gt, ys, yt = (row[c] for c in CONTENDERS)
-            label = f"{model} (kinks located)" if kinks_located(model) else model
+            label = f"{model} (kinks located)" if located else model
             print(
                 f"| {label} | {omega:g} | {gb / 1e6:.1f} M | {ys / 1e6:.1f} M | {gb / ys:.2f} "
                 f"| {gt / 1e6:.1f} M | {yt / 1e6:.1f} M | {gt / yt:.2f} |",
