@@ -42,6 +42,24 @@ static double sigmoid(double z)
     return e / (1.0 + e);
 }
 
+/* softplus(z) and sigmoid(z) from one exponential: both take e = e^-|z| (the
+ * functions above form exactly that e), so the pair is theirs to the bit for
+ * one exp instead of two. */
+static double softplus_sigmoid(double z, double *sig)
+{
+    if (z > GS_FLAT) {
+        *sig = 1.0;
+        return z;
+    }
+    if (z < -GS_FLAT) {
+        *sig = 0.0;
+        return 0.0;
+    }
+    double e = exp(-fabs(z));
+    *sig = z >= 0.0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
+    return (z > 0.0 ? z : 0.0) + log1p(e);
+}
+
 static double sign(double z)
 {
     return (z > 0.0) - (z < 0.0);
@@ -77,6 +95,19 @@ double gs_backlash_df(const gs_backlash_t *b, double x)
     default:
         return 1.0;
     }
+}
+
+double gs_backlash_f_df(const gs_backlash_t *b, double x, double *df)
+{
+    if (b->model != GS_MODEL_LOG) {
+        *df = gs_backlash_df(b, x);
+        return gs_backlash_f(b, x);
+    }
+    double s1, s2;
+    double f = softplus_sigmoid(b->a1 * (x - 1.0), &s1);
+    f = (f - softplus_sigmoid(-b->a1 * (x + 1.0), &s2)) / b->a1;
+    *df = s1 + s2;
+    return f;
 }
 
 int gs_has_kinks(const gs_backlash_t *b)
@@ -138,9 +169,10 @@ gs_status gs_backlash_eval(const gs_backlash_t *b, const double *x, size_t n, do
         return GS_ERR_NULL;
     }
     for (size_t i = 0; i < n; i++) {
-        f[i] = gs_backlash_f(b, x[i]);
         if (df != NULL) {
-            df[i] = gs_backlash_df(b, x[i]);
+            f[i] = gs_backlash_f_df(b, x[i], &df[i]);
+        } else {
+            f[i] = gs_backlash_f(b, x[i]);
         }
     }
     return GS_OK;

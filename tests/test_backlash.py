@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gearsun import Backlash, InputError
 
@@ -87,3 +89,43 @@ def test_names():
     assert Backlash.log(685).name == "log(a1=685)"
     assert Backlash.from_name("log", a1=420).a1 == 420
     assert Backlash.from_dict(Backlash.modcubic().to_dict()) == Backlash.modcubic()
+
+
+def _log_model_by_its_formula(a1: float, x: float) -> tuple[float, float]:
+    """The log model's f and f' as backlash.c's separate softplus and sigmoid
+    form them (one exp each), in Python's doubles and the C library's exp and
+    log1p, so the comparison below can be exact."""
+
+    def softplus(z: float) -> float:
+        if z > 40.0:
+            return z
+        if z < -40.0:
+            return 0.0
+        return max(z, 0.0) + math.log1p(math.exp(-abs(z)))
+
+    def sigmoid(z: float) -> float:
+        if z > 40.0:
+            return 1.0
+        if z < -40.0:
+            return 0.0
+        if z >= 0.0:
+            return 1.0 / (1.0 + math.exp(-z))
+        e = math.exp(z)
+        return e / (1.0 + e)
+
+    z1, z2 = a1 * (x - 1.0), -a1 * (x + 1.0)
+    return (softplus(z1) - softplus(z2)) / a1, sigmoid(z1) + sigmoid(z2)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    a1=st.sampled_from([1e-3, 0.7, 20.0, 39.9, 60.0, 685.0, 6980.0]) | st.floats(1e-3, 1e5),
+    x=st.floats(-5.0, 5.0) | st.sampled_from([-1.0, 1.0, 0.0, 1.0 + 40.0 / 685.0, -1.0 - 40.0 / 60.0]),
+)
+def test_log_model_f_and_derivative_together_equal_the_separate_formulas_to_the_bit(a1, x):
+    # The core evaluates f and f' of the log model from shared exponentials
+    # (gs_backlash_f_df, what the tangent method's right-hand side calls):
+    # they must be the separate functions' values exactly, not to a tolerance.
+    f, df = Backlash.log(a1)(np.array([x])), Backlash.log(a1).derivative(np.array([x]))
+    want_f, want_df = _log_model_by_its_formula(a1, x)
+    assert (f[0].hex(), df[0].hex()) == (want_f.hex(), want_df.hex())
