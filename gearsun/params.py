@@ -24,6 +24,11 @@ _GEAR_FILE_BYTES = 1 << 20
 PAPER_OMEGA = paper.OMEGA
 
 
+_SCALARS = ("h", "alpha", "f_av", "f_e", "omega")
+_SCALAR_SET = frozenset(_SCALARS)
+_FIELDS = frozenset((*_SCALARS, "stiffness", "error"))
+
+
 @dataclass(frozen=True)
 class ModelParams:
     """Dimensionless parameters of eq. (5).
@@ -52,11 +57,9 @@ class ModelParams:
     error: TransmissionError | None = None
 
     def __post_init__(self) -> None:
-        for name in ("h", "alpha", "f_av", "f_e", "omega"):
+        for name in _SCALARS:
             object.__setattr__(self, name, _validate.real(name, getattr(self, name)))
-        _validate.within("omega", self.omega)
-        if self.h < 0:
-            raise InputError(f"h must be >= 0, got {self.h}")
+        self._check_scalars()
         stiffness = None if self.stiffness is None else Stiffness.from_dict(self.stiffness)
         if stiffness is not None and stiffness.kind == "harmonic":
             # the paper's model has one spelling, alpha, so that its results
@@ -66,6 +69,15 @@ class ModelParams:
         object.__setattr__(self, "stiffness", stiffness)
         error = None if self.error is None else TransmissionError.from_dict(self.error)
         object.__setattr__(self, "error", error)
+        self._check_profiles()
+
+    def _check_scalars(self) -> None:
+        _validate.within("omega", self.omega)
+        if self.h < 0:
+            raise InputError(f"h must be >= 0, got {self.h}")
+
+    def _check_profiles(self) -> None:
+        stiffness, error = self.stiffness, self.error
         if stiffness is not None and self.alpha != 0.0:
             raise InputError(
                 f"alpha is the harmonic stiffness's amplitude: with a stiffness profile it must be 0, "
@@ -106,9 +118,22 @@ class ModelParams:
         profile sets ``alpha`` to 0 and error harmonics ``f_e``, unless they
         are given too; ``stiffness=None`` and ``error=None`` go back to the
         paper's harmonic (give alpha and f_e then)."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        unknown = set(changes) - _FIELDS
         if unknown:
             raise InputError(f"unknown model parameter(s): {', '.join(sorted(unknown))}")
+        if changes.keys() <= _SCALAR_SET:
+            # Only numbers change (a continuation or a sweep does this per
+            # point, tens of thousands of times): the profiles are already
+            # validated, so only the new numbers and the rules on them are
+            # checked, as __post_init__ checks them.
+            new = object.__new__(type(self))
+            new.__dict__.update(self.__dict__)
+            for name in _SCALARS:  # in __post_init__'s order, so the first bad one is named
+                if name in changes:
+                    object.__setattr__(new, name, _validate.real(name, changes[name]))
+            new._check_scalars()
+            new._check_profiles()
+            return new
         if changes.get("stiffness") is not None:
             changes.setdefault("alpha", 0.0)
         if changes.get("error") is not None:

@@ -1,8 +1,12 @@
+import dataclasses
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from gearsun import GearPair, InputError, ModelParams
+from gearsun import GearPair, InputError, ModelParams, Stiffness
+from gearsun.excitation import TransmissionError
 
 
 def test_paper_dimensionless():
@@ -36,6 +40,40 @@ def test_replace_and_validation():
         p.replace(f_e=float("nan"))
     with pytest.raises(InputError, match="unknown"):
         p.replace(gamma=1.0)
+
+
+_BASES = [
+    ModelParams.paper(),
+    ModelParams.paper().replace(stiffness=Stiffness.rectangular(1.6, 1.4)),
+    ModelParams.paper().replace(error=TransmissionError.harmonics([(0.1, 0.0), (0.02, 0.5)])),
+]
+_NUMBERS = (
+    st.floats(allow_nan=True, allow_infinity=True)
+    | st.sampled_from([0.0, -1e-9, 1e-3, 0.5, 1.05, 2.0, 50.0, -0.1])
+    | st.integers(-3, 3)
+    | st.sampled_from([True, "1.0", None])
+)
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    base=st.sampled_from(_BASES),
+    changes=st.dictionaries(st.sampled_from(["h", "alpha", "f_av", "f_e", "omega"]), _NUMBERS, max_size=3),
+)
+def test_replacing_numbers_equals_building_the_model_anew(base, changes):
+    # replace() of numbers alone copies the validated model and checks only
+    # the new numbers: it must give what the full constructor gives, or the
+    # same error
+    try:
+        want = dataclasses.replace(base, **changes)
+    except InputError as exc:
+        with pytest.raises(InputError) as got:
+            base.replace(**changes)
+        assert str(got.value) == str(exc)
+        return
+    got = base.replace(**changes)
+    assert got == want and type(got.omega) is float
+    assert [type(getattr(got, n)) for n in ("h", "alpha", "f_av", "f_e", "omega")] == [float] * 5
 
 
 def test_toml(tmp_path):
