@@ -24,9 +24,9 @@ _GEAR_FILE_BYTES = 1 << 20
 PAPER_OMEGA = paper.OMEGA
 
 
+#: The model's numbers, validated in this order (the first bad one is named).
 _SCALARS = ("h", "alpha", "f_av", "f_e", "omega")
 _SCALAR_SET = frozenset(_SCALARS)
-_FIELDS = frozenset((*_SCALARS, "stiffness", "error"))
 
 
 @dataclass(frozen=True)
@@ -150,6 +150,10 @@ class ModelParams:
         if self.error is not None:
             d["error"] = self.error.to_dict()
         return d
+
+
+#: Every field replace() accepts, from the class itself so that it cannot drift.
+_FIELDS = frozenset(f.name for f in dataclasses.fields(ModelParams))
 
 
 @dataclass(frozen=True)
