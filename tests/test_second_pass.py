@@ -155,10 +155,13 @@ def _alive(pid):
 _MAP = ("map", "--omega", "0.2:2:120", "--fe", "0:0.4:60")
 
 
-def _start_map(store):
-    cmd = [sys.executable, "-m", "gearsun", *_MAP]
+def _start_map(store, cmd=None):
+    """The map of _MAP into ``store`` on two workers (or ``cmd``, which runs
+    it), once its workers run and its first chunk is written."""
+    if cmd is None:
+        cmd = [sys.executable, "-m", "gearsun", *_MAP, "--store", str(store), "--quiet", "--workers", "2"]
     proc = subprocess.Popen(
-        [*cmd, "--store", str(store), "--quiet", "--workers", "2"],
+        cmd,
         start_new_session=True,  # its own process group, as a terminal's job
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -212,6 +215,47 @@ def test_signals_end_a_pool_command_within_seconds(signals, status, word, tmp_pa
     res = _cli(*_MAP, "--store", str(store), "--workers", "2")
     assert res.returncode == 0, res.stderr
     assert f"{done} of 60 chunks reused" in res.stderr
+
+
+# A stop that cannot finish, injected two ways: the pool's clean-up blocks
+# forever, or a non-daemon thread never ends, which the interpreter's exit
+# would wait for (under heavy load the signal tests above were seen to hang
+# after Ctrl-C, where was not found).
+_STUCK = {
+    "cleanup": (
+        "import threading, gearsun.sweep as sw\nsw._stop_pool = lambda pool: threading.Event().wait()\n"
+    ),
+    "exit": "import threading\nthreading.Thread(target=threading.Event().wait, name='stuck').start()\n",
+}
+
+
+@pytest.mark.parametrize("where", sorted(_STUCK))
+def test_an_interrupted_command_ends_even_if_its_stop_hangs(where, tmp_path):
+    store = tmp_path / "store"
+    store.mkdir()
+    script = tmp_path / "stuck.py"
+    script.write_text(
+        _STUCK[where] + "import sys\nfrom gearsun.cli import entry\n"
+        f"sys.argv = ['gearsun', *{list(_MAP)!r}, '--store', {str(store)!r}, '--quiet', '--workers', '2']\n"
+        "entry()\n"
+    )
+    proc, workers = _start_map(store, [sys.executable, str(script)])
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        raise AssertionError("the command hung after Ctrl-C") from None
+    assert proc.returncode == 130 and "Traceback" not in err
+    # the blocked clean-up is cut short by the grace period; the stuck
+    # thread does not delay the exit at all
+    assert ("still stopping" in err) == (where == "cleanup")
+    assert time.monotonic() - t0 < (15 if where == "cleanup" else 5)
+    deadline = time.monotonic() + 5
+    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(w) for w in workers)
 
 
 def test_workers_die_with_a_killed_parent(tmp_path):

@@ -7,17 +7,18 @@ with status 1; no traceback is shown for either.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from gearsun.cli import analysis, attractors, lyapunov, orbits, physical, simulate, study
 from gearsun.cli.common import Command, _join_negative_values, _Parser
 from gearsun.errors import GearsunError, InputError, SolverError
 
-__all__ = ["build_parser", "main"]
+__all__ = ["build_parser", "entry", "main"]
 
 
 #: Two or three examples per subcommand, shown at the end of its --help
@@ -119,12 +120,56 @@ class _Terminated(BaseException):
 _HANDLER_PID: int | None = None
 
 
-def _on_sigterm(signum: int, frame: object) -> None:
-    if os.getpid() != _HANDLER_PID:
-        # a pool worker forked before its start-up reset the signal: the
-        # parent is terminating it, and it has nothing to clean up
-        os._exit(128 + signal.SIGTERM)
-    raise _Terminated
+#: Seconds an interrupted command has to clean up (its pool's workers are
+#: terminated and joined for at most 5 s each) before the process ends anyway.
+_GRACE_SECONDS = 10.0
+_watchdog: threading.Timer | None = None
+
+
+def _arm_watchdog(status: int) -> None:
+    """End the process with ``status`` if it has not exited ``_GRACE_SECONDS``
+    after the first interrupt: a stop must never hang (under heavy load a
+    command was seen to hang after Ctrl-C, where was not found), and by then
+    nothing is left to save: finished chunks are already in the store,
+    written whole."""
+    global _watchdog
+    if _watchdog is not None:
+        return
+
+    def expire() -> None:
+        try:
+            sys.stderr.write(f"gearsun: still stopping {_GRACE_SECONDS:g} s after the signal: exiting now\n")
+            sys.stderr.flush()
+            sys.stdout.flush()
+        finally:
+            os._exit(status)
+
+    _watchdog = threading.Timer(_GRACE_SECONDS, expire)
+    _watchdog.daemon = True
+    _watchdog.start()
+
+
+def _disarm_watchdog() -> None:
+    global _watchdog
+    if _watchdog is not None:
+        _watchdog.cancel()
+        _watchdog = None
+
+
+def _signal_handler(status: int, exc: type[BaseException]) -> Callable[[int, object], None]:
+    def handler(signum: int, frame: object) -> None:
+        if os.getpid() != _HANDLER_PID:
+            # a pool worker forked before its start-up reset the signal: the
+            # parent is stopping it, and it has nothing to clean up
+            os._exit(status)
+        _arm_watchdog(status)
+        raise exc
+
+    return handler
+
+
+_on_sigterm = _signal_handler(128 + signal.SIGTERM, _Terminated)
+_on_sigint = _signal_handler(128 + signal.SIGINT, KeyboardInterrupt)
 
 
 def _hold_signals() -> None:
@@ -146,12 +191,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _run(commands[args.command], args)
     global _HANDLER_PID
     _HANDLER_PID = os.getpid()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    handlers = {signal.SIGTERM: _on_sigterm, signal.SIGINT: _on_sigint}
+    previous = {sig: signal.signal(sig, h) for sig, h in handlers.items()}
     try:
         return _run(commands[args.command], args)
     finally:
-        if signal.getsignal(signal.SIGTERM) is _on_sigterm:
-            signal.signal(signal.SIGTERM, previous)
+        _disarm_watchdog()  # a caller in the same process goes on (tests, scripts)
+        for sig, h in handlers.items():
+            if signal.getsignal(sig) is h:
+                signal.signal(sig, previous[sig])
+
+
+def entry() -> None:
+    """The ``gearsun`` program: :func:`main`, then exit with its status.
+
+    After an interrupt or SIGTERM the process ends at once (standard streams
+    flushed): the command has stopped its workers and its store is whole, and
+    the interpreter's own shutdown, which joins every thread, must not be able
+    to hold the process after a Ctrl-C."""
+    status = main()
+    if status in (128 + signal.SIGINT, 128 + signal.SIGTERM):
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError):  # closed, or its reader gone
+                stream.flush()
+        os._exit(status)
+    sys.exit(status)
 
 
 def _run(command: Command, args: argparse.Namespace) -> int:
