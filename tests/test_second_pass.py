@@ -247,7 +247,7 @@ def test_an_interrupted_command_ends_even_if_its_stop_hangs(where, tmp_path):
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)
         raise AssertionError("the command hung after Ctrl-C") from None
-    assert proc.returncode == 130 and "Traceback" not in err
+    assert proc.returncode == 130 and "Traceback" not in err and "interrupted" in err
     # the blocked clean-up is cut short by the grace period; the stuck
     # thread does not delay the exit at all
     assert ("still stopping" in err) == (where == "cleanup")

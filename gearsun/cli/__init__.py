@@ -138,7 +138,9 @@ def _arm_watchdog(status: int) -> None:
 
     def expire() -> None:
         try:
-            sys.stderr.write(f"gearsun: still stopping {_GRACE_SECONDS:g} s after the signal: exiting now\n")
+            word = "interrupted" if status == 128 + signal.SIGINT else "terminated"
+            grace = f"{_GRACE_SECONDS:g} s"
+            sys.stderr.write(f"gearsun: {word}, still stopping {grace} after the signal: exiting now\n")
             sys.stderr.flush()
             sys.stdout.flush()
         finally:
