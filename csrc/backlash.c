@@ -26,25 +26,10 @@ static double softplus(double z)
     return (z > 0.0 ? z : 0.0) + log1p(exp(-fabs(z)));
 }
 
-/* 1 / (1 + e^-z), again exponentiating only non-positive arguments. */
-static double sigmoid(double z)
-{
-    if (z > GS_FLAT) {
-        return 1.0;
-    }
-    if (z < -GS_FLAT) {
-        return 0.0;
-    }
-    if (z >= 0.0) {
-        return 1.0 / (1.0 + exp(-z));
-    }
-    double e = exp(z);
-    return e / (1.0 + e);
-}
-
-/* softplus(z) and sigmoid(z) from one exponential: both take e = e^-|z| (the
- * functions above form exactly that e), so the pair is theirs to the bit for
- * one exp instead of two. */
+/* softplus(z) and the sigmoid 1 / (1 + e^-z) from one exponential, again
+ * of a non-positive argument: both take e = e^-|z|, so f' costs one division
+ * beside f (the sigmoid as 1 / (1 + e) for z >= 0 and e / (1 + e) below);
+ * f alone keeps softplus above, which pays no division. */
 static double softplus_sigmoid(double z, double *sig)
 {
     if (z > GS_FLAT) {
@@ -81,33 +66,30 @@ double gs_backlash_f(const gs_backlash_t *b, double x)
     }
 }
 
-double gs_backlash_df(const gs_backlash_t *b, double x)
+double gs_backlash_f_df(const gs_backlash_t *b, double x, double *df)
 {
     switch (b->model) {
     case GS_MODEL_DEADZONE:
-        return fabs(x) > 1.0 ? 1.0 : 0.0;
+        *df = fabs(x) > 1.0 ? 1.0 : 0.0;
+        break;
     case GS_MODEL_CUBIC:
-        return b->a1 + 3.0 * b->a2 * x * x;
+        *df = b->a1 + 3.0 * b->a2 * x * x;
+        break;
     case GS_MODEL_MODCUBIC:
-        return b->a1 * b->a2 * (sign(b->a2 * x - 1.0) - sign(b->a2 * x + 1.0)) + 3.0 * b->a3 * x * x;
-    case GS_MODEL_LOG:
-        return sigmoid(b->a1 * (x - 1.0)) + sigmoid(-b->a1 * (x + 1.0));
+        *df = b->a1 * b->a2 * (sign(b->a2 * x - 1.0) - sign(b->a2 * x + 1.0)) + 3.0 * b->a3 * x * x;
+        break;
+    case GS_MODEL_LOG: {
+        double s1, s2;
+        double f = softplus_sigmoid(b->a1 * (x - 1.0), &s1);
+        f = (f - softplus_sigmoid(-b->a1 * (x + 1.0), &s2)) / b->a1;
+        *df = s1 + s2;
+        return f;
+    }
     default:
-        return 1.0;
+        *df = 1.0;
+        break;
     }
-}
-
-double gs_backlash_f_df(const gs_backlash_t *b, double x, double *df)
-{
-    if (b->model != GS_MODEL_LOG) {
-        *df = gs_backlash_df(b, x);
-        return gs_backlash_f(b, x);
-    }
-    double s1, s2;
-    double f = softplus_sigmoid(b->a1 * (x - 1.0), &s1);
-    f = (f - softplus_sigmoid(-b->a1 * (x + 1.0), &s2)) / b->a1;
-    *df = s1 + s2;
-    return f;
+    return gs_backlash_f(b, x);
 }
 
 int gs_has_kinks(const gs_backlash_t *b)

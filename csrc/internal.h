@@ -226,9 +226,7 @@ void gs_record_extremum(gs_recorder_t *rec, double t, double x, double v, int is
 void gs_record_kink(gs_recorder_t *rec, double t, double x);
 
 double gs_backlash_f(const gs_backlash_t *b, double x);
-double gs_backlash_df(const gs_backlash_t *b, double x);
-/* f and f' together, bit-identical to the two calls (the log model shares its
- * exponentials between them). */
+/* f and, in *df, f' (the log model's from the same exponentials as its f). */
 double gs_backlash_f_df(const gs_backlash_t *b, double x, double *df);
 /* Models whose f' jumps at |u| = 1, u = gs_kink_u(x): the dead zone (u = x)
  * and the modified cubic (u = a2 x).  Their kinks are root-located and f is

@@ -301,13 +301,11 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
          * probe x just across a boundary it has not yet located. */
         f = gs_backlash_f_region(&s->backlash, x, tr->region);
         df = gs_backlash_df_region(&s->backlash, x, tr->region);
+    } else if (tr->n_tangent > 0) {
+        f = gs_backlash_f_df(&s->backlash, x, &df);
     } else {
-        if (tr->n_tangent > 0) {
-            f = gs_backlash_f_df(&s->backlash, x, &df);
-        } else {
-            f = gs_backlash_f(&s->backlash, x);
-            df = 0.0;
-        }
+        f = gs_backlash_f(&s->backlash, x);
+        df = 0.0;
     }
     yd[0] = v;
     yd[1] = F - 2.0 * p->h * v - k * f;

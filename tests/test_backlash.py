@@ -92,9 +92,10 @@ def test_names():
 
 
 def _log_model_by_its_formula(a1: float, x: float) -> tuple[float, float]:
-    """The log model's f and f' as backlash.c's separate softplus and sigmoid
-    form them (one exp each), in Python's doubles and the C library's exp and
-    log1p, so the comparison below can be exact."""
+    """The log model's f and f' by a separate softplus and sigmoid (one exp
+    each, as the core formed them before they shared one), in Python's
+    doubles and the C library's exp and log1p, so the comparison below can
+    be exact."""
 
     def softplus(z: float) -> float:
         if z > 40.0:
