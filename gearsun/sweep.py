@@ -326,6 +326,7 @@ def _retry_alone(
     failures: list[ChunkFailure],
 ) -> None:
     pool = _new_pool(1)
+    stopped = False
     try:
         value = pool.submit(fn, *tasks[i]).result()
     except BrokenProcessPool:
@@ -335,8 +336,14 @@ def _retry_alone(
         failures.append(ChunkFailure(i, f"failed twice: {exc!r}"))
         return
     except BaseException:
+        stopped = True
         _stop_pool(pool)
         raise
     finally:
-        pool.shutdown(wait=False)
+        if not stopped:
+            # Waited for (its one task is over): a pool left to wind down
+            # on its own can still be winding down at interpreter exit,
+            # where Python 3.11 writes to its closed wake-up pipe and prints
+            # an OSError traceback.
+            pool.shutdown(wait=True)
     finished(i, value)

@@ -427,6 +427,22 @@ def test_a_stiff_models_seed_is_refined_at_a_tighter_tolerance(monkeypatch):
         sys.close()
 
 
+def test_a_corrector_iterate_outside_the_models_domain_is_a_failed_correction():
+    # a diverging Newton iterate (omega = 1.2e6 was seen on a period-2 dead-zone
+    # fold seed) ends that correction, which the corrector retries and the step
+    # control shortens, not the seed's whole curve by the model's InputError
+    from gearsun.orbits import curves
+
+    sys = curves._System(ModelParams.paper(), DZ, ("omega", "f_e"), WINDOW, 1, "fold", 1e-10, 1e-12)
+    try:
+        for omega, f_e in ((1.2e6, 0.1), (1e-7, 0.1)):
+            with pytest.raises(curves.ConvergenceError, match="left the parameters' range"):
+                sys.residual(sys.q(np.array([0.9, 0.1, omega, f_e])))
+        assert np.all(np.isfinite(sys.residual(sys.q(np.array([0.9, 0.1, 0.5, 0.1])))[0]))
+    finally:
+        sys.close()
+
+
 def test_curve_distance_has_no_floor_from_the_curves_point_spacing():
     # two concentric arcs 1e-7 apart, points 0.05 rad apart (a chord's sagitta is
     # 3e-5 there) and staggered: the distance is the arcs', not the chords'

@@ -231,7 +231,13 @@ class _System:
         u = self.u(q)
         if (u[2] <= 0 and self.axes[0] in ("omega", "h")) or (u[3] <= 0 and self.axes[1] in ("omega", "h")):
             raise ConvergenceError("the curve left the parameters' range")
-        pz, m = self.flow(u)
+        try:
+            pz, m = self.flow(u)
+        except InputError as exc:
+            # a diverging Newton iterate outside the model's domain (omega
+            # = 1e6, say) is a failed correction, which the corrector's
+            # retries and the step control handle, not the seed's end
+            raise ConvergenceError(f"the curve left the parameters' range: {exc}") from exc
         return np.concatenate([pz - u[:2], [self.condition(u, m)]]), m
 
     def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
