@@ -28,6 +28,11 @@ gs_status gs_flow(gs_solver_t *s, double x0, double v0, long periods, double *st
     gs_stats_t acc;
     memset(&acc, 0, sizeof acc);
     gs_status st = gs_track_start(s, tr, 2, 0, 0, 0.0, y0);
+    /* Newton differences this flow in the parameters: steps kept unchanged
+     * while they may be keep the flow smooth in them (integrator.c). */
+    if (st == GS_OK && gs_integ_step_control(tr, 1) != 0) {
+        st = GS_ERR_SOLVER;
+    }
     /* Period by period, so that max_steps bounds one period's work, as it
      * does between any two outputs, not the whole window's (a long transient
      * at a low omega would exceed it).  The integrator's steps run on across

@@ -398,14 +398,14 @@ done:
 }
 
 /* SUNDIALS 7 changed ERKStep's step-size control: an I controller on the
- * order p + 1 with no error bias and no band of kept step sizes, where 6.x
- * has a PI controller (0.8, 0.31) on the embedding's order p, an error bias
- * of 1.2 and steps kept when the controller would grow them by at most 1.5.
- * With 7's defaults 28-55 % of the step attempts are rejected here (4-48 %
- * with 6.x's control) and the attempts per period change by -2 to +38 %
- * (benchmarks/RESULTS.md).  6.x's control is restored, so both builds take
- * the same steps and the tolerance study (made with it) holds for both.  The
- * safety factor (0.99) and the growth limit (25) are the same in both. */
+ * order p + 1 with no error bias, where 6.x has a PI controller (0.8, 0.31)
+ * on the embedding's order p and an error bias of 1.2.  With 7's defaults
+ * 28-55 % of the step attempts are rejected here (4-48 % with 6.x's
+ * control) and the attempts per period change by -2 to +38 %
+ * (benchmarks/RESULTS.md).  6.x's controller is restored, so both builds
+ * take the same steps; the safety factor and the kept-step band are set at
+ * each start (gs_integ_step_control).  The growth limit (25) is the same in
+ * both. */
 static int set_erk_control(gs_track_t *tr, SUNContext ctx)
 {
 #if SUNDIALS_VERSION_MAJOR >= 7
@@ -414,14 +414,37 @@ static int set_erk_control(gs_track_t *tr, SUNContext ctx)
         SUNAdaptController_SetParams_PI(tr->controller, 0.8, -0.31) != SUN_SUCCESS ||
         GS_ARK(SetAdaptController)(tr->mem, tr->controller) != ARK_SUCCESS ||
         GS_ARK(SetAdaptivityAdjustment)(tr->mem, -1) != ARK_SUCCESS ||
-        GS_ARK(SetErrorBias)(tr->mem, 1.2) != ARK_SUCCESS ||
-        GS_ARK(SetFixedStepBounds)(tr->mem, 1.0, 1.5) != ARK_SUCCESS) {
+        GS_ARK(SetErrorBias)(tr->mem, 1.2) != ARK_SUCCESS) {
         return -1;
     }
 #else
     (void)tr;
     (void)ctx;
 #endif
+    return 0;
+}
+
+/* An ERK track's safety factor and kept-step band.  By default Hairer's
+ * safety factor 0.9 and a new step size at every step: about 10 % fewer step
+ * attempts a period on the smooth models than ERKStep's 0.99 with steps kept
+ * while the controller would grow them by at most 1.5x (the same exponents
+ * within the tolerance; the safety factor 0.9 alone took more attempts).
+ * With keep_steps, ERKStep's own 0.99 and band, for the continuation's
+ * flows: Newton differences the flow in the parameters, and a step sequence
+ * that changes at every step with them puts noise of the tolerance's size
+ * into the difference (a stiff log model's fold curve no longer
+ * continues), while kept steps change with the parameters far less often.
+ * Set at every start, so a track's steps never depend on what it ran
+ * before.  CVODE tracks are left as they are. */
+int gs_integ_step_control(gs_track_t *tr, int keep_steps)
+{
+    if (!tr->erk) {
+        return 0;
+    }
+    if (GS_ARK(SetSafetyFactor)(tr->mem, keep_steps ? 0.99 : 0.9) != ARK_SUCCESS ||
+        GS_ARK(SetFixedStepBounds)(tr->mem, 1.0, keep_steps ? 1.5 : 1.0) != ARK_SUCCESS) {
+        return -1;
+    }
     return 0;
 }
 

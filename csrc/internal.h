@@ -186,6 +186,7 @@ typedef struct {
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0);
 void gs_integ_free(gs_track_t *tr);
 int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t);
+int gs_integ_step_control(gs_track_t *tr, int keep_steps);
 int gs_integ_restart(gs_track_t *tr, double t);
 int gs_integ_tolerances(gs_track_t *tr, double rtol, double atol);
 /* Error weights from a function of the state (CVEwtFn and ARKEwtFn agree) */

@@ -493,7 +493,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int part
     tr->escaped = 0;
     tr->exact_outputs = 0;
     memset(&tr->stats, 0, sizeof tr->stats);
-    if (gs_integ_reinit(tr, rhs, t0) != CV_SUCCESS) {
+    if (gs_integ_reinit(tr, rhs, t0) != CV_SUCCESS || gs_integ_step_control(tr, 0) != 0) {
         return GS_ERR_SOLVER;
     }
     tr->want_extrema = want_extrema;
@@ -943,7 +943,9 @@ gs_status gs_track_linear_contact(gs_solver_t *s, long n, double H, double *out)
     tr->escaped = 0;
     tr->exact_outputs = 1;
     double rtol = fmax(o.rtol * GS_BASIS_RTOL_FACTOR, GS_BASIS_MIN_RTOL);
-    if (gs_integ_reinit(tr, rhs, 0.0) != CV_SUCCESS ||
+    /* (a zoned log model's basis is integrated by ERK: with its steps kept as
+     * the continuation's flows keep theirs, whose contact phases it serves) */
+    if (gs_integ_reinit(tr, rhs, 0.0) != CV_SUCCESS || gs_integ_step_control(tr, 1) != 0 ||
         gs_integ_tolerances(tr, rtol, fmax(o.atol * GS_BASIS_RTOL_FACTOR, rtol * 1e-2)) != CV_SUCCESS) {
         return GS_ERR_SOLVER;
     }

@@ -133,6 +133,44 @@ def test_erk_rejects_few_step_attempts_on_every_sundials_build(backlash):
     assert r.stats["rhs_evals"] / r.stats["steps"] < 7.5
 
 
+@pytest.mark.parametrize("backlash", [Backlash.cubic(), Backlash.log(60.0), Backlash.log(685.0)])
+def test_a_tracks_step_control_is_its_own_whatever_ran_before(backlash):
+    # The continuation's flows keep ERKStep's kept-step band (Newton differences
+    # them in the parameters); the exponents' tracks do not. Each start sets its
+    # own, so neither result depends on what the solver ran before: the early
+    # stop's Floquet matrix is integrated on the flows' track.
+    from gearsun._core import Solver, SolverOptions
+    from gearsun.lyapunov import lyapunov_settings
+
+    p, opts = PAPER.replace(omega=0.5, f_e=0.1), SolverOptions(method="erk", rtol=1e-8, atol=1e-10)
+    early = lyapunov_settings(100, 100, method="tangent", early_stop=True)
+    plain = lyapunov_settings(0, 50, method="tangent")
+    with Solver(p, backlash, opts) as s:
+        alone = [s.lyapunov(early, 0), s.lyapunov(plain, 0)]
+    with Solver(p, backlash, opts) as s:
+        flow_alone = s.flow(0.3, 0.0, 50)
+    with Solver(p, backlash, opts) as s:
+        s.flow(0.3, 0.0, 50)
+        after_flow = [s.lyapunov(early, 0), s.lyapunov(plain, 0)]
+        flow_after = s.flow(0.3, 0.0, 50)
+    for a, b in zip(alone, after_flow, strict=True):
+        np.testing.assert_equal([a["lambda1"], a["lambda2"]], [b["lambda1"], b["lambda2"]])  # NaN: no second
+        assert a["stats"] == b["stats"]
+    assert alone[0]["orbit_period"] == 1
+    np.testing.assert_array_equal(flow_after[0], flow_alone[0])
+    np.testing.assert_array_equal(flow_after[1], flow_alone[1])
+    assert flow_after[2] == flow_alone[2]
+    # the exponents' lean control costs fewer right-hand sides than the band over the
+    # same 50 periods from rest where the whole period is integrated (log a1 = 685
+    # integrates only inside its bands, a few steps after each restart: there both
+    # cost about as much)
+    with Solver(p, backlash, opts) as s:
+        work_flow = s.flow(0.0, 0.0, 50)[2]["rhs_evals"]
+        work_lyap = s.lyapunov(plain, 0)["stats"]["rhs_evals"]
+    if backlash.a1 < 500:
+        assert work_lyap < 0.95 * work_flow
+
+
 def test_bdf_agrees_with_adams():
     a = simulate(PAPER.replace(omega=0.5), Backlash.deadzone(), periods=5, rtol=1e-10, atol=1e-12)
     b = simulate(
