@@ -171,3 +171,64 @@ def test_a_json_result_is_written_atomically_and_read_only_as_its_kind(tmp_path,
         save_json(path, "curves", {"a": [3.0]})
     assert load_json(path, "curves")["a"] == [1.0, 2.0]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json", "r.json"]
+
+
+def _step_results():
+    # what steps return: numpy values, NaN, nested dicts and lists
+    return {"value": np.float64(1.5), "points": np.arange(3.0), "nan": float("nan"), "by": {"a": [1, 2]}}
+
+
+@pytest.fixture
+def step(tmp_path):
+    """A step that counts its computations, and the figure it draws."""
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return _step_results()
+
+    figure = tmp_path / "fig.png"
+    figure.write_bytes(b"drawn")
+    return compute, calls, figure
+
+
+def test_a_finished_step_is_kept_and_not_computed_again(tmp_path, capsys, step):
+    from gearsun.study.step_store import StepStore
+
+    compute, calls, figure = step
+    meta = {"steps": ["a", "b"], "resolution": {"n": 3}}
+    first = StepStore(tmp_path / "steps", meta).run(2, compute, [figure])
+    resumed = StepStore(tmp_path / "steps", meta, progress=True)
+    again = resumed.run(2, compute, [figure])
+    assert len(calls) == 1 and StepStore(tmp_path / "steps", meta).done() == [2]
+    # the resume says what it took, and how long the run that computed it took over it
+    assert resumed.kept == [2] and 0 < resumed.kept_seconds < 1
+    assert "step 2: results reused from the store" in capsys.readouterr().err
+    # the first run returns what a resume reads: the JSON round trip, NaN included
+    assert first["points"] == [0.0, 1.0, 2.0] and first["value"] == 1.5 and np.isnan(first["nan"])
+    assert again["points"] == first["points"] and again["by"] == first["by"] and np.isnan(again["nan"])
+
+
+def test_a_step_whose_figure_is_gone_or_whose_chunk_is_damaged_is_computed_again(tmp_path, step):
+    from gearsun.study.step_store import StepStore
+
+    compute, calls, figure = step
+    store = StepStore(tmp_path / "steps", {"steps": ["a"]})
+    store.run(1, compute, [figure])
+    figure.unlink()  # the results are kept, but the figure needs the step's objects
+    store.run(1, compute, [figure])
+    assert len(calls) == 2
+    _damage(tmp_path / "steps" / "chunk_000001.npz", "truncated")
+    with pytest.warns(UserWarning, match="not used"):
+        store.run(1, compute, [])
+    assert len(calls) == 3
+    store.run(1, compute, [])
+    assert len(calls) == 3
+
+
+def test_steps_kept_under_another_resolution_are_refused(tmp_path):
+    from gearsun.study.step_store import StepStore
+
+    StepStore(tmp_path / "steps", {"steps": ["a"], "resolution": {"n": 3}}).run(1, _step_results)
+    with pytest.raises(InputError, match=r"other parameters.*resolution\.n"):
+        StepStore(tmp_path / "steps", {"steps": ["a"], "resolution": {"n": 4}})

@@ -130,8 +130,9 @@ def test_omega1_readings_of_the_log_model_and_the_dead_zone():
         omega1(Backlash.cubic())
 
 
-def test_optimize_a1_finds_the_zone_edge_of_eq12_and_where_the_zone_closes():
-    study = optimize_a1((60, 150, 300, 450, 685), n_scan=41, progress=False, workers=2)
+def test_optimize_a1_finds_the_zone_edge_of_eq12_and_where_the_zone_closes(tmp_path, monkeypatch):
+    a1 = (60, 150, 300, 450, 685)
+    study = optimize_a1(a1, n_scan=41, progress=False, workers=2, store=tmp_path / "a1")
     assert study.zone_edge == "lower"  # the lower edge rises with a1 like eq. (12)
     assert study.zone_fit is not None and study.zone_fit.a1.size == 3
     assert 380 < study.closes["a1"] < 450  # the paper: "around 450"
@@ -139,6 +140,17 @@ def test_optimize_a1_finds_the_zone_edge_of_eq12_and_where_the_zone_closes():
     d = study.to_dict()
     assert {"zone", "jump", "zone_closes", "omega1_points", "other_edge"} <= set(d)
     assert d["jump"]["asymptote"] == pytest.approx(0.47, abs=0.01)
+    # the closing's bisection, interrupted after three probes, carries on from the fourth
+    import gearsun.study.optimize_a1 as oa
+
+    probes = sorted((tmp_path / "a1" / "closing").glob("chunk_*.npz"))
+    assert len(probes) >= 5
+    for p in probes[3:]:
+        p.unlink()
+    calls, real = [], oa.bifurcation
+    monkeypatch.setattr(oa, "bifurcation", lambda *a, **k: calls.append(1) or real(*a, **k))
+    again = optimize_a1(a1, n_scan=41, progress=False, workers=2, store=tmp_path / "a1")
+    assert len(calls) == len(probes) - 3 and again.closes == study.closes
 
 
 def test_uncertainties_of_exponents_and_dimensions():
@@ -200,27 +212,8 @@ def test_harmonic_band_leaves_out_the_forcing_line():
     assert np.nanargmax(leak) == np.argmin(np.abs(f - 1.0))
 
 
-def test_reproduce_tiny_writes_every_linked_file(tmp_path):
-    res = Resolution(
-        8,
-        4,
-        10,
-        (20.0, 60.0, 150.0, 300.0, 685.0),
-        21,
-        600,
-        6,
-        512,
-        attractor_grid=4,
-        work_precision_points=3,
-        d2_points=2000,
-        curves_window=((0.4, 0.6), (0.05, 0.2)),
-        curve_rows=(0.1,),
-        shift_window=((0.45, 0.55), (0.09, 0.15)),
-        shift_rows=(0.1,),
-        curve_kinds=("fold",),
-        gear_map=(8, 4),
-        gear_bif=10,
-    )
+def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
+    res = Resolution.tiny()
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
     text = report.read_text()
     links = re.findall(r"\]\(([^)]+)\)", text)
@@ -273,9 +266,47 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path):
         assert set(c["zone_2T"]) == {"deadzone", "log(a1=60)", "log(a1=685)"}
         assert c["zone_2T"]["log(a1=60)"]["has_zone"]
     assert "The period-1 branch's folds" in text and "The 2T zone (the a1 study's reading" in text
-    # a second run resumes every sweep from the store
+    # a second run resumes every sweep from its store and takes every in-process step's
+    # results from the store too: none of those steps' computations runs again
+    import gearsun.study.reproduce as rp
+
+    def computed_again(*args, **kwargs):
+        raise AssertionError("a finished step was computed again")
+
+    for name in (
+        "poincare_section",
+        "spectrogram_windows",
+        "omega1",
+        "time_histories",
+        "zone_probe",
+        "study_work_precision",
+        "fold_convergence",
+        "attractor_comparison",
+        "bifurcation_curves",
+        "real_gear_study",
+    ):
+        monkeypatch.setattr(rp, name, computed_again)
+    first = (text, numbers)
     again = reproduce(tmp_path, resolution=res, progress=False, workers=2)
-    assert again.exists()
+    numbers = json.loads((tmp_path / "numbers.json").read_text())
+    # the same report and numbers, but for the run's own time (a map's wall time is
+    # its call's, here the store's reading) and what it says it took from the store
+    assert numbers["steps_kept"]["steps"] == [3, 4, 6, 7, 8, 9, 10, 11, 12]
+    assert (
+        not first[1]["steps_kept"]["steps"] and "resumed: the results of steps 3, 4, 6" in again.read_text()
+    )
+    for run in (numbers, first[1]):
+        for key in ("seconds", "steps_kept"):
+            run.pop(key)
+        for row in run["comparison"]["rows"]:
+            row.pop("wall_seconds")
+    assert json.dumps(numbers, sort_keys=True) == json.dumps(first[1], sort_keys=True)  # NaN != NaN
+    made = re.compile(r"^Made by .*$", re.MULTILINE)  # the run's time, host and date
+    assert made.sub("", again.read_text()) == made.sub("", first[0])
+    # a figure removed is drawn again by its step, from its results computed again
+    (tmp_path / "figures" / "fig9.png").unlink()
+    with pytest.raises(AssertionError, match="computed again"):
+        reproduce(tmp_path, resolution=res, progress=False, workers=2)
 
 
 def test_optimize_a1_cli(capsys, tmp_path):

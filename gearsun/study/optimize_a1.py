@@ -457,13 +457,16 @@ def _closing(
     settings: dict[str, Any],
     executor: Executor | None,
     workers: int | str | None,
+    store: str | Path | None = None,
     n_local: int = 41,
     ratio: float = 1.002,
 ) -> dict[str, Any] | None:
     """The a1 bracket (to a factor ``ratio``) in which the zone disappears:
     bisection in log a1 between the last a1 with a zone and the next without,
     each probe a scan of ``n_local`` frequencies around the zone's last place
-    (a zone narrower than that scan's step is not seen)."""
+    (a zone narrower than that scan's step is not seen). With a ``store``,
+    each probe's answer is kept as it is found, so an interrupted bisection
+    started again carries on from its last probe."""
     with_zone = [p for p in points if p["has_zone"]]
     if not with_zone:
         return None
@@ -493,9 +496,30 @@ def _closing(
         per = np.array([stroboscopic_period(q) for q in d.poincare])
         return bool(np.any(in_zone(per, d.npsi)))
 
+    probes = open_store(
+        store,
+        {
+            "kind": "zone-closing",
+            "bracket": [lo_a, hi_a],
+            "omega": local.tolist(),
+            "ratio": ratio,
+            "base": base.to_dict(),
+            "settings": settings,
+        },
+    )
+    k = 0
     while hi_a / lo_a > ratio:
         mid = math.sqrt(lo_a * hi_a)
-        lo_a, hi_a = (mid, hi_a) if has_zone(mid) else (lo_a, mid)
+        # the bisection is determined by its start, so probe k is always at the same a1
+        kept = probes.load(k) if probes is not None else None
+        if kept is not None and float(kept["a1"]) == mid:
+            found = bool(kept["has_zone"])
+        else:
+            found = has_zone(mid)
+            if probes is not None:
+                probes.save(k, {"a1": np.array(mid), "has_zone": np.array(found)})
+        lo_a, hi_a = (mid, hi_a) if found else (lo_a, mid)
+        k += 1
     return {
         "a1": math.sqrt(lo_a * hi_a),
         "bracket": [lo_a, hi_a],
@@ -647,7 +671,11 @@ def optimize_a1(
         "resolution": options.get("resolution", 2e-5),
         "edge_rms_to_paper_eq12": distance,
     }
-    closes = _closing(points, base, s, executor, workers) if closing else None
+    closes = (
+        _closing(points, base, s, executor, workers, store=None if store is None else Path(store) / "closing")
+        if closing
+        else None
+    )
     return A1Study(points, fits[edge], edge, fits[other], jump, closes, settings)
 
 

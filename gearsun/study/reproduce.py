@@ -1,7 +1,10 @@
 """Reproduce the paper: Figs. 2-9, the model comparison and the a1 optimisation,
 written to a directory with a ``report.md`` that puts each number beside the
-paper's.  Every sweep goes through a store under ``DIR/store``, so an
-interrupted run started again carries on."""
+paper's.  Every sweep goes through a store under ``DIR/store``, and every
+step that computes in-process keeps its results there when it ends
+(:mod:`gearsun.study.step_store`), so an interrupted run started again
+carries on where it stopped, and a finished one started again only redraws
+the figures whose sweeps it reads back and writes the report."""
 
 from __future__ import annotations
 
@@ -42,6 +45,7 @@ from gearsun.study.optimize_a1 import (
 )
 from gearsun.study.probes import PROBE_STARTS, paper_algorithm_cost, zone_probe
 from gearsun.study.real_gear import real_gear_section, real_gear_study
+from gearsun.study.step_store import StepStore, to_json
 from gearsun.study.uncertainty import (
     SIGNIFICANCE,
     compare_values,
@@ -120,6 +124,31 @@ class Resolution:
             shift_rows=(0.1,),
             gear_map=(46, 21),
             gear_bif=60,
+        )
+
+    @classmethod
+    def tiny(cls) -> Resolution:
+        """The coarsest at which every step runs and the report has every
+        section (minutes on two cores; the tests' and the resume benchmark's)."""
+        return cls(
+            8,
+            4,
+            10,
+            (20.0, 60.0, 150.0, 300.0, 685.0),
+            21,
+            600,
+            6,
+            512,
+            attractor_grid=4,
+            work_precision_points=3,
+            d2_points=2000,
+            curves_window=((0.4, 0.6), (0.05, 0.2)),
+            curve_rows=(0.1,),
+            shift_window=((0.45, 0.55), (0.09, 0.15)),
+            shift_rows=(0.1,),
+            curve_kinds=("fold",),
+            gear_map=(8, 4),
+            gear_bif=10,
         )
 
 
@@ -283,6 +312,13 @@ def reproduce(
         progress,
     )
 
+    # the in-process steps' results, so that a rerun skips those finished (the sweeps have their stores)
+    done = StepStore(
+        store / "steps",
+        {"steps": [what for what, _, _ in steps.steps], "resolution": res.__dict__, "base": base.to_dict()},
+        progress=progress,
+    )
+
     steps.next()
     paper_figures.fig2(figs / "fig2.png")
 
@@ -327,35 +363,46 @@ def reproduce(
     # Fig. 5: time histories, spectra, Poincaré sections at omega = 1.05
     steps.next()
     p105 = base.replace(omega=paper.OMEGA)
-    secs, dims = zip(*(section(paper.OMEGA, m) for m in (DEADZONE, LOG60)), strict=True)
-    paper_figures.fig5(
-        time_histories(p105, [DEADZONE, LOG60], periods=20),
-        [spectrum(p105, m, window=350) for m in (DEADZONE, LOG60)],
-        list(secs),
-        list(dims),
-        figs / "fig5.png",
-    )
-    c60 = [sections[paper.OMEGA, m][2] for m in (DEADZONE, LOG60)]
-    err60 = compare_values(c60[1]["value"], c60[1]["uncertainty"], c60[0]["value"], c60[0]["uncertainty"])
+
+    def fig5() -> dict[str, Any]:
+        secs, dims = zip(*(section(paper.OMEGA, m) for m in (DEADZONE, LOG60)), strict=True)
+        paper_figures.fig5(
+            time_histories(p105, [DEADZONE, LOG60], periods=20),
+            [spectrum(p105, m, window=350) for m in (DEADZONE, LOG60)],
+            list(secs),
+            list(dims),
+            figs / "fig5.png",
+        )
+        c60 = [sections[paper.OMEGA, m][2] for m in (DEADZONE, LOG60)]
+        err60 = compare_values(c60[1]["value"], c60[1]["uncertainty"], c60[0]["value"], c60[0]["uncertainty"])
+        return {"c60": c60, "err60": err60}
+
+    kept = done.run(steps.k, fig5, [figs / "fig5.png"])
+    c60, err60 = kept["c60"], kept["err60"]
 
     # Fig. 6: wavelet spectrograms
     steps.next()
-    bands, grams = {}, []
-    for model in (DEADZONE, LOG60, Backlash.log(370.0), LOG685):
-        # the figure's window and the four after it, of one run
-        sg, *later = spectrogram_windows(p105, model, 5, window=400, n=res.wavelet_n)
-        grams.append(sg)
-        bands[model.name] = {
-            "harmonic": sg.harmonic_band(),
-            "ten_percent": sg.active_band(),
-            "scatter": harmonic_band_scatter(later),
+
+    def fig6() -> dict[str, Any]:
+        bands, grams = {}, []
+        for model in (DEADZONE, LOG60, Backlash.log(370.0), LOG685):
+            # the figure's window and the four after it, of one run
+            sg, *later = spectrogram_windows(p105, model, 5, window=400, n=res.wavelet_n)
+            grams.append(sg)
+            bands[model.name] = {
+                "harmonic": sg.harmonic_band(),
+                "ten_percent": sg.active_band(),
+                "scatter": harmonic_band_scatter(later),
+            }
+        paper_figures.fig6(grams, figs / "fig6.png")
+        wavelet = grams[0].settings["wavelet"]
+        return {
+            "wavelet_bands": bands,
+            "wavelet": {"wavelet": wavelet, "bandwidth": wavelet_bandwidth(wavelet)},
         }
-    paper_figures.fig6(grams, figs / "fig6.png")
-    numbers["wavelet_bands"] = bands
-    numbers["wavelet"] = {
-        "wavelet": grams[0].settings["wavelet"],
-        "bandwidth": wavelet_bandwidth(grams[0].settings["wavelet"]),
-    }
+
+    numbers.update(done.run(steps.k, fig6, [figs / "fig6.png"]))
+    bands = numbers["wavelet_bands"]
 
     # Fig. 7: bifurcation diagrams over omega for a series of a1
     steps.next()
@@ -384,156 +431,200 @@ def reproduce(
         workers=workers,
     )
     plots.a1_fit_figure(study, figs / "omega1-fit.png")
-    dz_scan = omega1(DEADZONE, base=base, n_scan=res.a1_scan, workers=workers)
-    log60_scan = next(p for p in study.points if p["a1"] == 60.0)
-    example = time_histories(base.replace(omega=ZONE_OMEGA), [DEADZONE, LOG60], periods=4, transient=300)
-    paper_figures.zone_figure(example, [dz_scan, log60_scan], [DEADZONE, LOG60], figs / "zone-2T.png")
-    numbers["a1_study"] = study.to_dict()
-    # the fit's honest uncertainty: its residuals are systematic
-    numbers["a1_study"]["zone_bootstrap"] = study.zone_fit.bootstrap() if study.zone_fit else None
-    # what opens and closes the zone at each edge, and where eq. (12)'s form misfits
-    numbers["a1_study"]["edge_causes"] = zone_edge_causes(study.points, base)
-    if study.zone_fit is not None:
+
+    def a1_rest() -> dict[str, Any]:
+        dz_scan = omega1(DEADZONE, base=base, n_scan=res.a1_scan, workers=workers)
+        log60_scan = next(p for p in study.points if p["a1"] == 60.0)
+        example = time_histories(base.replace(omega=ZONE_OMEGA), [DEADZONE, LOG60], periods=4, transient=300)
+        paper_figures.zone_figure(example, [dz_scan, log60_scan], [DEADZONE, LOG60], figs / "zone-2T.png")
         zfit = study.zone_fit
-        numbers["a1_study"]["eq12_misfit"] = eq12_misfit(zfit.a1, zfit.residuals)
-    numbers["deadzone_omega1"] = {k: v for k, v in dz_scan.items() if not k.startswith("scan")}
+        return {
+            # the fit's honest uncertainty: its residuals are systematic
+            "zone_bootstrap": zfit.bootstrap() if zfit else None,
+            # what opens and closes the zone at each edge, and where eq. (12)'s form misfits
+            "edge_causes": zone_edge_causes(study.points, base),
+            **({"eq12_misfit": eq12_misfit(zfit.a1, zfit.residuals)} if zfit is not None else {}),
+            "deadzone_omega1": {k: v for k, v in dz_scan.items() if not k.startswith("scan")},
+        }
+
+    rest = done.run(steps.k, a1_rest, [figs / "zone-2T.png"])
+    numbers["a1_study"] = {**study.to_dict(), **rest}
+    numbers["deadzone_omega1"] = numbers["a1_study"].pop("deadzone_omega1")
 
     # Fig. 8: Poincaré sections and correlation dimensions at 1.05 and 1.4
     steps.next()
-    fig8, fig8_sections = {}, {}
-    for w in (1.05, 1.4):
-        s, d = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
-        fig8_sections[w] = (list(s), list(d))
-        conv = [sections[w, m][2] for m in (DEADZONE, LOG685, LOG6980)]
-        fig8[w] = {m.name: c for m, c in zip((DEADZONE, LOG685, LOG6980), conv, strict=True)}
-        for key, c in (("685", conv[1]), ("6980", conv[2])):
-            fig8[w][f"vs_{key}"] = compare_values(
-                c["value"], c["uncertainty"], conv[0]["value"], conv[0]["uncertainty"]
-            )
-        # the distance between the sections' point distributions, beside the
-        # dimensions, and its floor: the dead zone against its own section from
-        # another start (another sample of the same attractor)
-        again = poincare_section(base.replace(omega=w), DEADZONE, n_points=res.corrdim_points, x0=1e-4)
-        fig8[w]["sliced_wasserstein"] = {
-            "685": sliced_wasserstein(s[0].points, s[1].points),
-            "6980": sliced_wasserstein(s[0].points, s[2].points),
-            "deadzone_again": sliced_wasserstein(s[0].points, again.points),
-        }
-        # the Kaplan-Yorke dimension from the exponent spectrum, beside D2
-        tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
-        fig8[w]["kaplan_yorke"] = {
-            m.name: kaplan_yorke_scatter(base.replace(omega=w), m, **tol) for m in (DEADZONE, LOG685, LOG6980)
-        }
-    paper_figures.fig8(fig8_sections, figs / "fig8.png")
-    # the dimensions again from many more points, on one radius range for the
-    # three models, with block-bootstrap intervals and the differences tested
-    # with the two fits' dependence kept
-    for w in (1.05, 1.4):
-        many = {
-            m.name: poincare_section(base.replace(omega=w), m, n_points=res.d2_points).points
-            for m in (DEADZONE, LOG685, LOG6980)
-        }
-        fig8[w]["common_range"] = compare_dimensions(many, DEADZONE.name)
-    numbers["corrdim"] = {f"{k:g}": v for k, v in fig8.items()}
+
+    def fig8_step() -> dict[str, Any]:
+        fig8, fig8_sections = {}, {}
+        for w in (1.05, 1.4):
+            s, d = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
+            fig8_sections[w] = (list(s), list(d))
+            conv = [sections[w, m][2] for m in (DEADZONE, LOG685, LOG6980)]
+            fig8[w] = {m.name: c for m, c in zip((DEADZONE, LOG685, LOG6980), conv, strict=True)}
+            for key, c in (("685", conv[1]), ("6980", conv[2])):
+                fig8[w][f"vs_{key}"] = compare_values(
+                    c["value"], c["uncertainty"], conv[0]["value"], conv[0]["uncertainty"]
+                )
+            # the distance between the sections' point distributions, beside the
+            # dimensions, and its floor: the dead zone against its own section from
+            # another start (another sample of the same attractor)
+            again = poincare_section(base.replace(omega=w), DEADZONE, n_points=res.corrdim_points, x0=1e-4)
+            fig8[w]["sliced_wasserstein"] = {
+                "685": sliced_wasserstein(s[0].points, s[1].points),
+                "6980": sliced_wasserstein(s[0].points, s[2].points),
+                "deadzone_again": sliced_wasserstein(s[0].points, again.points),
+            }
+            # the Kaplan-Yorke dimension from the exponent spectrum, beside D2
+            tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
+            fig8[w]["kaplan_yorke"] = {
+                m.name: kaplan_yorke_scatter(base.replace(omega=w), m, **tol)
+                for m in (DEADZONE, LOG685, LOG6980)
+            }
+        paper_figures.fig8(fig8_sections, figs / "fig8.png")
+        # the dimensions again from many more points, on one radius range for the
+        # three models, with block-bootstrap intervals and the differences tested
+        # with the two fits' dependence kept
+        for w in (1.05, 1.4):
+            many = {
+                m.name: poincare_section(base.replace(omega=w), m, n_points=res.d2_points).points
+                for m in (DEADZONE, LOG685, LOG6980)
+            }
+            fig8[w]["common_range"] = compare_dimensions(many, DEADZONE.name)
+        return {f"{k:g}": v for k, v in fig8.items()}
+
+    numbers["corrdim"] = done.run(steps.k, fig8_step, [figs / "fig8.png"])
+    # the report's keys are the frequencies
+    fig8 = {float(k): v for k, v in numbers["corrdim"].items()}
 
     # Fig. 9: from zero initial conditions, until and after the curves separate
     steps.next()
-    panels, seps = [], {}
-    for a1 in (685.0, 6980.0):
-        for w in (1.05, 1.4, 0.7):
-            p = base.replace(omega=w)
-            trajs = time_histories(p, [DEADZONE, Backlash.log(a1)], periods=FIG9_PERIODS, transient=0)
-            sep = separation_time(trajs[0], trajs[1], 0.05) / p.period
-            seps[f"{a1:g} at {w:g}"] = sep
-            panels.append((trajs, sep))
-    paper_figures.fig9(panels, figs / "fig9.png")
-    numbers["fig9_separation_periods"] = seps
+
+    def fig9() -> dict[str, Any]:
+        panels, seps = [], {}
+        for a1 in (685.0, 6980.0):
+            for w in (1.05, 1.4, 0.7):
+                p = base.replace(omega=w)
+                trajs = time_histories(p, [DEADZONE, Backlash.log(a1)], periods=FIG9_PERIODS, transient=0)
+                sep = separation_time(trajs[0], trajs[1], 0.05) / p.period
+                seps[f"{a1:g} at {w:g}"] = sep
+                panels.append((trajs, sep))
+        paper_figures.fig9(panels, figs / "fig9.png")
+        return seps
+
+    seps = numbers["fig9_separation_periods"] = done.run(steps.k, fig9, [figs / "fig9.png"])
 
     # what explains the differences
     steps.next()
-    margin = cmp.settings["margin"]
-    lopts = cmp.settings["lyapunov"]
-    probes = {
-        "upper_zone_edge": zone_probe(DEADZONE, base, np.arange(1.50, 1.661, 0.02), margin=margin, **lopts),
-        "third_zone": zone_probe(DEADZONE, base, np.arange(0.74, 0.821, 0.02), margin=margin, **lopts),
-        "paper_algorithm": {
-            m.name: paper_algorithm_cost(
-                m, base, cmp.settings["omega"], cmp.settings["f_e"], n=res.work_precision_points
-            )
-            for m in (DEADZONE, LOG685)
-        },
-        # each chaotic zone's edge under every candidate cause of its disagreement
-        "zone_tests": zone_end_tests(
-            base,
-            {"second_zone_start": (1.10, 1.30, True), "zone_end": (1.45, 1.70, False)},
-            margin=margin,
-            **lopts,
-        ),
-        "npsi2_after_zone": npsi_windows(cmp.diagrams[DEADZONE.name], 2, 1.5, 1.75),
-        "separation": separation_vs_tolerance(base, (685.0, 6980.0), (1.05, 1.4)),
-        "mathieu": mathieu_block(base, cmp.maps[DEADZONE.name]),
-    }
-    numbers["probes"] = probes
-    # cost against accuracy: every model and dead-zone path on the same random points
-    wp = study_work_precision(n_points=res.work_precision_points, rtols=WP_RTOLS)
-    work_precision_figure(wp, figs / "work-precision.png")
-    numbers["work_precision"] = {
-        "results": [w.to_dict() for w in wp],
-        "table": work_precision_table(wp),
-        "one_integrator": one_integrator_ratio(wp),
-    }
+
+    def explain() -> dict[str, Any]:
+        margin = cmp.settings["margin"]
+        lopts = cmp.settings["lyapunov"]
+        probes = {
+            "upper_zone_edge": zone_probe(
+                DEADZONE, base, np.arange(1.50, 1.661, 0.02), margin=margin, **lopts
+            ),
+            "third_zone": zone_probe(DEADZONE, base, np.arange(0.74, 0.821, 0.02), margin=margin, **lopts),
+            "paper_algorithm": {
+                m.name: paper_algorithm_cost(
+                    m, base, cmp.settings["omega"], cmp.settings["f_e"], n=res.work_precision_points
+                )
+                for m in (DEADZONE, LOG685)
+            },
+            # each chaotic zone's edge under every candidate cause of its disagreement
+            "zone_tests": zone_end_tests(
+                base,
+                {"second_zone_start": (1.10, 1.30, True), "zone_end": (1.45, 1.70, False)},
+                margin=margin,
+                **lopts,
+            ),
+            "npsi2_after_zone": npsi_windows(cmp.diagrams[DEADZONE.name], 2, 1.5, 1.75),
+            "separation": separation_vs_tolerance(base, (685.0, 6980.0), (1.05, 1.4)),
+            "mathieu": mathieu_block(base, cmp.maps[DEADZONE.name]),
+        }
+        # cost against accuracy: every model and dead-zone path on the same random points
+        wp = study_work_precision(n_points=res.work_precision_points, rtols=WP_RTOLS)
+        work_precision_figure(wp, figs / "work-precision.png")
+        numbers_wp = {
+            "results": [w.to_dict() for w in wp],
+            "table": work_precision_table(wp),
+            "one_integrator": one_integrator_ratio(wp),
+        }
+        return {"probes": probes, "work_precision": numbers_wp}
+
+    numbers.update(done.run(steps.k, explain, [figs / "work-precision.png"]))
+    probes = numbers["probes"]
 
     # beyond the paper: the branches of periodic orbits and where they fold
     steps.next()
-    conv = fold_convergence(base)
-    lo, hi = conv["bounds"]
-    sweep = hysteresis(DEADZONE, np.linspace(lo, 0.55, 31), base=base)
-    diagram = bifurcation(DEADZONE, omega=np.linspace(lo, hi, 81), base=base, progress=False, workers=workers)
-    paper_figures.continuation_figure(conv["branch"], diagram, sweep, conv, figs / "continuation.png")
-    numbers["folds"] = {
-        "deadzone": conv["deadzone"],
-        "log": conv["log"],
-        "order": conv["order"],
-        "sweep_jumps": {"up": sweep.jumps_up, "down": sweep.jumps_down},
-        "special": [p.to_dict() for p in conv["branch"].special],
-    }
-    # model error apart from basin shifts: attractors by initial state in the bistable band
-    numbers["attractors"] = attractor_comparison([LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid)
+
+    def folds_step() -> dict[str, Any]:
+        conv = fold_convergence(base)
+        lo, hi = conv["bounds"]
+        sweep = hysteresis(DEADZONE, np.linspace(lo, 0.55, 31), base=base)
+        diagram = bifurcation(
+            DEADZONE, omega=np.linspace(lo, hi, 81), base=base, progress=False, workers=workers
+        )
+        paper_figures.continuation_figure(conv["branch"], diagram, sweep, conv, figs / "continuation.png")
+        folds = {
+            "deadzone": conv["deadzone"],
+            "log": conv["log"],
+            "order": conv["order"],
+            "sweep_jumps": {"up": sweep.jumps_up, "down": sweep.jumps_down},
+            "special": [p.to_dict() for p in conv["branch"].special],
+        }
+        # model error apart from basin shifts: attractors by initial state in the bistable band
+        attractors = attractor_comparison([LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid)
+        return {"folds": folds, "attractors": attractors}
+
+    numbers.update(done.run(steps.k, folds_step, [figs / "continuation.png"]))
 
     # beyond the paper: the bifurcation curves over Fig. 3a, and how far each smoothing moves them
     steps.next()
-    numbers["curves"] = _curves_step(base, cmp, res, out, figs, store, progress, workers)
+    numbers["curves"] = done.run(
+        steps.k,
+        lambda: _curves_step(base, cmp, res, out, figs, store, progress, workers),
+        [figs / "curves.png", out / "curves-deadzone.json"],
+    )
 
     # beyond the paper: a real gear's stiffness, and whether smoothing errs more under it
     steps.next()
-    numbers["real_gear"] = real_gear_study(
-        gear,
-        base,
-        omega=np.linspace(0.2, 2.0, res.gear_map[0]),
-        f_e=np.linspace(0.0, 0.4, res.gear_map[1]),
-        bif_omega=np.linspace(0.2, 2.0, res.gear_bif),
-        figure=figs / "real-gear.png",
-        store=store,
-        progress=progress,
-        workers=workers,
-        zone_scan=res.a1_scan,
+    numbers["real_gear"] = done.run(
+        steps.k,
+        lambda: real_gear_study(
+            gear,
+            base,
+            omega=np.linspace(0.2, 2.0, res.gear_map[0]),
+            f_e=np.linspace(0.0, 0.4, res.gear_map[1]),
+            bif_omega=np.linspace(0.2, 2.0, res.gear_bif),
+            figure=figs / "real-gear.png",
+            store=store,
+            progress=progress,
+            workers=workers,
+            zone_scan=res.a1_scan,
+        ),
+        [figs / "real-gear.png"],
     )
 
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
-    (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=_json))
+    # a resumed run says so: its own time is not the results' cost
+    numbers["steps_kept"] = {"steps": done.kept, "seconds_when_computed": done.kept_seconds}
+    (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=to_json))
     report = _report(gear, base, cmp, study, err60, c60, bands, fig8, seps, probes, numbers, res, quick)
     path = out / "report.md"
     path.write_text(report)
     return path
 
 
-def _json(o: Any) -> Any:
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, np.generic):
-        return o.item()
-    return str(o)
+def _kept_text(numbers: dict[str, Any]) -> str:
+    """What a resumed run took from the store, for the report's first line."""
+    kept = numbers["steps_kept"]
+    if not kept["steps"]:
+        return ""
+    return (
+        f" (resumed: the results of steps {', '.join(map(str, kept['steps']))} taken from the store, "
+        f"where earlier runs computed them in {kept['seconds_when_computed']:.0f} s)"
+    )
 
 
 def _pm(c: dict[str, Any], digits: int = 3) -> str:
@@ -796,7 +887,8 @@ def _report(
     lines = [
         '# gearsun: reproduction of "Modelling of the gear backlash"',
         "",
-        f"Made by `gearsun reproduce{' --quick' if quick else ''}` in {seconds:.0f} s on "
+        f"Made by `gearsun reproduce{' --quick' if quick else ''}` in {seconds:.0f} s"
+        f"{_kept_text(numbers)} on "
         f"{platform.node() or 'this machine'} ({platform.machine()}, Python {platform.python_version()}), "
         f"{time.strftime('%Y-%m-%d %H:%M %Z')}. Every number is ours unless the column says paper.",
         "",
