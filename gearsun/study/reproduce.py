@@ -177,7 +177,8 @@ class _Steps:
     costed at the speed measured on the finished steps of the same kind
     (seconds taken per weight), since a shared machine slows the two kinds
     differently; a kind with no finished step yet takes the other kind's
-    speed.  A resumed run's loaded chunks make the first estimates short."""
+    speed.  A resumed run's loaded chunks and kept steps make the first
+    estimates short."""
 
     def __init__(
         self, steps: list[tuple[str, float, bool]], enabled: bool, clock: Any = time.perf_counter
