@@ -312,8 +312,12 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
 def test_optimize_a1_cli(capsys, tmp_path):
     plot = tmp_path / "fit.png"
     args = ["optimize-a1", "--a1", "20,60,685", "--scan", "11", "--no-closing", "--json", "--plot", str(plot)]
+    args += ["--store", str(tmp_path / "store")]
     assert main(args) == 0
     data = json.loads(capsys.readouterr().out)
+    # each a1's readings kept; a rerun takes them and says the same
+    assert len(list((tmp_path / "store").glob("chunk_*.npz"))) == 3
+    assert main(args) == 0 and json.loads(capsys.readouterr().out) == data
     assert {"p", "q", "r", "asymptote", "a1_1pct", "a1_01pct", "rms_residual"} <= set(data["jump"])
     assert "zone" in data and "zone_rule" in data and data["zone_closes"] is None
     assert len(data["omega1_points"]) == 3 and plot.exists()

@@ -20,6 +20,7 @@ def cmd_optimize_a1(args: argparse.Namespace) -> int:
         omega_range=(args.omega_min, args.omega_max),
         n_scan=args.scan,
         workers=args.workers,
+        store=args.store,
         progress=not args.json,
         closing=not args.no_closing,
     )
@@ -95,6 +96,9 @@ def register(sub: Any) -> dict[str, Any]:
     o.add_argument("--omega-max", type=float, default=0.5, help="upper end of the omega1 search (0.5)")
     o.add_argument("--scan", type=int, default=101, help="scan points per a1 before bisection (101)")
     add_workers_arg(o)
+    o.add_argument(
+        "--store", type=Path, help="directory of finished a1 values and closing probes: a rerun resumes"
+    )
     o.add_argument("--no-closing", action="store_true", help="skip locating the a1 where the 2T zone closes")
     o.add_argument("--plot", type=_validate.figure_path, help="figure of the fit (.png, .pdf, .svg)")
     o.add_argument(
