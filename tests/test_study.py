@@ -338,3 +338,11 @@ def test_reproduce_announces_its_steps_with_an_estimate(capsys):
     quiet = _Steps([("only", 1.0, False)], enabled=False)
     quiet.next()
     assert capsys.readouterr().err == ""
+    # a step taken from the store is left out of the speed: 10 s for one weight, not 5
+    now = iter([0.0, 0.0, 10.0, 10.0, 10.0])
+    resumed = _Steps([("a", 1.0, False), ("b", 1.0, False), ("c", 1.0, False)], True, clock=lambda: next(now))
+    resumed.next()
+    resumed.next()
+    resumed.kept()
+    resumed.next()
+    assert capsys.readouterr().err.splitlines()[2].endswith("(0:10 so far, about 0:10 left)")

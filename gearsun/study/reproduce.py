@@ -177,8 +177,9 @@ class _Steps:
     costed at the speed measured on the finished steps of the same kind
     (seconds taken per weight), since a shared machine slows the two kinds
     differently; a kind with no finished step yet takes the other kind's
-    speed.  A resumed run's loaded chunks and kept steps make the first
-    estimates short."""
+    speed.  A step whose results a resumed run took from the store
+    (:meth:`kept`) is left out of the speed; a resumed sweep's loaded
+    chunks still make the first estimates short."""
 
     def __init__(
         self, steps: list[tuple[str, float, bool]], enabled: bool, clock: Any = time.perf_counter
@@ -189,6 +190,7 @@ class _Steps:
         # per kind (parallel, serial): the weight finished and the seconds it took
         self.weight = {True: 0.0, False: 0.0}
         self.seconds = {True: 0.0, False: 0.0}
+        self.current_kept = False
 
     def remaining(self) -> float | None:
         """Seconds left for the steps from the current one on, or None before any data."""
@@ -202,13 +204,17 @@ class _Steps:
             left += w * speed.get(parallel, speed.get(not parallel, 0.0))
         return left
 
+    def kept(self) -> None:
+        """The current step's results came from the store: its time says nothing of the speed."""
+        self.current_kept = True
+
     def next(self) -> None:
         now = self.clock()
-        if self.k > 0:
+        if self.k > 0 and not self.current_kept:
             _, w, parallel = self.steps[self.k - 1]
             self.weight[parallel] += w
             self.seconds[parallel] += now - self.started
-        self.started = now
+        self.started, self.current_kept = now, False
         what = self.steps[self.k][0]
         self.k += 1
         if not self.enabled:
@@ -320,6 +326,13 @@ def reproduce(
         progress=progress,
     )
 
+    def keep(compute: Any, files: list[Path]) -> dict[str, Any]:
+        """The current step's results, from the store when it has them."""
+        value = done.run(steps.k, compute, files)
+        if done.kept and done.kept[-1] == steps.k:
+            steps.kept()
+        return value
+
     steps.next()
     paper_figures.fig2(figs / "fig2.png")
 
@@ -378,7 +391,7 @@ def reproduce(
         err60 = compare_values(c60[1]["value"], c60[1]["uncertainty"], c60[0]["value"], c60[0]["uncertainty"])
         return {"c60": c60, "err60": err60}
 
-    kept = done.run(steps.k, fig5, [figs / "fig5.png"])
+    kept = keep(fig5, [figs / "fig5.png"])
     c60, err60 = kept["c60"], kept["err60"]
 
     # Fig. 6: wavelet spectrograms
@@ -402,7 +415,7 @@ def reproduce(
             "wavelet": {"wavelet": wavelet, "bandwidth": wavelet_bandwidth(wavelet)},
         }
 
-    numbers.update(done.run(steps.k, fig6, [figs / "fig6.png"]))
+    numbers.update(keep(fig6, [figs / "fig6.png"]))
     bands = numbers["wavelet_bands"]
 
     # Fig. 7: bifurcation diagrams over omega for a series of a1
@@ -448,7 +461,7 @@ def reproduce(
             "deadzone_omega1": {k: v for k, v in dz_scan.items() if not k.startswith("scan")},
         }
 
-    rest = done.run(steps.k, a1_rest, [figs / "zone-2T.png"])
+    rest = keep(a1_rest, [figs / "zone-2T.png"])
     numbers["a1_study"] = {**study.to_dict(), **rest}
     numbers["deadzone_omega1"] = numbers["a1_study"].pop("deadzone_omega1")
 
@@ -493,7 +506,7 @@ def reproduce(
             fig8[w]["common_range"] = compare_dimensions(many, DEADZONE.name)
         return {f"{k:g}": v for k, v in fig8.items()}
 
-    numbers["corrdim"] = done.run(steps.k, fig8_step, [figs / "fig8.png"])
+    numbers["corrdim"] = keep(fig8_step, [figs / "fig8.png"])
     # the report's keys are the frequencies
     fig8 = {float(k): v for k, v in numbers["corrdim"].items()}
 
@@ -512,7 +525,7 @@ def reproduce(
         paper_figures.fig9(panels, figs / "fig9.png")
         return seps
 
-    seps = numbers["fig9_separation_periods"] = done.run(steps.k, fig9, [figs / "fig9.png"])
+    seps = numbers["fig9_separation_periods"] = keep(fig9, [figs / "fig9.png"])
 
     # what explains the differences
     steps.next()
@@ -552,7 +565,7 @@ def reproduce(
         }
         return {"probes": probes, "work_precision": numbers_wp}
 
-    numbers.update(done.run(steps.k, explain, [figs / "work-precision.png"]))
+    numbers.update(keep(explain, [figs / "work-precision.png"]))
     probes = numbers["probes"]
 
     # beyond the paper: the branches of periodic orbits and where they fold
@@ -577,20 +590,18 @@ def reproduce(
         attractors = attractor_comparison([LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid)
         return {"folds": folds, "attractors": attractors}
 
-    numbers.update(done.run(steps.k, folds_step, [figs / "continuation.png"]))
+    numbers.update(keep(folds_step, [figs / "continuation.png"]))
 
     # beyond the paper: the bifurcation curves over Fig. 3a, and how far each smoothing moves them
     steps.next()
-    numbers["curves"] = done.run(
-        steps.k,
+    numbers["curves"] = keep(
         lambda: _curves_step(base, cmp, res, out, figs, store, progress, workers),
         [figs / "curves.png", out / "curves-deadzone.json"],
     )
 
     # beyond the paper: a real gear's stiffness, and whether smoothing errs more under it
     steps.next()
-    numbers["real_gear"] = done.run(
-        steps.k,
+    numbers["real_gear"] = keep(
         lambda: real_gear_study(
             gear,
             base,
