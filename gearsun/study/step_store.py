@@ -2,7 +2,8 @@
 
 The sweeps of ``reproduce`` keep their chunks in stores of their own; the
 steps that compute in-process (sections, spectra, wavelets, dimensions,
-probes, work-precision, folds) keep their results here: one chunk per step
+probes, work-precision, folds, the analysis of the curves and of the real
+gear) keep their results here: one chunk per step
 in a :class:`~gearsun.store.ChunkStore`, holding the step's results as JSON.
 The report is always made from what the store holds, after the JSON round
 trip, on the first run as on a resume, so the two cannot differ.
