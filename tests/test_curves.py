@@ -132,6 +132,36 @@ def test_a_grazing_curve_keeps_an_extremum_on_the_kink(seeds):
         bifurcation_curve(Backlash.log(60.0), "grazing", (0.44, 0.1), s.state)
 
 
+def test_the_modified_cubics_grazing_curve_does_not_depend_on_the_step():
+    # the modified cubic's kinks are at |x| = 1/a2, not 1: the curve must keep
+    # an extremum there, and steps 4x smaller must trace the same curve
+    mc = Backlash.modcubic()
+    kink = 1.0 / mc.a2
+    (s,) = [s for s in continuation(mc, bounds=(0.3, 0.4), start=0.3).special if s.kind == "grazing"]
+    default, smaller = (
+        bifurcation_curve(mc, "grazing", (s.value, 0.1), s.state, window=WINDOW, step=step, max_step=2 * step)
+        for step in (0.01, 0.0025)
+    )
+    assert len(smaller) > 3 * len(default)
+    # two curves a default step apart would be 1e-2 apart; measured 2.3e-8
+    assert curve_distance(default, smaller) < 1e-6
+    from gearsun.simulate import simulate
+
+    for k in range(0, len(default), max(1, len(default) // 5)):
+        params = ModelParams.paper().replace(omega=default.points[k, 0], f_e=default.points[k, 1])
+        tr = simulate(
+            params, mc, periods=1, samples_per_period=0, x0=default.states[k, 0], v0=default.states[k, 1]
+        )
+        assert np.min(np.abs(np.abs(tr.extrema_x) - kink)) < 1e-8
+    # and at another F_e (the curve runs from F_e = 0.04 to 0.10) a
+    # one-parameter run finds its grazing on the curve
+    k = int(np.argmin(np.abs(default.points[:, 1] - 0.06)))
+    at = ModelParams.paper().replace(f_e=float(default.points[k, 1]))
+    w = default.points[k, 0]
+    found = [s.value for s in continuation(mc, bounds=(w - 0.02, w + 0.02), start=w - 0.02, base=at).special]
+    assert np.min(np.abs(np.array(found) - w)) < 1e-7
+
+
 def test_a_duffing_cusp_where_harmonic_balance_puts_it():
     # x'' + 2h x' + x + beta x^3 = F_e omega^2 cos(omega t): the cubic model with
     # a1 = 1, a2 = beta, alpha = F_av = 0. Harmonic balance's cusp, where the two
