@@ -341,7 +341,7 @@ def test_a_grazing_seed_where_forward_differences_straddle_the_kink():
 
 def test_seeds_on_a_curve_already_made_are_not_continued_again(tmp_path):
     store = tmp_path / "s"
-    kw = {"window": ((0.4, 0.6), (0.05, 0.2)), "kinds": ("fold",), "progress": False, "workers": 1}
+    kw = {"window": ((0.4, 0.6), (0.05, 0.2)), "kinds": ("fold",), "progress": False, "workers": 2}
     cs = bifurcation_curves(DZ, rows=[0.1, 0.12], store=store, **kw)
     first = [s for s in cs.seeds if s["period"] == 1 and s["y"] == 0.1]
     again = [s for s in cs.seeds if s["period"] == 1 and s["y"] == 0.12]

@@ -210,11 +210,37 @@ def test_signals_end_a_pool_command_within_seconds(signals, status, word, tmp_pa
     while any(_alive(w) for w in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not any(_alive(w) for w in workers)
-    # the store is intact: a rerun reuses its chunks and reports it
+    # the store is intact: a rerun loads (and so checks) every chunk, reuses
+    # them all and says so before it computes anything
     done = len(list(store.glob("chunk_*.npz")))
-    res = _cli(*_MAP, "--store", str(store), "--workers", "2")
-    assert res.returncode == 0, res.stderr
-    assert f"{done} of 60 chunks reused" in res.stderr
+    assert 0 < done < 60 and not list(store.glob("*.tmp*"))
+    assert f"{done} of 60 chunks reused" in _first_words_of_a_rerun(store)
+
+
+def _first_words_of_a_rerun(store):
+    """What a rerun of _MAP on ``store`` prints before its first result: the
+    store's reading is done by then, and the rest of the map (a minute on a
+    slow machine, tested to completion by test_maps' kill-and-resume) is cut."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gearsun", *_MAP, "--store", str(store), "--workers", "2"],
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tempfile.gettempdir(),
+    )
+    try:
+        # text mode splits at the progress bar's carriage returns as at newlines
+        lines = []
+        for line in proc.stderr:
+            lines.append(line)
+            if "chunks reused" in line or "Traceback" in line:
+                break
+        return "".join(lines)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        proc.stderr.close()
 
 
 # A stop that cannot finish, injected two ways: the pool's clean-up blocks
