@@ -112,7 +112,9 @@ class SolverOptions:
     there), and integrated only inside the bands |x -/+ 1| <= 40 / a1: a
     trajectory, its tangent vectors, the tangent method's exponents and
     periodic orbits (the paper's two-trajectory exponents stay one
-    integrated pair). Both off integrate it throughout.
+    integrated pair; a continuation integrates it throughout, see
+    :func:`gearsun.orbits.shooting.solver_options`). Both off integrate it
+    throughout.
     """
 
     rtol: float = 1e-9

@@ -4,7 +4,8 @@ precision, so a track there is evaluated by the free flight and the contact
 basis and integrated only inside the bands |x -/+ 1| <= 40 / a1. Checked
 against the same model integrated throughout (``free_flight=False,
 contact_basis=False``) and against scipy's DOP853, on trajectories, extrema,
-exponents, periodic orbits and a rectangular stiffness."""
+exponents, periodic orbits and a rectangular stiffness; a continuation integrates
+it throughout, its special points checked on the zoned flows."""
 
 import numpy as np
 import pytest
@@ -104,3 +105,26 @@ def test_a_long_transient_is_bounded_per_period_not_in_all():
     orb = periodic_orbit(p, b, transient=300)
     end = reference.integrate(p, b, tuple(orb.state), 0.0, p.period * orb.period)[0]
     np.testing.assert_allclose(end, orb.state, atol=1e-7)
+
+
+def test_a_continuation_integrates_the_log_model_throughout_and_its_points_are_the_zoned_flows():
+    # a continuation's flows change the parameter at nearly every call, and
+    # the closed forms' contact basis would be built again for each one
+    from gearsun import _core, continuation
+    from gearsun.orbits.shooting import StroboscopicMap, multipliers, solver_options
+
+    b = Backlash.log(685.0)
+    assert not solver_options(1e-10, 1e-12, continued=b).contact_basis
+    assert solver_options(1e-10, 1e-12, continued=Backlash.deadzone()).contact_basis
+    assert solver_options(1e-10, 1e-12).contact_basis  # one orbit at one parameter point
+    run = continuation(b, bounds=(0.44, 0.54), start=0.44)
+    assert {"fold", "period-doubling"} <= {s.kind for s in run.special}
+    # each special point is one of the zoned flows too: a multiplier at +1 or -1
+    zoned = _core.SolverOptions(rtol=1e-10, atol=1e-12)
+    with StroboscopicMap(PAPER, b, "omega", 1, zoned) as fmap:
+        for s in run.special:
+            end, jac = fmap(s.state, s.value)
+            np.testing.assert_allclose(end, s.state, atol=1e-9)  # measured 4e-11
+            mu = multipliers(jac)
+            target = 1.0 if s.kind == "fold" else -1.0
+            assert np.min(np.abs(mu - target)) < 1e-7, (s.kind, s.value, mu)  # measured 6e-9

@@ -747,7 +747,7 @@ def continuation(
     max_points = _validate.count("max_points", max_points, minimum=2)
     switch_doublings = _validate.count("switch_doublings", switch_doublings, minimum=0, maximum=6)
     base, backlash = model_at(base, backlash, parameter, p0)
-    options = solver_options(rtol, atol)
+    options = solver_options(rtol, atol, continued=backlash)
     settings = {
         "bounds": [lo, hi],
         "step": step,

@@ -189,7 +189,9 @@ class _System:
         self.base, self.backlash, self.axes, self.kind = base, backlash, axes, kind
         self.window = window
         self.period, self.rtol, self.atol = period, rtol, atol
-        self.fmap = StroboscopicMap(base, backlash, axes[0], period, solver_options(rtol, atol))
+        self.fmap = StroboscopicMap(
+            base, backlash, axes[0], period, solver_options(rtol, atol, continued=backlash)
+        )
         self.scale = np.array([1.0, 1.0, window[0][1] - window[0][0], window[1][1] - window[1][0]])
         self.offset = np.array([0.0, 0.0, window[0][0], window[1][0]])
         self.kink = kink_position(backlash)
@@ -280,7 +282,7 @@ class _System:
             return False
         self.fmap.close()
         self.rtol, self.atol = self.rtol / 10, self.atol / 10
-        opts = solver_options(self.rtol, self.atol)
+        opts = solver_options(self.rtol, self.atol, continued=self.backlash)
         self.fmap = StroboscopicMap(self.base, self.backlash, self.axes[0], self.period, opts)
         return True
 

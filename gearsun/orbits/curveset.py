@@ -94,7 +94,9 @@ def _lower_period(params: ModelParams, model: Backlash, parameter: str, point: A
 
     if period % 2:
         return False
-    with StroboscopicMap(params, model, parameter, period // 2, solver_options(1e-10, 1e-12)) as fmap:
+    with StroboscopicMap(
+        params, model, parameter, period // 2, solver_options(1e-10, 1e-12, continued=model)
+    ) as fmap:
         end, _ = fmap(point.state, point.value)
     return bool(np.linalg.norm(end - point.state) < 1e-6 * max(1.0, float(np.abs(point.state).max())))
 

@@ -321,10 +321,22 @@ def find_orbit(
     return z, m, r, it
 
 
-def solver_options(rtol: float, atol: float) -> _core.SolverOptions:
+def solver_options(rtol: float, atol: float, *, continued: Backlash | None = None) -> _core.SolverOptions:
     """The integrator settings of the shooting (tight: Newton converges to
-    what the flow resolves)."""
-    return _core.SolverOptions(rtol=rtol, atol=atol)
+    what the flow resolves).
+
+    ``continued``: the model of a continuation, whose flows change the
+    parameter at nearly every call (its corrector's iterates and parameter
+    differences). The log model's closed forms at a1 >= 500 stand on the
+    contact basis, which is built once per parameter point at a hundredth of
+    the tolerance, most of such a flow's cost: a continuation integrates
+    the log model throughout instead, 3.3x faster over a branch at a1 = 685
+    and 6980, the special points the same to 1e-10 (benchmarks/RESULTS.md).
+    The dead zone keeps its basis: its contact phases integrated at the
+    flow's tolerance are 1.2x faster, but that tolerance's noise in the
+    orbit's gap to the kink found one period-doubling-grazing corner twice."""
+    basis = continued is None or continued.model != "log"
+    return _core.SolverOptions(rtol=rtol, atol=atol, contact_basis=basis)
 
 
 def periodic_orbit(
