@@ -36,9 +36,23 @@ def _at(curve, f_e):
     return np.array(out)
 
 
-def _one_parameter(kind, f_e, lo=0.40, hi=0.60):
-    b = continuation(DZ, bounds=(lo, hi), start=lo, base=ModelParams.paper().replace(f_e=f_e))
+def _one_parameter(kind, f_e, lo=0.40, hi=0.60, backlash=DZ):
+    b = continuation(backlash, bounds=(lo, hi), start=lo, base=ModelParams.paper().replace(f_e=f_e))
     return np.array([s.value for s in b.special if s.kind == kind])
+
+
+def _kink_gaps(curve, kink=1.0, samples=5):
+    """At about ``samples`` points along the curve, the gap between the
+    orbit's extrema nearest a kink and the kink |x| = ``kink``."""
+    from gearsun.simulate import simulate
+
+    gaps = []
+    for k in range(0, len(curve), max(1, len(curve) // samples)):
+        params = curve.base.replace(omega=curve.points[k, 0], f_e=curve.points[k, 1])
+        x0, v0 = curve.states[k]
+        tr = simulate(params, curve.backlash, periods=1, samples_per_period=0, x0=x0, v0=v0)
+        gaps.append(np.min(np.abs(np.abs(tr.extrema_x) - kink)))
+    return np.array(gaps)
 
 
 def _line_curve(kind, period, points, backlash=DZ):
@@ -122,12 +136,7 @@ def test_where_a_period_doubling_curve_meets_grazing_does_not_depend_on_the_step
 def test_a_grazing_curve_keeps_an_extremum_on_the_kink(seeds):
     s = seeds["grazing", 0.439963]
     c = bifurcation_curve(DZ, "grazing", (s.value, 0.1), s.state, window=WINDOW)
-    from gearsun.simulate import simulate
-
-    for k in range(0, len(c), max(1, len(c) // 5)):
-        params = ModelParams.paper().replace(omega=c.points[k, 0], f_e=c.points[k, 1])
-        tr = simulate(params, DZ, periods=1, samples_per_period=0, x0=c.states[k, 0], v0=c.states[k, 1])
-        assert np.min(np.abs(np.abs(tr.extrema_x) - 1.0)) < 1e-8
+    assert _kink_gaps(c).max() < 1e-8
     with pytest.raises(InputError):
         bifurcation_curve(Backlash.log(60.0), "grazing", (0.44, 0.1), s.state)
 
@@ -145,20 +154,12 @@ def test_the_modified_cubics_grazing_curve_does_not_depend_on_the_step():
     assert len(smaller) > 3 * len(default)
     # two curves a default step apart would be 1e-2 apart; measured 2.3e-8
     assert curve_distance(default, smaller) < 1e-6
-    from gearsun.simulate import simulate
-
-    for k in range(0, len(default), max(1, len(default) // 5)):
-        params = ModelParams.paper().replace(omega=default.points[k, 0], f_e=default.points[k, 1])
-        tr = simulate(
-            params, mc, periods=1, samples_per_period=0, x0=default.states[k, 0], v0=default.states[k, 1]
-        )
-        assert np.min(np.abs(np.abs(tr.extrema_x) - kink)) < 1e-8
+    assert _kink_gaps(default, kink).max() < 1e-8
     # and at another F_e (the curve runs from F_e = 0.04 to 0.10) a
     # one-parameter run finds its grazing on the curve
     k = int(np.argmin(np.abs(default.points[:, 1] - 0.06)))
-    at = ModelParams.paper().replace(f_e=float(default.points[k, 1]))
     w = default.points[k, 0]
-    found = [s.value for s in continuation(mc, bounds=(w - 0.02, w + 0.02), start=w - 0.02, base=at).special]
+    found = _one_parameter("grazing", float(default.points[k, 1]), w - 0.02, w + 0.02, mc)
     assert np.min(np.abs(np.array(found) - w)) < 1e-7
 
 

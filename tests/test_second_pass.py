@@ -155,19 +155,24 @@ def _alive(pid):
 _MAP = ("map", "--omega", "0.2:2:120", "--fe", "0:0.4:60")
 
 
-def _start_map(store, cmd=None):
-    """The map of _MAP into ``store`` on two workers (or ``cmd``, which runs
-    it), once its workers run and its first chunk is written."""
-    if cmd is None:
-        cmd = [sys.executable, "-m", "gearsun", *_MAP, "--store", str(store), "--quiet", "--workers", "2"]
-    proc = subprocess.Popen(
+def _spawn(cmd):
+    """``cmd`` in its own process group (as a terminal's job), its output piped."""
+    return subprocess.Popen(
         cmd,
-        start_new_session=True,  # its own process group, as a terminal's job
+        start_new_session=True,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         cwd=tempfile.gettempdir(),
     )
+
+
+def _start_map(store, cmd=None):
+    """The map of _MAP into ``store`` on two workers (or ``cmd``, which runs
+    it), once its workers run and its first chunk is written."""
+    if cmd is None:
+        cmd = [sys.executable, "-m", "gearsun", *_MAP, "--store", str(store), "--quiet", "--workers", "2"]
+    proc = _spawn(cmd)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         # a finished chunk (written to a temporary name, then renamed to chunk_NNNNNN.npz)
@@ -221,14 +226,7 @@ def _first_words_of_a_rerun(store):
     """What a rerun of _MAP on ``store`` prints before its first result: the
     store's reading is done by then, and the rest of the map (a minute on a
     slow machine, tested to completion by test_maps' kill-and-resume) is cut."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gearsun", *_MAP, "--store", str(store), "--workers", "2"],
-        start_new_session=True,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=tempfile.gettempdir(),
-    )
+    proc = _spawn([sys.executable, "-m", "gearsun", *_MAP, "--store", str(store), "--workers", "2"])
     try:
         # text mode splits at the progress bar's carriage returns as at newlines
         lines = []
@@ -239,8 +237,7 @@ def _first_words_of_a_rerun(store):
         return "".join(lines)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-        proc.stderr.close()
+        proc.communicate(timeout=30)  # reaps it and closes both pipes
 
 
 # A stop that cannot finish, injected two ways: the pool's clean-up blocks
