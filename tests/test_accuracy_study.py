@@ -321,6 +321,27 @@ def test_attractors_by_initial_state_in_the_bistable_band():
     assert len(table) == 2 + len(dz) + len(log685) + len(log60)
 
 
+def test_attractor_comparison_on_the_pool_keeps_each_omegas_own_attractors():
+    from gearsun import Backlash, ModelParams
+    from gearsun.coexistence.attractors import attractors
+    from gearsun.study.attractor_compare import attractor_comparison
+
+    # two frequencies of the bistable band: each row holds the attractors reached at its own omega
+    model = Backlash.log(6980.0)
+    rows = attractor_comparison([model], omegas=(0.48, 0.52), grid=3, workers=2)
+    assert rows == attractor_comparison([model], omegas=(0.48, 0.52), grid=3, workers=1)
+    xs, vs = np.meshgrid(np.linspace(-2.0, 2.0, 3), np.linspace(-0.6, 0.6, 3))
+    for row in rows:
+        direct = attractors(
+            ModelParams.paper().replace(omega=row["omega"]), model, np.c_[xs.ravel(), vs.ravel()]
+        )
+        got = row["models"][1]["attractors"]
+        assert [(a["period"], a["basin_fraction"], a["exponent"]) for a in got] == [
+            (a.period, a.basin_fraction, a.exponent) for a in direct.attractors
+        ]
+    assert rows[0]["models"][1] != rows[1]["models"][1]
+
+
 def test_the_paper_like_cost_ratio_integrates_both_models():
     from gearsun import Backlash
     from gearsun.study.work_precision import CASES, one_integrator_ratio, work_precision

@@ -132,3 +132,33 @@ def test_the_block_near_omega_2_is_the_damped_mathieu_tongue():
     # the map's in-contact points have the Mathieu exponent (gearsun's exact path against scipy)
     assert m["map"]["points"] == 33 and m["map"]["largest_difference"] < 1e-8
     assert m["map"]["omega_raised"] == pytest.approx([1.96, 2.0])
+
+
+def test_zone_end_tests_on_the_pool_read_the_exponents_of_lyapunov_itself():
+    from gearsun.lyapunov import lyapunov
+    from gearsun.study.causes import zone_end_tests
+
+    base = ModelParams.paper()
+    windows = {"end": (1.60, 1.62, False)}
+    opts = {"average": 60}
+    args = {"margin": 0.0, "transients": (40, 80), "grid": 2, "factors": (1.1,), **opts}
+    pooled = zone_end_tests(base, windows, workers=2, **args)
+    alone = zone_end_tests(base, windows, workers=1, **args)
+    assert pooled == alone
+    row = pooled["end"]
+    assert row["omega"] == [1.6, 1.61, 1.62]
+    dz = Backlash.deadzone()
+    # every reading is the exponent of its own parameters and start
+    for n in (40, 80):
+        want = [lyapunov(base.replace(omega=w), dz, **{**opts, "transient": n}).value for w in row["omega"]]
+        assert row["transient"][str(n)]["lambda"] == want
+    w = row["omega"][1]
+    lams = [
+        lyapunov(base.replace(omega=w), dz, x0=x, v0=v, **opts).value
+        for x in (-2.0, 2.0)
+        for v in (-0.6, 0.6)
+    ]
+    assert row["initial_states"]["chaotic_share"][1] == pytest.approx(np.mean(np.asarray(lams) > 0.0), abs=0)
+    h = base.replace(h=base.h * 1.1)
+    lams = [lyapunov(h.replace(omega=w), dz, **opts).value for w in row["omega"]]
+    assert row["parameters"]["h x 1.1"] == chaotic_run(row["omega"], lams, 0.0, False)

@@ -143,13 +143,20 @@ def test_grazing_is_the_orbit_touching_the_kink(hysteresis_branch):
 
 
 def test_log_folds_converge_to_the_deadzone(hysteresis_branch):
+    from gearsun.study.folds import fold_convergence
+
     ref = sorted(p.value for p in hysteresis_branch.points("fold"))
+    # each model's continuation a task on the pool; the dead zone's with its doubled branches
+    conv = fold_convergence(BASE, a1_values=(60.0, 685.0, 6980.0), bounds=(0.40, 0.56), workers=2)
+    # the doubled branches leave the period-1 folds as they are, to the bit
+    assert conv["deadzone"] == ref
+    assert conv["branch"].children and sorted(p.value for p in conv["branch"].points("fold")) == ref
     err = []
-    for a1 in (60.0, 685.0, 6980.0):
-        b = continuation(Backlash.log(a1), bounds=(0.40, 0.56), start=0.40, base=BASE, switch_doublings=0)
-        folds = sorted(p.value for p in b.points("fold"))
-        assert len(folds) == 2
-        err.append(max(abs(f - r) for f, r in zip(folds, ref, strict=True)))
+    for row in conv["log"]:
+        assert len(row["folds"]) == 2
+        err.append(max(abs(f - r) for f, r in zip(row["folds"], ref, strict=True)))
+        assert row["distance"] == err[-1]
+    assert [row["a1"] for row in conv["log"]] == [60.0, 685.0, 6980.0]
     assert err[0] > err[1] > err[2]
     assert err[2] < 1e-4
 

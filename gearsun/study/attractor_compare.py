@@ -14,6 +14,7 @@ by side.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from concurrent.futures import Executor
 from typing import Any
 
 import numpy as np
@@ -21,7 +22,9 @@ from scipy.spatial import cKDTree
 
 from gearsun import _validate
 from gearsun.coexistence.attractors import Attractor, attractors
+from gearsun.errors import SolverError
 from gearsun.params import Backlash, ModelParams
+from gearsun.sweep import run_chunks
 
 #: The dead zone's bistable band at F_e = 0.1 (its folds), and frequencies in it.
 BISTABLE_OMEGAS = (0.48, 0.50, 0.52)
@@ -36,6 +39,13 @@ def _distance(a: Attractor, b: Attractor) -> float:
     return float(max(da.max(), db.max()))
 
 
+def _attractors_task(
+    params: ModelParams, backlash: Backlash, ics: np.ndarray, transient: int, record: int
+) -> dict[str, list[Attractor]]:
+    """One model's attractors at one omega. Runs in a worker."""
+    return {"attractors": attractors(params, backlash, ics, transient=transient, record=record).attractors}
+
+
 def attractor_comparison(
     models: Sequence[Backlash],
     omegas: Sequence[float] = BISTABLE_OMEGAS,
@@ -46,29 +56,39 @@ def attractor_comparison(
     v_range: tuple[float, float] = (-0.6, 0.6),
     transient: int = 300,
     record: int = 64,
+    workers: int | str | None = None,
+    executor: Executor | None = None,
 ) -> list[dict[str, Any]]:
     """At each omega, the attractors of ``reference`` (the dead zone) and of
     each model reached from a ``grid`` x ``grid`` set of initial states over
     ``x_range`` x ``v_range``: each attractor's period, basin fraction and
     exponent, and for a model's attractor the reference attractor of the same
     period nearest to it (``match``, its index, and ``distance``, None when
-    the reference has none of that period)."""
+    the reference has none of that period). Each (omega, model) is one task
+    on the worker pool (``workers``, or the caller's ``executor``)."""
     base = base if base is not None else ModelParams.paper()
     reference = reference or Backlash.deadzone()
     grid = _validate.count("grid", grid, minimum=2, maximum=200)
     xs, vs = np.meshgrid(np.linspace(*x_range, grid), np.linspace(*v_range, grid))
     ics = np.c_[xs.ravel(), vs.ravel()]
+    # every model's attractors at every omega, side by side on the pool, then matched here
+    keys = [(k, m) for k in range(len(omegas)) for m in [reference, *(m for m in models if m != reference)]]
+    tasks = [(base.replace(omega=float(omegas[k])), m, ics, transient, record) for k, m in keys]
+    results, failures = run_chunks(
+        _attractors_task, tasks, executor=executor, workers=workers, progress=False, desc="attractors"
+    )
+    if failures:
+        k, m = keys[failures[0].index]
+        raise SolverError(
+            f"the attractors of {m.name} at omega = {omegas[k]:g} failed: {failures[0].message}"
+        )
+    found_at = {k: r["attractors"] for k, r in zip(keys, results, strict=True)}  # type: ignore[index]
     rows = []
-    for w in omegas:
-        p = base.replace(omega=float(w))
-        ref = attractors(p, reference, ics, transient=transient, record=record).attractors
+    for k, w in enumerate(omegas):
+        ref = found_at[k, reference]
         entry: dict[str, Any] = {"omega": float(w), "models": []}
         for m in [reference, *models]:
-            found = (
-                ref
-                if m == reference
-                else attractors(p, m, ics, transient=transient, record=record).attractors
-            )
+            found = found_at[k, m]
             described = []
             for a in found:
                 same = [(i, _distance(a, r)) for i, r in enumerate(ref) if r.period == a.period]

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import inspect
 import math
+from collections.abc import Callable
+from concurrent.futures import Executor
 from typing import Any
 
 import numpy as np
@@ -19,6 +21,7 @@ from gearsun.errors import SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, ModelParams
 from gearsun.simulate import simulate
+from gearsun.sweep import run_chunks
 
 DEADZONE = Backlash.deadzone()
 
@@ -47,6 +50,13 @@ def chaotic_run(omega: Any, lam: Any, margin: float, first: bool) -> float | Non
     return float(w[first_i] if first else w[last_i])
 
 
+def _lams_task(
+    points: list[tuple[ModelParams, int, float, float]], options: dict[str, Any]
+) -> dict[str, Any]:
+    """The dead zone's exponent at each (params, transient, x0, v0). Runs in a worker."""
+    return {"lambda": np.array([_lam(p, transient=n, x0=x0, v0=v0, **options) for p, n, x0, v0 in points])}
+
+
 def zone_end_tests(
     base: ModelParams,
     windows: dict[str, tuple[float, float, bool]],
@@ -55,6 +65,8 @@ def zone_end_tests(
     transients: tuple[int, ...] = (200, 2000),
     grid: int = 5,
     factors: tuple[float, ...] = (0.9, 1.1),
+    workers: int | str | None = None,
+    executor: Executor | None = None,
     **options: Any,
 ) -> dict[str, Any]:
     """Each chaotic zone's edge at F_e = ``base.f_e`` under every candidate cause.
@@ -65,17 +77,42 @@ def zone_end_tests(
     ``grid`` x ``grid`` set of initial states (x0 in [-2, 2], x0' in [-0.6,
     0.6]) that is chaotic at every omega, and the edge of the zone where any of
     them is; the edge with h and F_av scaled by ``factors``. ``options``: the
-    exponent's settings (as the map computes a point)."""
+    exponent's settings (as the map computes a point). The exponents are
+    computed on the worker pool (``workers``, or the caller's ``executor``)."""
+    # Two passes over the same reading of the scans: the first only lists the
+    # exponents it asks for (each once: the zero start at the default transient
+    # is a point of both the transient scan and the initial-state grid), they
+    # are computed side by side on the pool, and the second reads them.
+    wanted: dict[tuple[Any, ...], int] = {}
+    _zone_rows(base, windows, margin, step, transients, grid, factors, lambda key: wanted.setdefault(key, 0))
+    keys = list(wanted)
+    size = 16
+    tasks = [(keys[i : i + size], options) for i in range(0, len(keys), size)]
+    results, failures = run_chunks(
+        _lams_task, tasks, executor=executor, workers=workers, progress=False, desc="zone ends"
+    )
+    if failures:
+        raise SolverError(f"the zone-end exponents failed: {failures[0].message}")
+    values = np.concatenate([r["lambda"] for r in results])  # type: ignore[index]
+    memo = dict(zip(keys, values.tolist(), strict=True))
+    return _zone_rows(base, windows, margin, step, transients, grid, factors, memo.__getitem__)
+
+
+def _zone_rows(
+    base: ModelParams,
+    windows: dict[str, tuple[float, float, bool]],
+    margin: float,
+    step: float,
+    transients: tuple[int, ...],
+    grid: int,
+    factors: tuple[float, ...],
+    exponent: Callable[[tuple[ModelParams, int, float, float]], float],
+) -> dict[str, Any]:
+    """:func:`zone_end_tests`' reading, ``exponent`` giving lambda at (params, transient, x0, v0)."""
     out: dict[str, Any] = {"margin": margin, "transients": list(transients), "grid": grid}
-    memo: dict[tuple[Any, ...], float] = {}
 
     def lam(p: ModelParams, transient: int = _DEFAULT_TRANSIENT, x0: float = 0.0, v0: float = 0.0) -> float:
-        # the zero start at the default transient is a point of both the
-        # transient scan and the initial-state grid: computed once
-        key = (p, transient, x0, v0)
-        if key not in memo:
-            memo[key] = _lam(p, transient=transient, x0=x0, v0=v0, **options)
-        return memo[key]
+        return exponent((p, transient, x0, v0))
 
     x0s, v0s = np.linspace(-2.0, 2.0, grid), np.linspace(-0.6, 0.6, grid)
     for name, (lo, hi, first) in windows.items():

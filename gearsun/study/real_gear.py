@@ -6,6 +6,7 @@ geometry), on the same grids with the study's metrics."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +15,7 @@ import numpy as np
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.study.compare import compare, num, pct, zones_text
 from gearsun.study.folds import fold_convergence
-from gearsun.study.optimize_a1 import omega1
+from gearsun.study.optimize_a1 import omega1_readings
 
 #: The models compared with the dead zone.
 MODELS = (Backlash.log(60.0), Backlash.log(685.0))
@@ -86,11 +87,25 @@ def real_gear_study(
                 "npsi_agreement": r["npsi_agreement"],
             }
         ref_row = next(r for r in cmp.rows if r["model"] == Backlash.deadzone().name)
-        conv = fold_convergence(params, a1_values=tuple(m.a1 for m in MODELS), bounds=FOLD_BOUNDS)
-        zone = {}
-        for model in (Backlash.deadzone(), *MODELS):
-            reading = omega1(model, base=params, n_scan=zone_scan, workers=workers)
-            zone[model.name] = {k: reading[k] for k in ZONE_KEYS}
+        conv = fold_convergence(
+            params,
+            a1_values=tuple(m.a1 for m in MODELS),
+            bounds=FOLD_BOUNDS,
+            doublings=False,
+            workers=workers,
+        )
+        # the three models' zones in one call: one task each, side by side on the pool
+        readings = omega1_readings(
+            [math.nan, *(m.a1 for m in MODELS)],
+            base=params,
+            n_scan=zone_scan,
+            workers=workers,
+            progress=False,
+        )
+        zone = {
+            model.name: {k: reading[k] for k in ZONE_KEYS}
+            for model, reading in zip((Backlash.deadzone(), *MODELS), readings, strict=True)
+        }
         out["cases"][case] = {
             "chaotic_share": chaotic,
             "deadzone_zones": ref_row["zones_map"],

@@ -549,6 +549,7 @@ def reproduce(
                 base,
                 {"second_zone_start": (1.10, 1.30, True), "zone_end": (1.45, 1.70, False)},
                 margin=margin,
+                workers=workers,
                 **lopts,
             ),
             "npsi2_after_zone": npsi_windows(cmp.diagrams[DEADZONE.name], 2, 1.5, 1.75),
@@ -572,7 +573,7 @@ def reproduce(
     steps.next()
 
     def folds_step() -> dict[str, Any]:
-        conv = fold_convergence(base)
+        conv = fold_convergence(base, workers=workers)
         lo, hi = conv["bounds"]
         sweep = hysteresis(DEADZONE, np.linspace(lo, 0.55, 31), base=base)
         diagram = bifurcation(
@@ -587,7 +588,9 @@ def reproduce(
             "special": [p.to_dict() for p in conv["branch"].special],
         }
         # model error apart from basin shifts: attractors by initial state in the bistable band
-        attractors = attractor_comparison([LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid)
+        attractors = attractor_comparison(
+            [LOG60, LOG685, LOG6980], base=base, grid=res.attractor_grid, workers=workers
+        )
         return {"folds": folds, "attractors": attractors}
 
     numbers.update(keep(folds_step, [figs / "continuation.png"]))
