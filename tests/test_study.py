@@ -140,17 +140,17 @@ def test_optimize_a1_finds_the_zone_edge_of_eq12_and_where_the_zone_closes(tmp_p
     d = study.to_dict()
     assert {"zone", "jump", "zone_closes", "omega1_points", "other_edge"} <= set(d)
     assert d["jump"]["asymptote"] == pytest.approx(0.47, abs=0.01)
-    # the closing's bisection, interrupted after three probes, carries on from the fourth
+    # the closing's bisection, interrupted before its last two probes, carries on from there
     import gearsun.study.optimize_a1 as oa
 
     probes = sorted((tmp_path / "a1" / "closing").glob("chunk_*.npz"))
     assert len(probes) >= 5
-    for p in probes[3:]:
+    for p in probes[-2:]:
         p.unlink()
     calls, real = [], oa.bifurcation
     monkeypatch.setattr(oa, "bifurcation", lambda *a, **k: calls.append(1) or real(*a, **k))
     again = optimize_a1(a1, n_scan=41, progress=False, workers=2, store=tmp_path / "a1")
-    assert len(calls) == len(probes) - 3 and again.closes == study.closes
+    assert len(calls) == 2 and again.closes == study.closes
 
 
 def test_uncertainties_of_exponents_and_dimensions():
