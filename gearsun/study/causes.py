@@ -86,15 +86,15 @@ def zone_end_tests(
     wanted: dict[tuple[Any, ...], int] = {}
     _zone_rows(base, windows, margin, step, transients, grid, factors, lambda key: wanted.setdefault(key, 0))
     keys = list(wanted)
-    size = 16
+    size = 16  # exponents per task: about 0.3 s each at the study's settings, 91 tasks for its windows
     tasks = [(keys[i : i + size], options) for i in range(0, len(keys), size)]
     results, failures = run_chunks(
         _lams_task, tasks, executor=executor, workers=workers, progress=False, desc="zone ends"
     )
     if failures:
         raise SolverError(f"the zone-end exponents failed: {failures[0].message}")
-    values = np.concatenate([r["lambda"] for r in results])  # type: ignore[index]
-    memo = dict(zip(keys, values.tolist(), strict=True))
+    values = [v for r in results for v in r["lambda"].tolist()]  # type: ignore[index]
+    memo = dict(zip(keys, values, strict=True))
     return _zone_rows(base, windows, margin, step, transients, grid, factors, memo.__getitem__)
 
 
