@@ -86,7 +86,7 @@ def zone_end_tests(
     wanted: dict[tuple[Any, ...], int] = {}
     _zone_rows(base, windows, margin, step, transients, grid, factors, lambda key: wanted.setdefault(key, 0))
     keys = list(wanted)
-    size = 16  # exponents per task: about 0.3 s each at the study's settings, 91 tasks for its windows
+    size = 16  # exponents per task: about 0.3 s each at the study's settings, 89 tasks for its windows
     tasks = [(keys[i : i + size], options) for i in range(0, len(keys), size)]
     results, failures = run_chunks(
         _lams_task, tasks, executor=executor, workers=workers, progress=False, desc="zone ends"
