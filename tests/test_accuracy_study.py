@@ -363,3 +363,18 @@ def test_the_paper_like_cost_ratio_integrates_both_models():
         sec[("deadzone", "integrate")] / sec[("log", "integrate")]
     )
     assert r["basis_over_log685"] == pytest.approx(sec[("deadzone", "basis")] / sec[("log", "basis")])
+
+
+def test_the_study_work_precision_on_the_pool_is_each_cases_own():
+    from gearsun.study.work_precision import CASES, _label, study_work_precision, work_precision
+
+    opts = {"n_points": 2, "rtols": (1e-6, 1e-9), "transient": 20, "average": 30, "seed": 3}
+    pooled = study_work_precision(workers=2, **opts)
+    assert [w.label for w in pooled] == [_label(m, p) for m, p in CASES]
+    # the same exponents, errors and points as each case computed here, one after another
+    for (m, path), w in zip(CASES, pooled, strict=True):
+        here = work_precision(m, dead_zone=path, **opts)
+        np.testing.assert_array_equal(w.reference, here.reference)
+        np.testing.assert_array_equal(w.error, here.error)
+        np.testing.assert_array_equal(w.points, here.points)
+        assert w.settings == here.settings and (w.seconds > 0).all()

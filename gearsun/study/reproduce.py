@@ -557,7 +557,7 @@ def reproduce(
             "mathieu": mathieu_block(base, cmp.maps[DEADZONE.name]),
         }
         # cost against accuracy: every model and dead-zone path on the same random points
-        wp = study_work_precision(n_points=res.work_precision_points, rtols=WP_RTOLS)
+        wp = study_work_precision(n_points=res.work_precision_points, rtols=WP_RTOLS, workers=workers)
         work_precision_figure(wp, figs / "work-precision.png")
         numbers_wp = {
             "results": [w.to_dict() for w in wp],

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,10 +24,11 @@ import numpy as np
 
 from gearsun import _validate
 from gearsun._core import DEAD_ZONE_MODES
-from gearsun.errors import InputError
+from gearsun.errors import InputError, SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import short_repr
+from gearsun.sweep import run_chunks
 
 #: The tolerances of the diagram (atol = rtol / 100 throughout).
 RTOLS = (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
@@ -207,14 +209,37 @@ def work_precision_figure(results: Sequence[WorkPrecision], path: str | Path | N
     return plots.finish(fig, path)
 
 
+def _case_task(
+    backlash: Backlash, path: str, n_points: int, rtols: tuple[float, ...], seed: int, options: dict[str, Any]
+) -> dict[str, WorkPrecision]:
+    """One case of :data:`CASES`. Runs in a worker."""
+    return {
+        "result": work_precision(
+            backlash, n_points=n_points, rtols=rtols, seed=seed, dead_zone=path, **options
+        )
+    }
+
+
 def study_work_precision(
-    n_points: int = 100, rtols: Sequence[float] = RTOLS, seed: int = 0, **lyapunov_options: Any
+    n_points: int = 100,
+    rtols: Sequence[float] = RTOLS,
+    seed: int = 0,
+    workers: int | str | None = None,
+    executor: Executor | None = None,
+    **lyapunov_options: Any,
 ) -> list[WorkPrecision]:
-    """:func:`work_precision` of every case of :data:`CASES` on the same random points."""
-    return [
-        work_precision(m, n_points=n_points, rtols=rtols, seed=seed, dead_zone=path, **lyapunov_options)
-        for m, path in CASES
-    ]
+    """:func:`work_precision` of every case of :data:`CASES` on the same random
+    points, each case a task on the worker pool (``workers``, or the caller's
+    ``executor``); each point's cost is still its CPU time in the process
+    that computed it."""
+    tasks = [(m, path, n_points, tuple(rtols), seed, lyapunov_options) for m, path in CASES]
+    results, failures = run_chunks(
+        _case_task, tasks, executor=executor, workers=workers, progress=False, desc="work-precision"
+    )
+    if failures:
+        m, path = CASES[failures[0].index]
+        raise SolverError(f"the work-precision of {_label(m, path)} failed: {failures[0].message}")
+    return [r["result"] for r in results]  # type: ignore[index]
 
 
 def one_integrator_ratio(results: Sequence[WorkPrecision], rtol: float = 1e-8) -> dict[str, float]:
