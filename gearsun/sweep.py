@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from gearsun import _validate
-from gearsun.errors import InputError, StoreError
+from gearsun.errors import InputError, SolverError, StoreError
 from gearsun.store import ChunkStore, StoreSubset
 
 Task = tuple[Any, ...]
@@ -212,6 +212,28 @@ def run_chunks(
     finally:
         bar.close()
     return results, failures
+
+
+def run_all(
+    fn: Callable[..., dict[str, Any]],
+    tasks: Sequence[Task],
+    failed: Callable[[int], str],
+    *,
+    executor: Executor | None = None,
+    workers: int | str | None = None,
+    store: ChunkStore | StoreSubset | None = None,
+    progress: bool = False,
+    desc: str = "tasks",
+) -> list[dict[str, Any]]:
+    """:func:`run_chunks` for work whose every task must succeed: the results
+    in task order; a task that failed twice raises SolverError, ``failed(index)``
+    saying what failed."""
+    results, failures = run_chunks(
+        fn, tasks, executor=executor, workers=workers, store=store, progress=progress, desc=desc
+    )
+    if failures:
+        raise SolverError(f"{failed(failures[0].index)}: {failures[0].message}")
+    return results  # type: ignore[return-value]
 
 
 def _run_on_executor(

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gearsun.errors import SolverError
 from gearsun.store import ChunkStore
-from gearsun.sweep import run_chunks
+from gearsun.sweep import run_all, run_chunks
 
 
 def square(marker_dir: str, i: int, mode: str) -> dict:
@@ -52,6 +53,17 @@ def _raising_square(marker_dir: str, i: int, mode: str) -> dict:
     if mode == "raise_always":
         raise RuntimeError("always")
     return square(marker_dir, i, mode)
+
+
+def test_run_all_returns_every_result_or_names_the_task_that_failed(tmp_path):
+    tasks = [(str(tmp_path), i, m) for i, m in enumerate(["ok", "raise_once", "ok"])]
+    with ThreadPoolExecutor(2) as pool:
+        results = run_all(_raising_square, tasks, lambda i: f"task {i} failed", executor=pool)
+    assert [r["value"][0] for r in results] == [0, 1, 4]  # the flaky one retried
+    tasks = [(str(tmp_path / "b"), i, m) for i, m in enumerate(["ok", "ok", "raise_always"])]
+    (tmp_path / "b").mkdir()
+    with ThreadPoolExecutor(2) as pool, pytest.raises(SolverError, match=r"^task 2 failed: .*always"):
+        run_all(_raising_square, tasks, lambda i: f"task {i} failed", executor=pool)
 
 
 def test_store_skips_finished_chunks(tmp_path):

@@ -22,9 +22,8 @@ from scipy.spatial import cKDTree
 
 from gearsun import _validate
 from gearsun.coexistence.attractors import Attractor, attractors
-from gearsun.errors import SolverError
 from gearsun.params import Backlash, ModelParams
-from gearsun.sweep import run_chunks
+from gearsun.sweep import run_all
 
 #: The dead zone's bistable band at F_e = 0.1 (its folds), and frequencies in it.
 BISTABLE_OMEGAS = (0.48, 0.50, 0.52)
@@ -74,15 +73,15 @@ def attractor_comparison(
     # every model's attractors at every omega, side by side on the pool, then matched here
     keys = [(k, m) for k in range(len(omegas)) for m in [reference, *(m for m in models if m != reference)]]
     tasks = [(base.replace(omega=float(omegas[k])), m, ics, transient, record) for k, m in keys]
-    results, failures = run_chunks(
-        _attractors_task, tasks, executor=executor, workers=workers, progress=False, desc="attractors"
+    results = run_all(
+        _attractors_task,
+        tasks,
+        lambda i: f"the attractors of {keys[i][1].name} at omega = {omegas[keys[i][0]]:g} failed",
+        executor=executor,
+        workers=workers,
+        desc="attractors",
     )
-    if failures:
-        k, m = keys[failures[0].index]
-        raise SolverError(
-            f"the attractors of {m.name} at omega = {omegas[k]:g} failed: {failures[0].message}"
-        )
-    found_at = {k: r["attractors"] for k, r in zip(keys, results, strict=True)}  # type: ignore[index]
+    found_at = {k: r["attractors"] for k, r in zip(keys, results, strict=True)}
     rows = []
     for k, w in enumerate(omegas):
         ref = found_at[k, reference]

@@ -21,7 +21,7 @@ from gearsun.errors import SolverError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, ModelParams
 from gearsun.simulate import simulate
-from gearsun.sweep import run_chunks
+from gearsun.sweep import run_all
 
 DEADZONE = Backlash.deadzone()
 
@@ -88,12 +88,15 @@ def zone_end_tests(
     keys = list(wanted)
     size = 16  # exponents per task: about 0.3 s each at the study's settings, 89 tasks for its windows
     tasks = [(keys[i : i + size], options) for i in range(0, len(keys), size)]
-    results, failures = run_chunks(
-        _lams_task, tasks, executor=executor, workers=workers, progress=False, desc="zone ends"
+    results = run_all(
+        _lams_task,
+        tasks,
+        lambda i: "the zone-end exponents failed",
+        executor=executor,
+        workers=workers,
+        desc="zone ends",
     )
-    if failures:
-        raise SolverError(f"the zone-end exponents failed: {failures[0].message}")
-    values = [v for r in results for v in r["lambda"].tolist()]  # type: ignore[index]
+    values = [v for r in results for v in r["lambda"].tolist()]
     memo = dict(zip(keys, values, strict=True))
     return _zone_rows(base, windows, margin, step, transients, grid, factors, memo.__getitem__)
 

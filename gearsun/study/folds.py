@@ -12,10 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from gearsun.errors import SolverError
 from gearsun.orbits import Branch, continuation
 from gearsun.params import Backlash, ModelParams
-from gearsun.sweep import run_chunks
+from gearsun.sweep import run_all
 
 #: The omega range of the dead zone's hysteresis loop at the paper's F_e = 0.1.
 HYSTERESIS_BOUNDS = (0.40, 0.56)
@@ -61,16 +60,18 @@ def fold_convergence(
     # the dead zone first: its continuation is the longest, so the pool starts on it
     values = (math.nan, *(float(a) for a in a1_values))
     tasks = [(a, base.to_dict(), tuple(bounds), int(doublings and math.isnan(a))) for a in values]
-    results, failures = run_chunks(
-        _fold_task, tasks, executor=executor, workers=workers, progress=False, desc="folds"
+    results = run_all(
+        _fold_task,
+        tasks,
+        lambda i: f"the continuation of {'the dead zone' if i == 0 else f'log a1 = {values[i]:g}'} failed",
+        executor=executor,
+        workers=workers,
+        desc="folds",
     )
-    if failures:
-        name = "the dead zone" if failures[0].index == 0 else f"log a1 = {values[failures[0].index]:g}"
-        raise SolverError(f"the continuation of {name} failed: {failures[0].message}")
-    ref, ref_branch = results[0]["folds"], results[0]["branch"]  # type: ignore[index]
+    ref, ref_branch = results[0]["folds"], results[0]["branch"]
     rows = []
     for a1, r in zip(values[1:], results[1:], strict=True):
-        f = r["folds"]  # type: ignore[index]
+        f = r["folds"]
         err = max(abs(a - b) for a, b in zip(f, ref, strict=True)) if len(f) == len(ref) else float("nan")
         rows.append({"a1": a1, "folds": f, "distance": err})
     ok = [r for r in rows if np.isfinite(r["distance"]) and r["distance"] > 0]

@@ -39,7 +39,7 @@ from gearsun.errors import InputError, SolverError
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import short_repr
 from gearsun.store import open_store
-from gearsun.sweep import run_chunks
+from gearsun.sweep import run_all
 
 #: eq. (12) of the paper
 PAPER_EQ12 = paper.EQ12
@@ -573,18 +573,17 @@ def omega1_readings(
             "settings": s,
         },
     )
-    results, failures = run_chunks(
+    results = run_all(
         _readings_task,
         tasks,
+        lambda i: f"omega1 failed for a1 = {values[i]:g}",
         executor=executor,
         workers=workers,
         store=chunk_store,
         progress=progress,
         desc="omega1(a1)",
     )
-    if failures:
-        raise SolverError(f"omega1 failed for a1 = {values[failures[0].index]:g}: {failures[0].message}")
-    return [_point(a, r, grid) for a, r in zip(values, results, strict=True) if r is not None]
+    return [_point(a, r, grid) for a, r in zip(values, results, strict=True)]
 
 
 def omega1(backlash: Backlash, base: ModelParams | None = None, **options: Any) -> dict[str, Any]:

@@ -24,11 +24,11 @@ import numpy as np
 
 from gearsun import _validate
 from gearsun._core import DEAD_ZONE_MODES
-from gearsun.errors import InputError, SolverError
+from gearsun.errors import InputError
 from gearsun.lyapunov import lyapunov
 from gearsun.params import Backlash, ModelParams
 from gearsun.results import short_repr
-from gearsun.sweep import run_chunks
+from gearsun.sweep import run_all
 
 #: The tolerances of the diagram (atol = rtol / 100 throughout).
 RTOLS = (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
@@ -233,13 +233,15 @@ def study_work_precision(
     ``executor``); each point's cost is still its CPU time in the process
     that computed it."""
     tasks = [(m, path, n_points, tuple(rtols), seed, lyapunov_options) for m, path in CASES]
-    results, failures = run_chunks(
-        _case_task, tasks, executor=executor, workers=workers, progress=False, desc="work-precision"
+    results = run_all(
+        _case_task,
+        tasks,
+        lambda i: f"the work-precision of {_label(*CASES[i])} failed",
+        executor=executor,
+        workers=workers,
+        desc="work-precision",
     )
-    if failures:
-        m, path = CASES[failures[0].index]
-        raise SolverError(f"the work-precision of {_label(m, path)} failed: {failures[0].message}")
-    return [r["result"] for r in results]  # type: ignore[index]
+    return [r["result"] for r in results]
 
 
 def one_integrator_ratio(results: Sequence[WorkPrecision], rtol: float = 1e-8) -> dict[str, float]:
