@@ -293,7 +293,21 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
     # its call's, here the store's reading) and what it says it took from the store
     assert numbers["steps_kept"]["steps"] == [3, 4, 6, 7, 8, 9, 10, 11, 12]
     assert (
-        not first[1]["steps_kept"]["steps"] and "resumed: the results of steps 3, 4, 6" in again.read_text()
+        not first[1]["steps_kept"]["steps"]
+        and first[1]["steps_kept"]["sweep_chunks"]["in_store_at_start"] == 0
+    )
+    assert "resumed" not in first[0].splitlines()[2]
+    chunks = numbers["steps_kept"]["sweep_chunks"]
+    # every sweep chunk came from the first run's store, and the report says so
+    assert (
+        chunks["in_store_at_start"]
+        == chunks["in_store_at_end"]
+        == first[1]["steps_kept"]["sweep_chunks"]["in_store_at_end"]
+        > 0
+    )
+    assert (
+        f"resumed: {chunks['in_store_at_start']:,} of the sweeps' {chunks['in_store_at_end']:,} chunks "
+        "computed by earlier runs; the results of steps 3, 4, 6" in again.read_text()
     )
     for run in (numbers, first[1]):
         for key in ("seconds", "steps_kept"):

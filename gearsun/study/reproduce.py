@@ -246,6 +246,7 @@ def reproduce(
     store = out / "store"
     res = resolution or (Resolution.quick() if quick else Resolution.full())
     t_start = time.perf_counter()
+    chunks_before = _stored_chunks(store)
     gear = GearPair.paper()
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
@@ -623,7 +624,11 @@ def reproduce(
     steps.next()
     numbers["seconds"] = time.perf_counter() - t_start
     # a resumed run says so: its own time is not the results' cost
-    numbers["steps_kept"] = {"steps": done.kept, "seconds_when_computed": done.kept_seconds}
+    numbers["steps_kept"] = {
+        "steps": done.kept,
+        "seconds_when_computed": done.kept_seconds,
+        "sweep_chunks": {"in_store_at_start": chunks_before, "in_store_at_end": _stored_chunks(store)},
+    }
     (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=to_json))
     report = _report(gear, base, cmp, study, err60, c60, bands, fig8, seps, probes, numbers, res, quick)
     path = out / "report.md"
@@ -631,15 +636,30 @@ def reproduce(
     return path
 
 
+def _stored_chunks(store: Path) -> int:
+    """How many sweep chunks ``store`` holds (the in-process steps' own store apart)."""
+    if not store.is_dir():
+        return 0
+    return sum(1 for p in store.rglob("chunk_*.npz") if p.relative_to(store).parts[0] != "steps")
+
+
 def _kept_text(numbers: dict[str, Any]) -> str:
-    """What a resumed run took from the store, for the report's first line."""
+    """What a resumed run took from the store, for the report's first line: its
+    own time is then not the results' cost."""
     kept = numbers["steps_kept"]
-    if not kept["steps"]:
-        return ""
-    return (
-        f" (resumed: the results of steps {', '.join(map(str, kept['steps']))} taken from the store, "
-        f"where earlier runs computed them in {kept['seconds_when_computed']:.0f} s)"
-    )
+    chunks = kept.get("sweep_chunks", {})
+    parts = []
+    if chunks.get("in_store_at_start"):
+        parts.append(
+            f"{chunks['in_store_at_start']:,} of the sweeps' {chunks['in_store_at_end']:,} chunks "
+            "computed by earlier runs"
+        )
+    if kept["steps"]:
+        parts.append(
+            f"the results of steps {', '.join(map(str, kept['steps']))} taken from the store, "
+            f"where earlier runs computed them in {kept['seconds_when_computed']:.0f} s"
+        )
+    return f" (resumed: {'; '.join(parts)})" if parts else ""
 
 
 def _pm(c: dict[str, Any], digits: int = 3) -> str:
