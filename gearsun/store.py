@@ -123,6 +123,20 @@ class ChunkStore:
         return sorted(found)
 
 
+def count_chunks(root: str | Path, skip: str | Path | None = None) -> int:
+    """How many chunks the stores under ``root`` hold, at any depth, those under
+    ``skip`` apart; a file counts when :meth:`ChunkStore.done` would take its name."""
+    root = Path(root)
+    if not root.is_dir():
+        return 0
+    skip = None if skip is None else Path(skip)
+    return sum(
+        1
+        for p in root.rglob("chunk_*.npz")
+        if _CHUNK_NAME.fullmatch(p.name) and (skip is None or not p.is_relative_to(skip))
+    )
+
+
 class StoreSubset:
     """Some chunks of a store, seen as a store of their own (local index i is
     the store's ``indices[i]``): a computation that runs a store's chunks in

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gearsun.errors import SolverError
-from gearsun.store import ChunkStore
+from gearsun.store import ChunkStore, count_chunks
 from gearsun.sweep import run_all, run_chunks
 
 
@@ -64,6 +64,17 @@ def test_run_all_returns_every_result_or_names_the_task_that_failed(tmp_path):
     (tmp_path / "b").mkdir()
     with ThreadPoolExecutor(2) as pool, pytest.raises(SolverError, match=r"^task 2 failed: .*always"):
         run_all(_raising_square, tasks, lambda i: f"task {i} failed", executor=pool)
+
+
+def test_count_chunks_counts_every_store_below_but_the_skipped_one(tmp_path):
+    assert count_chunks(tmp_path / "none") == 0
+    for name, n in (("a", 2), ("b/c", 3), ("steps", 4)):
+        store = ChunkStore(tmp_path / name, {"kind": "test", "name": name})
+        for i in range(n):
+            store.save(i, {"value": np.array([i])})
+    (tmp_path / "a" / "chunk_notes.npz").write_bytes(b"")  # not a chunk's name, as done() has it
+    assert count_chunks(tmp_path) == 9
+    assert count_chunks(tmp_path, skip=tmp_path / "steps") == 5
 
 
 def test_store_skips_finished_chunks(tmp_path):

@@ -29,6 +29,7 @@ from gearsun.coexistence.attractors import hysteresis
 from gearsun.orbits.curves import KINDS
 from gearsun.orbits.curveset import bifurcation_curves
 from gearsun.params import Backlash, GearPair, ModelParams
+from gearsun.store import count_chunks
 from gearsun.study import figures as paper_figures
 from gearsun.study.attractor_compare import attractor_comparison, attractor_table
 from gearsun.study.causes import mathieu_block, npsi_windows, separation_vs_tolerance, zone_end_tests
@@ -244,9 +245,10 @@ def reproduce(
     figs = out / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     store = out / "store"
+    kept_dir = store / "steps"  # the in-process steps' results; the rest of the store is the sweeps'
     res = resolution or (Resolution.quick() if quick else Resolution.full())
     t_start = time.perf_counter()
-    chunks_before = _stored_chunks(store)
+    chunks_before = count_chunks(store, skip=kept_dir)
     gear = GearPair.paper()
     base = gear.dimensionless()
     numbers: dict[str, Any] = {"resolution": res.__dict__}
@@ -322,7 +324,7 @@ def reproduce(
 
     # the in-process steps' results, so that a rerun skips those finished (the sweeps have their stores)
     done = StepStore(
-        store / "steps",
+        kept_dir,
         {"steps": [what for what, _, _ in steps.steps], "resolution": res.__dict__, "base": base.to_dict()},
         progress=progress,
     )
@@ -627,7 +629,10 @@ def reproduce(
     numbers["steps_kept"] = {
         "steps": done.kept,
         "seconds_when_computed": done.kept_seconds,
-        "sweep_chunks": {"in_store_at_start": chunks_before, "in_store_at_end": _stored_chunks(store)},
+        "sweep_chunks": {
+            "in_store_at_start": chunks_before,
+            "in_store_at_end": count_chunks(store, skip=kept_dir),
+        },
     }
     (out / "numbers.json").write_text(json.dumps(numbers, indent=1, default=to_json))
     report = _report(gear, base, cmp, study, err60, c60, bands, fig8, seps, probes, numbers, res, quick)
@@ -636,20 +641,13 @@ def reproduce(
     return path
 
 
-def _stored_chunks(store: Path) -> int:
-    """How many sweep chunks ``store`` holds (the in-process steps' own store apart)."""
-    if not store.is_dir():
-        return 0
-    return sum(1 for p in store.rglob("chunk_*.npz") if p.relative_to(store).parts[0] != "steps")
-
-
 def _kept_text(numbers: dict[str, Any]) -> str:
     """What a resumed run took from the store, for the report's first line: its
     own time is then not the results' cost."""
     kept = numbers["steps_kept"]
-    chunks = kept.get("sweep_chunks", {})
+    chunks = kept["sweep_chunks"]
     parts = []
-    if chunks.get("in_store_at_start"):
+    if chunks["in_store_at_start"]:
         parts.append(
             f"{chunks['in_store_at_start']:,} of the sweeps' {chunks['in_store_at_end']:,} chunks "
             "computed by earlier runs"
