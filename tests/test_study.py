@@ -274,7 +274,8 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
         raise AssertionError("a finished step was computed again")
 
     for name in (
-        "poincare_section",
+        "section_dimension",
+        "fig8_dimensions",
         "spectrogram_windows",
         "omega1",
         "time_histories",

@@ -22,8 +22,7 @@ import numpy as np
 
 from gearsun import paper, plots
 from gearsun.analysis.bifurcation import bifurcation
-from gearsun.analysis.corrdim import compare_dimensions
-from gearsun.analysis.poincare import poincare_section, separation_time, sliced_wasserstein, time_histories
+from gearsun.analysis.poincare import separation_time, time_histories
 from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.orbits.curves import KINDS
@@ -35,6 +34,7 @@ from gearsun.study.attractor_compare import attractor_comparison, attractor_tabl
 from gearsun.study.causes import mathieu_block, npsi_windows, separation_vs_tolerance, zone_end_tests
 from gearsun.study.compare import MAP_OPTIONS, PAPER_ZONES, compare, zones_text
 from gearsun.study.curve_study import curve_shift, explain_map
+from gearsun.study.dimensions import Section, fig8_dimensions, section_dimension
 from gearsun.study.folds import fold_convergence
 from gearsun.study.optimize_a1 import (
     JUMP_RULE,
@@ -50,8 +50,6 @@ from gearsun.study.step_store import StepStore, to_json
 from gearsun.study.uncertainty import (
     SIGNIFICANCE,
     compare_values,
-    dimension_convergence,
-    kaplan_yorke_scatter,
 )
 from gearsun.study.work_precision import (
     one_integrator_ratio,
@@ -69,6 +67,8 @@ ZONE_OMEGA = 0.40
 WP_RTOLS = (1e-6, 1e-8, 1e-10, 1e-12)
 #: Fig. 9's window from zero initial conditions, forcing periods.
 FIG9_PERIODS = 120
+#: Fig. 8's frequencies.
+FIG8_OMEGAS = (1.05, 1.4)
 
 
 @dataclass(frozen=True)
@@ -364,16 +364,14 @@ def reproduce(
     )
     numbers["comparison"] = cmp.to_dict()
 
-    sections: dict[tuple[float, Backlash], tuple[Any, Any]] = {}
+    sections: dict[tuple[float, Backlash], Section] = {}
 
     def section(w: float, model: Backlash) -> tuple[Any, Any]:
         """Poincaré section and its dimension, computed once for Figs. 5 and 8;
         the dimension as the tables give it (value and combined uncertainty),
         so that the figures' legends and the tables agree."""
         if (w, model) not in sections:
-            sec = poincare_section(base.replace(omega=w), model, n_points=res.corrdim_points)
-            dim = sec.correlation_dimension()
-            sections[w, model] = (sec, dim, dimension_convergence(sec.points, full=dim))
+            sections[w, model] = section_dimension(base.replace(omega=w), model, res.corrdim_points)
         sec, _, conv = sections[w, model]
         return sec, SimpleNamespace(value=conv["value"], uncertainty=conv["uncertainty"])
 
@@ -472,41 +470,23 @@ def reproduce(
     steps.next()
 
     def fig8_step() -> dict[str, Any]:
-        fig8, fig8_sections = {}, {}
-        for w in (1.05, 1.4):
-            s, d = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
-            fig8_sections[w] = (list(s), list(d))
-            conv = [sections[w, m][2] for m in (DEADZONE, LOG685, LOG6980)]
-            fig8[w] = {m.name: c for m, c in zip((DEADZONE, LOG685, LOG6980), conv, strict=True)}
-            for key, c in (("685", conv[1]), ("6980", conv[2])):
-                fig8[w][f"vs_{key}"] = compare_values(
-                    c["value"], c["uncertainty"], conv[0]["value"], conv[0]["uncertainty"]
-                )
-            # the distance between the sections' point distributions, beside the
-            # dimensions, and its floor: the dead zone against its own section from
-            # another start (another sample of the same attractor)
-            again = poincare_section(base.replace(omega=w), DEADZONE, n_points=res.corrdim_points, x0=1e-4)
-            fig8[w]["sliced_wasserstein"] = {
-                "685": sliced_wasserstein(s[0].points, s[1].points),
-                "6980": sliced_wasserstein(s[0].points, s[2].points),
-                "deadzone_again": sliced_wasserstein(s[0].points, again.points),
-            }
-            # the Kaplan-Yorke dimension from the exponent spectrum, beside D2
-            tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
-            fig8[w]["kaplan_yorke"] = {
-                m.name: kaplan_yorke_scatter(base.replace(omega=w), m, **tol)
-                for m in (DEADZONE, LOG685, LOG6980)
-            }
-        paper_figures.fig8(fig8_sections, figs / "fig8.png")
-        # the dimensions again from many more points, on one radius range for the
-        # three models, with block-bootstrap intervals and the differences tested
-        # with the two fits' dependence kept
-        for w in (1.05, 1.4):
-            many = {
-                m.name: poincare_section(base.replace(omega=w), m, n_points=res.d2_points).points
-                for m in (DEADZONE, LOG685, LOG6980)
-            }
-            fig8[w]["common_range"] = compare_dimensions(many, DEADZONE.name)
+        tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
+        fig8 = fig8_dimensions(
+            base,
+            FIG8_OMEGAS,
+            DEADZONE,
+            (LOG685, LOG6980),
+            sections,
+            n_points=res.corrdim_points,
+            many_points=res.d2_points,
+            tolerances=tol,
+            workers=workers,
+        )
+        drawn = {}
+        for w in FIG8_OMEGAS:
+            secs, dims = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
+            drawn[w] = (list(secs), list(dims))
+        paper_figures.fig8(drawn, figs / "fig8.png")
         return {f"{k:g}": v for k, v in fig8.items()}
 
     numbers["corrdim"] = keep(fig8_step, [figs / "fig8.png"])
