@@ -42,8 +42,7 @@ def _task(
     their dimensions on one radius range, against ``models[0]``.
     """
     if kind == "section":
-        sec, dim, conv = section_dimension(params, models[0], n_points)
-        return {"section": sec, "dimension": dim, "convergence": conv}
+        return {"section": section_dimension(params, models[0], n_points)}
     if kind == "again":
         return {"points": poincare_section(params, models[0], n_points=n_points, x0=1e-4).points}
     if kind == "kaplan_yorke":
@@ -90,7 +89,7 @@ def fig8_dimensions(
     got: dict[tuple[str, float, Backlash], dict[str, Any]] = {}
     for (kind, w, ms, _), r in zip(jobs, results, strict=True):
         if kind == "section":
-            sections[w, ms[0]] = (r["section"], r["dimension"], r["convergence"])
+            sections[w, ms[0]] = r["section"]
         else:
             got[kind, w, ms[0]] = r
     out: dict[float, dict[str, Any]] = {}

@@ -471,11 +471,12 @@ def reproduce(
 
     def fig8_step() -> dict[str, Any]:
         tol = {k: MAP_OPTIONS[k] for k in ("rtol", "atol")}
+        models = (LOG685, LOG6980)
         fig8 = fig8_dimensions(
             base,
             FIG8_OMEGAS,
             DEADZONE,
-            (LOG685, LOG6980),
+            models,
             sections,
             n_points=res.corrdim_points,
             many_points=res.d2_points,
@@ -484,7 +485,7 @@ def reproduce(
         )
         drawn = {}
         for w in FIG8_OMEGAS:
-            secs, dims = zip(*(section(w, m) for m in (DEADZONE, LOG685, LOG6980)), strict=True)
+            secs, dims = zip(*(section(w, m) for m in (DEADZONE, *models)), strict=True)
             drawn[w] = (list(secs), list(dims))
         paper_figures.fig8(drawn, figs / "fig8.png")
         return {f"{k:g}": v for k, v in fig8.items()}
