@@ -14,6 +14,10 @@ An owned pool's workers ignore SIGINT (the terminal sends it to the whole
 process group; the parent decides) and die with their parent, even a
 parent killed with SIGKILL.  An interrupted sweep terminates its workers
 before the interrupt goes on, so no chunk keeps running behind it.
+
+Sweeps that run in waves (each waiting for its slowest chunk before the
+next) leave cores idle; :func:`run_concurrently` runs several of them at
+once, in threads, on one :class:`SharedPool`.
 """
 
 from __future__ import annotations
@@ -25,16 +29,25 @@ import sys
 import threading
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    FIRST_EXCEPTION,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from gearsun import _validate
 from gearsun.errors import InputError, SolverError, StoreError
 from gearsun.store import ChunkStore, StoreSubset
 
 Task = tuple[Any, ...]
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -311,11 +324,18 @@ def _run_owned_pool(
         futures: dict[Future, int] = {}
         try:
             while queue or futures:
+                refused = False
                 while queue and len(futures) < in_flight:
                     i = queue.pop()
-                    futures[pool.submit(fn, *tasks[i])] = i
+                    try:
+                        futures[pool.submit(fn, *tasks[i])] = i
+                    except BrokenProcessPool:
+                        # a worker died since the last wait; this chunk never ran
+                        queue.append(i)
+                        refused = True
+                        break
                 done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
-                broken = False
+                broken = refused
                 for fut in done:
                     i = futures.pop(fut)
                     try:
@@ -369,3 +389,99 @@ def _retry_alone(
             # an OSError traceback.
             pool.shutdown(wait=True)
     finished(i, value)
+
+
+class Stopped(BaseException):
+    """A :class:`SharedPool`'s work after :meth:`SharedPool.stop`.  A
+    BaseException, as KeyboardInterrupt is, so that no sweep takes it for
+    a failed chunk to retry or for a broken pool to replace with its own."""
+
+
+class SharedPool(Executor):
+    """One process pool of the sweep's kind (workers that ignore SIGINT and
+    die with their parent) for several sweeps in threads at once.
+
+    :meth:`stop` ends it at once: its workers are terminated, and every
+    future it gave out that is not done, and every later submit, raises
+    :class:`Stopped`, so the threads waiting on them end too.  A worker that
+    dies breaks the pool as it would a ``ProcessPoolExecutor``: each sweep
+    then finishes its chunks on a pool of its own."""
+
+    def __init__(self, workers: int) -> None:
+        self._pool = _new_pool(workers)
+        self._lock = threading.Lock()
+        self._open: set[Future] = set()
+        self.stopped = False
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        outer: Future = Future()
+        with self._lock:
+            if self.stopped:
+                raise Stopped("the shared pool was stopped")
+            inner = self._pool.submit(fn, *args, **kwargs)
+            self._open.add(outer)
+        outer.set_running_or_notify_cancel()
+
+        def copy(done: Future) -> None:
+            with self._lock:
+                if outer not in self._open:  # already ended by stop()
+                    return
+                self._open.discard(outer)
+            exc = None if done.cancelled() else done.exception()
+            if done.cancelled():
+                outer.set_exception(Stopped("the shared pool was stopped"))
+            elif exc is not None:
+                outer.set_exception(exc)
+            else:
+                outer.set_result(done.result())
+
+        inner.add_done_callback(copy)
+        return outer
+
+    def stop(self) -> None:
+        """Terminate the workers; every open future raises :class:`Stopped`."""
+        with self._lock:
+            self.stopped = True
+            left, self._open = self._open, set()
+        _stop_pool(self._pool)
+        for fut in left:
+            fut.set_exception(Stopped("the shared pool was stopped"))
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+
+
+def run_concurrently(
+    calls: Sequence[Callable[[Executor], T]],
+    workers: int | str | None = None,
+    progress: bool = False,
+    desc: str = "runs",
+) -> list[T]:
+    """``[call(pool) for call in calls]``, the calls at once in threads on one
+    :class:`SharedPool` of ``workers`` processes: for sweeps whose chunks
+    come in waves, so that one's wait for its slowest chunk is another's
+    time to compute.  Each result is the call's own, as if run alone (a
+    sweep's result does not depend on its executor).  The first call that
+    raises, or an interrupt, stops the pool and the others, and goes on."""
+    pool = SharedPool(resolve_workers(workers))
+    threads = ThreadPoolExecutor(max_workers=max(1, len(calls)), thread_name_prefix="gearsun-run")
+    bar = progress_bar(len(calls), desc, progress, unit="run")
+    try:
+        futures = [threads.submit(call, pool) for call in calls]
+        for fut in futures:
+            fut.add_done_callback(lambda _: bar.update(1))
+        # any call's error ends them all now, not once the calls before it are done
+        done, _ = wait(futures, return_when=FIRST_EXCEPTION)
+        for fut in done:
+            fut.result()  # raises a failed call's error
+        results = [fut.result() for fut in futures]
+    except BaseException:
+        pool.stop()
+        # the threads end within moments: all they wait on raises Stopped
+        threads.shutdown(wait=True, cancel_futures=True)
+        raise
+    finally:
+        bar.close()
+    threads.shutdown(wait=True)
+    pool.shutdown(wait=True)
+    return results

@@ -482,3 +482,22 @@ def test_curve_distance_has_no_floor_from_the_curves_point_spacing():
     a = _line_curve("fold", 1, arc(0.1, t))
     b = _line_curve("fold", 1, arc(0.1 + 1e-7, t[:-1] + 0.025))
     assert curve_distance(a, b) == pytest.approx(1e-7, rel=0.2)
+
+
+def test_curve_sets_computed_at_once_on_one_pool_equal_each_computed_alone():
+    # the reproduction's curves step runs its sets this way
+    from gearsun.sweep import run_concurrently
+
+    kw = {"window": ((0.45, 0.55), (0.09, 0.15)), "rows": [0.1], "kinds": ("fold",), "progress": False}
+    models = [DZ, Backlash.log(60.0)]
+    alone = [bifurcation_curves(m, workers=2, **kw) for m in models]
+    at_once = run_concurrently(
+        [lambda pool, m=m: bifurcation_curves(m, executor=pool, **kw) for m in models], workers=2
+    )
+    for a, b in zip(alone, at_once, strict=True):
+        assert b.backlash == a.backlash and len(a.curves) >= 2
+        assert [(c.kind, c.period) for c in b.curves] == [(c.kind, c.period) for c in a.curves]
+        for c, d in zip(a.curves, b.curves, strict=True):
+            np.testing.assert_array_equal(d.points, c.points)
+            np.testing.assert_array_equal(d.states, c.states)
+        assert b.seeds == a.seeds and b.codim2 == a.codim2 and not a.failures and not b.failures

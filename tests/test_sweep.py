@@ -1,7 +1,15 @@
-"""The sweep runner: worker deaths are retried once and then reported with their chunk."""
+"""The sweep runner: worker deaths are retried once and then reported with their chunk;
+sweeps run at once on one shared pool, and stopped together."""
 
+import multiprocessing
 import os
+import signal
+import subprocess
+import sys
+import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +17,7 @@ import pytest
 
 from gearsun.errors import SolverError
 from gearsun.store import ChunkStore, count_chunks
-from gearsun.sweep import run_all, run_chunks
+from gearsun.sweep import SharedPool, Stopped, run_all, run_chunks, run_concurrently
 
 
 def square(marker_dir: str, i: int, mode: str) -> dict:
@@ -91,3 +99,153 @@ def test_store_skips_finished_chunks(tmp_path):
     assert sorted(calls) == [0, 2] and not failures
     assert results[1]["value"][0] == 100
     assert store.done() == [0, 1, 2]
+
+
+# -- several sweeps at once on one shared pool --------------------------------
+
+
+def _nap(i: int, seconds: float) -> dict:
+    time.sleep(seconds)
+    return {"value": np.array([i * i])}
+
+
+def test_sweeps_run_at_once_each_get_their_own_results_in_order():
+    both_running = threading.Barrier(2, timeout=30)
+
+    def sweep(k: int):
+        def call(pool):
+            # run one by one, the first call would wait here for the second forever
+            both_running.wait()
+            return run_chunks(_nap, [(10 * k + i, 0.0) for i in range(5)], executor=pool, progress=False)
+
+        return call
+
+    out = run_concurrently([sweep(0), sweep(1)], workers=2)
+    assert [[r["value"][0] for r in results] for results, _ in out] == [
+        [i * i for i in range(5)],
+        [(10 + i) ** 2 for i in range(5)],
+    ]
+    assert [failures for _, failures in out] == [[], []]
+    assert not multiprocessing.active_children()  # the shared pool is shut down
+
+
+def test_the_first_call_that_raises_stops_the_others_and_the_pool():
+    def long_sweep(pool):
+        return run_chunks(_nap, [(i, 60.0) for i in range(4)], executor=pool, progress=False)
+
+    def fails(pool):
+        time.sleep(1.0)  # the long sweep's chunks are running by now
+        raise ValueError("bad input")
+
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match="bad input"):
+        run_concurrently([long_sweep, fails], workers=2)
+    assert time.monotonic() - t0 < 30
+    deadline = time.monotonic() + 5
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not multiprocessing.active_children()
+
+
+def test_a_stopped_shared_pool_ends_what_waits_on_it_and_refuses_work():
+    pool = SharedPool(1)
+    running = pool.submit(_nap, 1, 60.0)
+    queued = pool.submit(_nap, 2, 60.0)
+    pool.stop()
+    for fut in (running, queued):
+        with pytest.raises(Stopped):
+            fut.result(timeout=10)
+    with pytest.raises(Stopped):
+        pool.submit(_nap, 3, 0.0)
+    # a sweep takes Stopped neither for a chunk to retry nor for a broken pool to replace
+    with pytest.raises(Stopped):
+        run_chunks(_nap, [(0, 0.0)], executor=pool, progress=False)
+
+
+def test_a_worker_death_in_the_shared_pool_moves_each_sweep_to_a_pool_of_its_own(tmp_path):
+    def sweep(sub: str, modes: list[str]):
+        (tmp_path / sub).mkdir()
+        tasks = [(str(tmp_path / sub), i, m) for i, m in enumerate(modes)]
+        return lambda pool: run_chunks(square, tasks, executor=pool, workers=1, progress=False)
+
+    with pytest.warns(UserWarning, match="executor broke"):
+        out = run_concurrently([sweep("a", ["ok", "die_once", "ok"]), sweep("b", ["ok"] * 4)], workers=2)
+    assert [[r["value"][0] for r in results] for results, _ in out] == [[0, 1, 4], [0, 1, 4, 9]]
+    assert [failures for _, failures in out] == [[], []]
+
+
+_INTERRUPTED = """
+import sys, time
+import numpy as np
+from gearsun.sweep import run_chunks, run_concurrently
+
+def nap(i):
+    time.sleep(60)
+    return {"value": np.array([i])}
+
+def sweep(pool):
+    return run_chunks(nap, [(i,) for i in range(4)], executor=pool, progress=False)
+
+if __name__ == "__main__":
+    try:
+        run_concurrently([sweep, sweep, sweep], workers=2)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        raise SystemExit(130) from None
+"""
+
+
+def test_an_interrupt_ends_sweeps_run_at_once_and_their_workers_within_seconds(tmp_path):
+    script = tmp_path / "at_once.py"
+    script.write_text(_INTERRUPTED)
+    proc = subprocess.Popen(
+        [sys.executable, str(script)], start_new_session=True, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + 60
+    workers: list[str] = []
+    while len(workers) < 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
+        workers = children.stdout.split()
+    assert len(workers) == 2, "the pool's workers did not start"
+    time.sleep(0.5)  # every sweep's chunks submitted and running
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C: the whole process group
+    try:
+        _, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        raise AssertionError("the sweeps run at once hung after Ctrl-C") from None
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    assert time.monotonic() - t0 < 10
+    time.sleep(0.5)
+    assert not [w for w in workers if Path(f"/proc/{w}").exists()]
+
+
+def test_a_pool_that_breaks_between_two_submits_is_replaced(monkeypatch):
+    # A worker that dies while the sweep hands out chunks makes the pool
+    # refuse the next submit before any future says it broke.
+    import gearsun.sweep as sw
+
+    pools = []
+    real = sw._new_pool
+
+    def new_pool(workers):
+        pool = real(workers)
+        if not pools:
+            submit, calls = pool.submit, []
+
+            def refusing(fn, *args):
+                calls.append(args)
+                if len(calls) == 2:
+                    raise BrokenProcessPool("a child process terminated abruptly")
+                return submit(fn, *args)
+
+            pool.submit = refusing
+        pools.append(pool)
+        return pool
+
+    monkeypatch.setattr(sw, "_new_pool", new_pool)
+    results, failures = run_chunks(_nap, [(i, 0.0) for i in range(5)], workers=2, progress=False)
+    assert [r["value"][0] for r in results] == [0, 1, 4, 9, 16] and not failures
+    assert len(pools) == 2  # the rest ran on a fresh pool

@@ -13,6 +13,8 @@ import math
 import platform
 import sys
 import time
+from collections.abc import Callable
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
@@ -26,7 +28,7 @@ from gearsun.analysis.poincare import separation_time, time_histories
 from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
 from gearsun.coexistence.attractors import hysteresis
 from gearsun.orbits.curves import KINDS
-from gearsun.orbits.curveset import bifurcation_curves
+from gearsun.orbits.curveset import CurveSet, bifurcation_curves
 from gearsun.params import Backlash, GearPair, ModelParams
 from gearsun.store import count_chunks
 from gearsun.study import figures as paper_figures
@@ -58,6 +60,7 @@ from gearsun.study.work_precision import (
     work_precision_table,
 )
 from gearsun.study.zone_edges import eq12_misfit, zone_edge_causes
+from gearsun.sweep import run_concurrently
 
 #: The a1 of the paper's Fig. 7 panels.
 FIG7_A1 = (60.0, 420.0, 685.0, 6980.0)
@@ -1266,19 +1269,28 @@ def _curves_step(
 ) -> dict[str, Any]:
     """The dead zone's curves over the Fig. 3 window against its map, and
     every model's curves in ``res.shift_window`` against the dead zone's."""
-    common = {"base": base, "kinds": res.curve_kinds, "workers": workers, "progress": progress}
-    dz_map = cmp.maps[DEADZONE.name]
-    over_map = bifurcation_curves(
-        DEADZONE, window=res.curves_window, rows=res.curve_rows, store=store / "curves-deadzone", **common
+    common = {"base": base, "kinds": res.curve_kinds, "workers": workers, "progress": False}
+    models = [DEADZONE, Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685, LOG6980]
+
+    def over(pool: Executor) -> CurveSet:
+        window, rows, where = res.curves_window, res.curve_rows, store / "curves-deadzone"
+        return bifurcation_curves(DEADZONE, window=window, rows=rows, store=where, executor=pool, **common)
+
+    def shifted(m: Backlash) -> Callable[[Executor], CurveSet]:
+        window, rows, where = res.shift_window, res.shift_rows, store / f"shift-{m.slug}"
+        return lambda pool: bifurcation_curves(
+            m, window=window, rows=rows, store=where, executor=pool, **common
+        )
+
+    # Seven sets at once: each continues its curves in waves and waits for a
+    # wave's slowest curve, a core's idle time when they run one by one.
+    over_map, *computed = run_concurrently(
+        [over, *map(shifted, models)], workers=workers, progress=progress, desc="curves: sets"
     )
     over_map.save(out / "curves-deadzone.json")
+    dz_map = cmp.maps[DEADZONE.name]
     explained = explain_map(over_map, dz_map, row=0.1, margin=cmp.settings["margin"])
-    models = [Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685, LOG6980]
-    sets = {}
-    for m in [DEADZONE, *models]:
-        sets[m.name] = bifurcation_curves(
-            m, window=res.shift_window, rows=res.shift_rows, store=store / f"shift-{m.slug}", **common
-        )
+    sets = {m.name: cs for m, cs in zip(models, computed, strict=True)}
     reference = sets.pop(DEADZONE.name)
     family = {m.name: float(m.a1) for m in (LOG60, LOG685, LOG6980)}
     shift = curve_shift(reference, sets, family)
