@@ -415,23 +415,22 @@ class SharedPool(Executor):
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
         outer: Future = Future()
+        outer.set_running_or_notify_cancel()  # before stop() can see it and end it
         with self._lock:
             if self.stopped:
                 raise Stopped("the shared pool was stopped")
             inner = self._pool.submit(fn, *args, **kwargs)
             self._open.add(outer)
-        outer.set_running_or_notify_cancel()
 
         def copy(done: Future) -> None:
             with self._lock:
                 if outer not in self._open:  # already ended by stop()
                     return
                 self._open.discard(outer)
-            exc = None if done.cancelled() else done.exception()
             if done.cancelled():
                 outer.set_exception(Stopped("the shared pool was stopped"))
-            elif exc is not None:
-                outer.set_exception(exc)
+            elif done.exception() is not None:
+                outer.set_exception(done.exception())
             else:
                 outer.set_result(done.result())
 
@@ -452,22 +451,36 @@ class SharedPool(Executor):
 
 
 def run_concurrently(
-    calls: Sequence[Callable[[Executor], T]],
+    calls: Sequence[Callable[..., T]],
     workers: int | str | None = None,
     progress: bool = False,
     desc: str = "runs",
 ) -> list[T]:
-    """``[call(pool) for call in calls]``, the calls at once in threads on one
-    :class:`SharedPool` of ``workers`` processes: for sweeps whose chunks
-    come in waves, so that one's wait for its slowest chunk is another's
-    time to compute.  Each result is the call's own, as if run alone (a
-    sweep's result does not depend on its executor).  The first call that
-    raises, or an interrupt, stops the pool and the others, and goes on."""
+    """``[call(executor=pool) for call in calls]``, the calls at once in
+    threads on one :class:`SharedPool` of ``workers`` processes: for sweeps
+    whose chunks come in waves, so that one's wait for its slowest chunk is
+    another's time to compute.  Each result is the call's own, as if run
+    alone (a sweep's result does not depend on its executor).  The first
+    call that raises, or an interrupt, stops the pool and the others, and
+    goes on.
+
+    Examples
+    --------
+    >>> from functools import partial
+    >>> from gearsun import Backlash
+    >>> from gearsun.orbits.curveset import bifurcation_curves
+    >>> window = ((0.45, 0.55), (0.09, 0.15))
+    >>> sets = run_concurrently([partial(bifurcation_curves, m, window=window, rows=[0.1],
+    ...                                  kinds=("fold",), progress=False)
+    ...                          for m in (Backlash.deadzone(), Backlash.log(60.0))], workers=2)
+    >>> [len(cs.curves) for cs in sets]
+    [2, 2]
+    """
     pool = SharedPool(resolve_workers(workers))
     threads = ThreadPoolExecutor(max_workers=max(1, len(calls)), thread_name_prefix="gearsun-run")
     bar = progress_bar(len(calls), desc, progress, unit="run")
     try:
-        futures = [threads.submit(call, pool) for call in calls]
+        futures = [threads.submit(call, executor=pool) for call in calls]
         for fut in futures:
             fut.add_done_callback(lambda _: bar.update(1))
         # any call's error ends them all now, not once the calls before it are done

@@ -5,6 +5,7 @@ balance, the flow's volume contraction, the CLI."""
 import itertools
 import json
 import math
+from functools import partial
 from types import SimpleNamespace
 
 import numpy as np
@@ -491,9 +492,7 @@ def test_curve_sets_computed_at_once_on_one_pool_equal_each_computed_alone():
     kw = {"window": ((0.45, 0.55), (0.09, 0.15)), "rows": [0.1], "kinds": ("fold",), "progress": False}
     models = [DZ, Backlash.log(60.0)]
     alone = [bifurcation_curves(m, workers=2, **kw) for m in models]
-    at_once = run_concurrently(
-        [lambda pool, m=m: bifurcation_curves(m, executor=pool, **kw) for m in models], workers=2
-    )
+    at_once = run_concurrently([partial(bifurcation_curves, m, **kw) for m in models], workers=2)
     for a, b in zip(alone, at_once, strict=True):
         assert b.backlash == a.backlash and len(a.curves) >= 2
         assert [(c.kind, c.period) for c in b.curves] == [(c.kind, c.period) for c in a.curves]

@@ -20,6 +20,8 @@ MODULES = [
     "gearsun.coexistence.attractors",
     "gearsun.orbits.shooting",
     "gearsun.orbits.branch",
+    "gearsun.orbits.curveset",
+    "gearsun.sweep",
     "gearsun.regimes",
 ]
 

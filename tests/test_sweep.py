@@ -10,6 +10,7 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -113,10 +114,10 @@ def test_sweeps_run_at_once_each_get_their_own_results_in_order():
     both_running = threading.Barrier(2, timeout=30)
 
     def sweep(k: int):
-        def call(pool):
+        def call(executor):
             # run one by one, the first call would wait here for the second forever
             both_running.wait()
-            return run_chunks(_nap, [(10 * k + i, 0.0) for i in range(5)], executor=pool, progress=False)
+            return run_chunks(_nap, [(10 * k + i, 0.0) for i in range(5)], executor=executor, progress=False)
 
         return call
 
@@ -130,10 +131,10 @@ def test_sweeps_run_at_once_each_get_their_own_results_in_order():
 
 
 def test_the_first_call_that_raises_stops_the_others_and_the_pool():
-    def long_sweep(pool):
-        return run_chunks(_nap, [(i, 60.0) for i in range(4)], executor=pool, progress=False)
+    def long_sweep(executor):
+        return run_chunks(_nap, [(i, 60.0) for i in range(4)], executor=executor, progress=False)
 
-    def fails(pool):
+    def fails(executor):
         time.sleep(1.0)  # the long sweep's chunks are running by now
         raise ValueError("bad input")
 
@@ -166,7 +167,7 @@ def test_a_worker_death_in_the_shared_pool_moves_each_sweep_to_a_pool_of_its_own
     def sweep(sub: str, modes: list[str]):
         (tmp_path / sub).mkdir()
         tasks = [(str(tmp_path / sub), i, m) for i, m in enumerate(modes)]
-        return lambda pool: run_chunks(square, tasks, executor=pool, workers=1, progress=False)
+        return partial(run_chunks, square, tasks, workers=1, progress=False)
 
     with pytest.warns(UserWarning, match="executor broke"):
         out = run_concurrently([sweep("a", ["ok", "die_once", "ok"]), sweep("b", ["ok"] * 4)], workers=2)
@@ -183,8 +184,8 @@ def nap(i):
     time.sleep(60)
     return {"value": np.array([i])}
 
-def sweep(pool):
-    return run_chunks(nap, [(i,) for i in range(4)], executor=pool, progress=False)
+def sweep(executor):
+    return run_chunks(nap, [(i,) for i in range(4)], executor=executor, progress=False)
 
 if __name__ == "__main__":
     try:

@@ -14,8 +14,8 @@ import platform
 import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -1272,20 +1272,19 @@ def _curves_step(
     common = {"base": base, "kinds": res.curve_kinds, "workers": workers, "progress": False}
     models = [DEADZONE, Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685, LOG6980]
 
-    def over(pool: Executor) -> CurveSet:
-        window, rows, where = res.curves_window, res.curve_rows, store / "curves-deadzone"
-        return bifurcation_curves(DEADZONE, window=window, rows=rows, store=where, executor=pool, **common)
-
-    def shifted(m: Backlash) -> Callable[[Executor], CurveSet]:
-        window, rows, where = res.shift_window, res.shift_rows, store / f"shift-{m.slug}"
-        return lambda pool: bifurcation_curves(
-            m, window=window, rows=rows, store=where, executor=pool, **common
-        )
+    def curve_set(m: Backlash, window: Any, rows: Any, where: str) -> Callable[..., CurveSet]:
+        return partial(bifurcation_curves, m, window=window, rows=rows, store=store / where, **common)
 
     # Seven sets at once: each continues its curves in waves and waits for a
     # wave's slowest curve, a core's idle time when they run one by one.
     over_map, *computed = run_concurrently(
-        [over, *map(shifted, models)], workers=workers, progress=progress, desc="curves: sets"
+        [
+            curve_set(DEADZONE, res.curves_window, res.curve_rows, "curves-deadzone"),
+            *(curve_set(m, res.shift_window, res.shift_rows, f"shift-{m.slug}") for m in models),
+        ],
+        workers=workers,
+        progress=progress,
+        desc="curves: sets",
     )
     over_map.save(out / "curves-deadzone.json")
     dz_map = cmp.maps[DEADZONE.name]
