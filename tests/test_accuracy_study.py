@@ -4,6 +4,8 @@ from a spatial block bootstrap."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gearsun.study.optimize_a1 import (
     A1Fit,
@@ -248,6 +250,25 @@ def test_sliced_wasserstein_distance_of_sections():
     assert sliced_wasserstein(p, rng.normal(size=(3000, 2))) < 0.1 * sliced_wasserstein(p, q)
     with pytest.raises(InputError):
         sliced_wasserstein(p, [[np.nan, 0.0], [0.0, 0.0]])
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    n=st.integers(2, 400),
+    m=st.integers(2, 400),
+    seed=st.integers(0, 2**32 - 1),
+    scale=st.sampled_from([1e-300, 1e-3, 1.0, 1e6, 1e300]),
+    ties=st.booleans(),
+)
+def test_the_sliced_distances_quantiles_are_numpys_to_the_bit(n, m, seed, scale, ties):
+    from gearsun.analysis.poincare import _LinearQuantiles
+
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=n) * scale
+    if ties:  # repeated values, as a periodic orbit's section has
+        x = np.round(x / scale, 1) * scale
+    q = np.linspace(0.0, 1.0, m)
+    np.testing.assert_array_equal(_LinearQuantiles(n, q)(x), np.quantile(x, q))
 
 
 def test_the_band_of_the_harmonics_over_several_windows():

@@ -141,12 +141,41 @@ def sliced_wasserstein(a: Any, b: Any, projections: int = 200, seed: int = 0) ->
     angles = offset + np.pi * np.arange(projections) / projections
     dirs = np.column_stack([np.cos(angles), np.sin(angles)])
     q = np.linspace(0.0, 1.0, max(pa.shape[0], pb.shape[0]))
+    at_a, at_b = _LinearQuantiles(pa.shape[0], q), _LinearQuantiles(pb.shape[0], q)
     total = 0.0
     for d in dirs:
-        qa = np.quantile(pa @ d, q)
-        qb = np.quantile(pb @ d, q)
-        total += float(np.mean(np.abs(qa - qb)))
+        total += float(np.mean(np.abs(at_a(pa @ d) - at_b(pb @ d))))
     return total / projections
+
+
+class _LinearQuantiles:
+    """``np.quantile(x, q)`` (its default, linear method) for any x of n
+    values, to the bit, from one sort of x.
+
+    np.quantile partitions x at every index the quantiles need; with as
+    many quantiles as points (the sliced distance's) that costs about 800
+    sorts. The rule is numpy's: the virtual index (n - 1) q, its floor and
+    the next index (the last value at or past the end), and the
+    interpolation a + (b - a) t, or b - (b - a)(1 - t) where t >= 0.5.
+    """
+
+    def __init__(self, n: int, q: np.ndarray) -> None:
+        virtual = (n - 1) * q
+        below = np.floor(virtual)
+        above = below + 1
+        last = virtual >= n - 1
+        below[last] = above[last] = -1
+        self.below, self.above = below.astype(np.intp), above.astype(np.intp)
+        self.t = virtual - self.below
+        self.upper = self.t >= 0.5
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        s = np.sort(x)
+        a, b = s[self.below], s[self.above]
+        diff = b - a
+        out = a + diff * self.t
+        out[self.upper] = (b - diff * (1 - self.t))[self.upper]
+        return out
 
 
 def time_histories(
