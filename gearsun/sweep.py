@@ -391,6 +391,10 @@ def _retry_alone(
     finished(i, value)
 
 
+def _noop() -> None:
+    """A task that only makes a pool start its workers."""
+
+
 class Stopped(BaseException):
     """A :class:`SharedPool`'s work after :meth:`SharedPool.stop`.  A
     BaseException, as KeyboardInterrupt is, so that no sweep takes it for
@@ -405,10 +409,25 @@ class SharedPool(Executor):
     future it gave out that is not done, and every later submit, raises
     :class:`Stopped`, so the threads waiting on them end too.  A worker that
     dies breaks the pool as it would a ``ProcessPoolExecutor``: each sweep
-    then finishes its chunks on a pool of its own."""
+    then finishes its chunks on a pool of its own.
+
+    Its workers are started at once, by the thread that makes the pool
+    (which must outlive it): Linux sends the parent-death signal when the
+    *thread* that forked a worker ends, so workers forked by a sweep's
+    thread on its first submit would be killed when that thread ends, one
+    of them perhaps holding the task queue's lock, on which the others and
+    the pool's shutdown would then wait forever."""
 
     def __init__(self, workers: int) -> None:
         self._pool = _new_pool(workers)
+        # one no-op per worker: a fork pool starts them all on its first
+        # submit, a spawn or forkserver pool one per submit while none is idle
+        try:
+            for fut in [self._pool.submit(_noop) for _ in range(workers)]:
+                fut.result()
+        except BaseException:
+            _stop_pool(self._pool)
+            raise
         self._lock = threading.Lock()
         self._open: set[Future] = set()
         self.stopped = False

@@ -130,6 +130,22 @@ def test_sweeps_run_at_once_each_get_their_own_results_in_order():
     assert not multiprocessing.active_children()  # the shared pool is shut down
 
 
+def test_shared_pool_workers_outlive_the_thread_that_submits_first():
+    # Linux's parent-death signal follows the forking thread: workers forked
+    # by a sweep's thread on its first submit died when that thread ended,
+    # and the run's shutdown could then wait forever on the queue's lock.
+    pool = SharedPool(2)
+    try:
+        first = threading.Thread(target=lambda: pool.submit(_nap, 1, 0.0).result(timeout=30))
+        first.start()
+        first.join()
+        time.sleep(0.5)  # a SIGKILL sent at the thread's end has arrived
+        assert len(multiprocessing.active_children()) >= 2
+        assert pool.submit(_nap, 3, 0.0).result(timeout=30)["value"][0] == 9
+    finally:
+        pool.stop()
+
+
 def test_the_first_call_that_raises_stops_the_others_and_the_pool():
     def long_sweep(executor):
         return run_chunks(_nap, [(i, 60.0) for i in range(4)], executor=executor, progress=False)
