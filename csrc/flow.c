@@ -27,7 +27,7 @@ gs_status gs_flow(gs_solver_t *s, double x0, double v0, long periods, double *st
     double y0[6] = {x0, v0, 1.0, 0.0, 0.0, 1.0};
     gs_stats_t acc;
     memset(&acc, 0, sizeof acc);
-    gs_status st = gs_track_start(s, tr, 2, 0, 0, 0.0, y0);
+    gs_status st = gs_track_start(s, tr, s->options.method, 2, 0, 0, 0.0, y0);
     /* Newton differences this flow in the parameters: steps kept unchanged
      * while they may be keep the flow smooth in them (integrator.c). */
     if (st == GS_OK && gs_integ_step_control(tr, 1) != 0) {

@@ -78,7 +78,10 @@ enum gs_method {
     GS_METHOD_ADAMS = 0,       /* Adams-Moulton with fixed-point iteration (default) */
     GS_METHOD_BDF = 1,         /* BDF with Newton iteration and a dense linear solver */
     GS_METHOD_ERK = 2,         /* ARKODE explicit Runge-Kutta, Dormand-Prince 5(4): restarts at full order */
-    GS_METHOD_AUTO = 3         /* ADAMS for the dead zone, ERK for the smooth models (measured fastest) */
+    GS_METHOD_AUTO = 3,        /* ADAMS for the dead zone, ERK for the smooth models; VERNER for their
+                                  Lyapunov exponents but the modified cubic's and the zoned log model's
+                                  (measured fastest) */
+    GS_METHOD_VERNER = 4       /* ARKODE explicit Runge-Kutta, Verner's 7(6) pair: lands on every output */
 };
 
 enum gs_lyap_method {

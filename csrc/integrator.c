@@ -5,7 +5,8 @@
  *
  * CVODE (Adams or BDF) is the default.  ERKStep is offered because a
  * multistep method restarts at order 1 after every kink of the dead zone,
- * while a one-step method restarts at full order.
+ * while a one-step method restarts at full order; with Dormand and Prince's
+ * 5(4) pair or Verner's 7(6).
  */
 #include <math.h>
 #include <string.h>
@@ -27,6 +28,74 @@
 #endif
 
 #define GS_MAX_ERR_TEST_FAILS 30
+
+/* Verner's efficient 7(6) pair (10 stages; J. H. Verner, Numer. Algorithms
+ * 53 (2010) 383-396, doi 10.1007/s11075-009-9290-3), the coefficients of
+ * SUNDIALS 7's ARKODE_VERNER_10_6_7, which Debian's 6.4 does not have.  On
+ * the smooth models at rtol 1e-8 it takes 2.3-2.8 times fewer steps a
+ * period than Dormand-Prince 5(4) and a third fewer right-hand sides, and
+ * lands nearer a tight run (benchmarks/RESULTS.md). */
+static const double verner_a[10][10] = {
+    {0.0},
+    {0.005},
+    {-1.076790123456790123456790123456790123457, 1.185679012345679012345679012345679012346},
+    {0.04083333333333333333333333333333333333333, 0.0, 0.1225},
+    {0.6389139236255726780508121615993336109954, 0.0, -2.455672638223656809662640566430653894211, 2.272258714598084131611828404831320283215},
+    {-2.661577375018757131119259297861818119279, 0.0, 10.80451388645613769565396655365532838482, -8.353914657396199411968048547819291691541, 0.8204875949566569791420417341743839209619},
+    {6.067741434696770992718360183877276714679, 0.0, -24.71127363591108579734203485290746001803, 20.42751793078889394045773111748346612697, -1.906157978816647150624096784352757010879, 1.006172249242068014790040335899474187268},
+    {12.05467007625320299509109452892778311648, 0.0, -49.75478495046898932807257615331444758322, 41.14288863860467663259698416710157354209, -4.461760149974004185641911603484815375051, 2.042334822239174959821717077708608543738, -0.09834843665406107379530801693870224403537},
+    {10.13814652288180787641845141981689030769, 0.0, -42.64113603171750214622846006736635730625, 35.76384003992257007135021178023160054034, -4.34802284039290765334037029690824594371, 2.009862268377035895441943593011827554771, 0.348749046033827240595382285305314587914, -0.2714390051048312842371587140910297407572},
+    {-45.03007203429867712435322405073769635151, 0.0, 187.3272437654588840752418206154201997384, -154.0288236935018690596728621034510402582, 18.56465306347536233859492332958439136765, -7.141809679295078854925420496823551192821, 1.308808578161378625114762706007696696508, 0.0, 0.0},
+};
+static const double verner_b[10] = {0.04715561848627222170431765108838175679569, 0.0, 0.0, 0.2575056429843415189596436101037687580986, 0.2621665397741262047713863095764527711129, 0.1521609265673855740323133199165117535523, 0.4939969170032484246907175893227876844296, -0.2943031171403250441557244744092703429139, 0.08131747232495109999734599440136761892478, 0.0};
+static const double verner_d[10] = {0.04460860660634117628731817597479197781432, 0.0, 0.0, 0.2671640378571372680509102260943837899738, 0.2201018300177293019979715776650753096323, 0.2188431703143156830983120833512893824578, 0.2289871705411202883378173889763552365362, 0.0, 0.0, 0.02029518466335628222767054793810430358554};
+static const double verner_c[10] = {0.0, 0.005, 0.1088888888888888888888888888888888888889, 0.1633333333333333333333333333333333333333, 0.4555, 0.6095094489978381317087004421486024949638, 0.884, 0.925, 1.0, 1.0};
+
+/* The pair as an ARKODE table.  Before SUNDIALS 7, ERKStep takes a table
+ * whose last c is 1 (to within a small tolerance) as first-same-as-last
+ * without checking that its last row of A is b (SUNDIALS issue 311), and
+ * starts the next step from the last stage's f instead of f at the new
+ * solution: Verner's pair, which is not so, then takes 2-3 times the steps
+ * and lands 100 times further from a tight run.  Its last stage enters only
+ * the embedded solution (b[9] = 0), so there its c is set 1e-9 below 1:
+ * ERKStep then evaluates f at the step's end, the solution is the pair's
+ * own, and the error estimate moves by about 1e-9 of a stage's change in
+ * time. */
+static ARKodeButcherTable verner_table(void)
+{
+    ARKodeButcherTable B = ARKodeButcherTable_Alloc(10, SUNTRUE);
+    if (B == NULL) {
+        return NULL;
+    }
+    B->q = 7;
+    B->p = 6;
+    for (int i = 0; i < 10; i++) {
+        for (int j = 0; j < i; j++) {
+            B->A[i][j] = verner_a[i][j];
+        }
+        B->b[i] = verner_b[i];
+        B->d[i] = verner_d[i];
+        B->c[i] = verner_c[i];
+    }
+#if SUNDIALS_VERSION_MAJOR < 7
+    B->c[9] = 1.0 - 1e-9;
+#endif
+    return B;
+}
+
+static int set_erk_table(void *mem, int method)
+{
+    if (method != GS_METHOD_VERNER) {
+        return ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5) == ARK_SUCCESS ? 0 : -1;
+    }
+    ARKodeButcherTable B = verner_table();
+    if (B == NULL) {
+        return -1;
+    }
+    int flag = ERKStepSetTable(mem, B); /* (ERKStep keeps a copy) */
+    ARKodeButcherTable_Free(B);
+    return flag == ARK_SUCCESS ? 0 : -1;
+}
 
 #if SUNDIALS_VERSION_MAJOR < 7
 /* Failures are reported through gs_status; SUNDIALS must not print to stderr. */
@@ -451,7 +520,8 @@ int gs_integ_step_control(gs_track_t *tr, int keep_steps)
 int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhsFn rhs, double t0)
 {
     int dim = (int)N_VGetLength(tr->y);
-    tr->erk = o->method == GS_METHOD_ERK;
+    tr->method = o->method;
+    tr->erk = o->method == GS_METHOD_ERK || o->method == GS_METHOD_VERNER;
     if (tr->erk) {
         tr->mem = ERKStepCreate(rhs, t0, tr->y, ctx);
         if (tr->mem == NULL) {
@@ -462,7 +532,7 @@ int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhs
             return -1;
         }
 #endif
-        if (ERKStepSetTableNum(tr->mem, ARKODE_DORMAND_PRINCE_7_4_5) != ARK_SUCCESS ||
+        if (set_erk_table(tr->mem, o->method) != 0 ||
             GS_ARK(SStolerances)(tr->mem, o->rtol, o->atol) != ARK_SUCCESS ||
             GS_ARK(SetUserData)(tr->mem, tr) != ARK_SUCCESS ||
             GS_ARK(SetMaxNumSteps)(tr->mem, o->max_steps) != ARK_SUCCESS ||
@@ -604,7 +674,12 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
          * and restarts then start from a step end, not a Hermite interpolant. */
         /* (a rectangular stiffness's switches are outputs the integrator
          * restarts from: every output of such a track is landed on) */
-        if (tr->exact_outputs || tr->owner->params.rect) {
+        /* (Verner's steps are 2-3 times Dormand-Prince's, and ARKODE's Hermite
+         * interpolant, of degree 5 at most, misses its 7th-order solution
+         * between them by far: the cubic's outputs at rtol 1e-8 land 1e-7 to
+         * 3e-7 from a tight run, against Dormand-Prince's 2e-9 to 5e-9; a
+         * Verner track lands on every output) */
+        if (tr->exact_outputs || tr->owner->params.rect || tr->method == GS_METHOD_VERNER) {
             GS_ARK(SetStopTime)(tr->mem, tout);
         }
         flag = GS_ARK(Evolve)(tr->mem, tout, tr->y, &t, ARK_NORMAL);

@@ -92,6 +92,7 @@ typedef struct {
     int ready;           /* CVodeInit done */
     int escaped;         /* the right-hand side saw a state beyond GS_STATE_LIMIT */
     int erk;             /* ARKODE ERKStep instead of CVODE */
+    int method;          /* the integrator it runs (enum gs_method, never GS_METHOD_AUTO) */
     int exact_outputs;   /* ERK: step exactly to each output time */
     gs_stats_t stats;    /* accumulated over restarts */
 } gs_track_t;
@@ -119,6 +120,9 @@ struct gs_solver {
     gs_params_t params;
     gs_backlash_t backlash;
     gs_options_t options;
+    /* the Lyapunov exponents' tracks' integrator: options.method, except
+     * where "auto" chose Verner's pair for them (auto_method, solver.c) */
+    int exponent_method;
     double period;       /* 2 pi / omega */
     /* 0: reference, 1: Benettin partner, 2: with tangent vectors, 3: builds the basis */
     gs_track_t track[GS_N_TRACKS];
@@ -245,9 +249,10 @@ int gs_zoned(struct gs_solver *s);
 void gs_track_locate(struct gs_solver *s, gs_track_t *tr, int partner_only);
 gs_status gs_region_check(struct gs_solver *s, const gs_track_t *tr);
 
-/* partner: a second trajectory in y[2..3] instead of tangent vectors (n_tangent = 0, smooth models) */
-gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int n_tangent, int partner, int want_extrema,
-                         double t0, const double *y0);
+/* method: the integrator (enum gs_method, resolved); partner: a second
+ * trajectory in y[2..3] instead of tangent vectors (n_tangent = 0, smooth models) */
+gs_status gs_track_start(struct gs_solver *s, gs_track_t *tr, int method, int n_tangent, int partner,
+                         int want_extrema, double t0, const double *y0);
 gs_status gs_track_advance(struct gs_solver *s, gs_track_t *tr, double tout, gs_recorder_t *rec);
 gs_status gs_track_restart(struct gs_solver *s, gs_track_t *tr);
 void gs_stats_add(gs_stats_t *acc, const gs_stats_t *add);

@@ -104,7 +104,7 @@ static gs_status floquet(gs_solver_t *s, gs_track_t *tr, long n, double x, doubl
 {
     const double T = s->period;
     double y0[6] = {x, v, 1.0, 0.0, 0.0, 1.0};
-    gs_status st = gs_track_start(s, tr, 2, 0, 0, (double)n * T, y0);
+    gs_status st = gs_track_start(s, tr, s->options.method, 2, 0, 0, (double)n * T, y0);
     tr->exact_outputs = 1;
     if (st == GS_OK) {
         st = gs_track_advance(s, tr, (double)(n + k) * T, NULL);
@@ -191,9 +191,9 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
         y_ref[2] = y_pert[0];
         y_ref[3] = y_pert[1];
     }
-    st = gs_track_start(s, ref, n_tangent, paired, 0, 0.0, y_ref);
+    st = gs_track_start(s, ref, s->exponent_method, n_tangent, paired, 0, 0.0, y_ref);
     if (st == GS_OK && pert != NULL) {
-        st = gs_track_start(s, pert, 0, 0, 0, 0.0, y_pert);
+        st = gs_track_start(s, pert, s->exponent_method, 0, 0, 0, 0.0, y_pert);
     }
     ref->exact_outputs = 1;
     if (pert != NULL) {

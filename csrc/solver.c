@@ -145,7 +145,7 @@ gs_status gs_options_check(const gs_options_t *o)
         (o->free_flight != 0 && o->free_flight != 1) ||
         (o->contact_basis != 0 && o->contact_basis != 1) ||
         (o->method != GS_METHOD_ADAMS && o->method != GS_METHOD_BDF && o->method != GS_METHOD_ERK &&
-         o->method != GS_METHOD_AUTO)) {
+         o->method != GS_METHOD_AUTO && o->method != GS_METHOD_VERNER)) {
         return GS_ERR_OPTIONS;
     }
     return GS_OK;
@@ -185,6 +185,32 @@ int gs_zoned(gs_solver_t *s)
     return s->backlash.model == GS_MODEL_LOG && s->backlash.a1 >= GS_FLAT / GS_ZONED_MAX_EDGE &&
            s->options.free_flight &&
            s->options.contact_basis && s->params.h > 1e-8 && (s->params.rect || gs_contact_ready(s));
+}
+
+/* The integrator "auto" stands for in the Lyapunov exponents' tracks
+ * (measured fastest, benchmarks/RESULTS.md); every other track of an "auto"
+ * solver is Adams for the dead zone and Dormand-Prince for the others.  The
+ * dead zone's integrator builds only its contact basis (or runs between
+ * kinks, where Adams is cheaper).  The smooth models integrated throughout
+ * take no restart but the renormalisations, where a one-step method keeps
+ * its step: Verner's 7(6) pair, 2.3-2.8 times fewer steps than
+ * Dormand-Prince 5(4) for a third fewer right-hand sides.  Only there: the
+ * exponents land on every output (a period's end), while trajectories,
+ * extrema and flows are read from ARKODE's interpolant between steps, which
+ * is far less accurate between Verner's longer ones (integrator.c).  Where
+ * the integration restarts at every kink (the modified cubic) or band (the
+ * zoned log model, integrated a few steps at a time), Dormand-Prince's
+ * cheaper steps measure faster.  (The log model whose zoning gs_zoned
+ * declines after all, h <= 1e-8 or no contact basis, keeps Dormand-Prince.) */
+static int auto_method(const gs_solver_t *s)
+{
+    const gs_backlash_t *b = &s->backlash;
+    if (b->model == GS_MODEL_DEADZONE) {
+        return GS_METHOD_ADAMS;
+    }
+    int zoned = b->model == GS_MODEL_LOG && b->a1 >= GS_FLAT / GS_ZONED_MAX_EDGE && s->options.free_flight &&
+                s->options.contact_basis;
+    return gs_has_kinks(b) || zoned ? GS_METHOD_ERK : GS_METHOD_VERNER;
 }
 
 /* A zoned trajectory's region and band from its state: a closed-form
@@ -409,9 +435,10 @@ static void track_destroy(gs_track_t *tr)
     memset(tr, 0, sizeof *tr);
 }
 
-static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int partner, double t0)
+static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int method, int n_tangent, int partner, double t0)
 {
-    const gs_options_t *o = &s->options;
+    gs_options_t o = s->options;
+    o.method = method;
     int dim = 2 + 2 * (n_tangent + partner);
     memset(tr, 0, sizeof *tr);
     tr->owner = s;
@@ -426,10 +453,10 @@ static gs_status track_create(gs_solver_t *s, gs_track_t *tr, int n_tangent, int
     /* One fused linear combination per stage instead of a scale and a sum per term. */
     N_VEnableFusedOps_Serial(tr->y, SUNTRUE);
     gs_integ_short_vector(tr->y);
-    if (gs_integ_create(tr, s->ctx, o, rhs, t0) != 0) {
+    if (gs_integ_create(tr, s->ctx, &o, rhs, t0) != 0) {
         goto fail;
     }
-    if (o->method == GS_METHOD_ERK && gs_integ_weights(tr, state_weights) != 0) {
+    if (tr->erk && gs_integ_weights(tr, state_weights) != 0) {
         goto fail;
     }
     tr->ready = 1;
@@ -468,14 +495,16 @@ void gs_track_collect_stats(gs_track_t *tr, gs_stats_t *out)
     gs_stats_add(out, &cur);
 }
 
-gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int n_tangent, int partner, int want_extrema,
-                         double t0, const double *y0)
+gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int method, int n_tangent, int partner,
+                         int want_extrema, double t0, const double *y0)
 {
-    if (tr->ready && (tr->n_tangent != n_tangent || tr->partner != partner)) {
+    /* (a track shared by two computations, as the reference trajectory is
+     * by simulate and the exponents, is made again when they differ) */
+    if (tr->ready && (tr->n_tangent != n_tangent || tr->partner != partner || tr->method != method)) {
         track_destroy(tr);
     }
     if (!tr->ready) {
-        gs_status st = track_create(s, tr, n_tangent, partner, t0);
+        gs_status st = track_create(s, tr, method, n_tangent, partner, t0);
         if (st != GS_OK) {
             return st;
         }
@@ -872,11 +901,10 @@ gs_status gs_solver_new(const gs_params_t *params, const gs_backlash_t *backlash
     s->params = *params;
     s->backlash = *backlash;
     s->options = *options;
+    s->exponent_method = s->options.method;
     if (s->options.method == GS_METHOD_AUTO) {
-        /* The smooth models take no restart but the renormalisations, where a
-         * one-step method keeps its step; the dead zone's integrator builds
-         * only its contact basis (or runs between kinks, where Adams is cheaper). */
-        s->options.method = backlash->model == GS_MODEL_DEADZONE ? GS_METHOD_ADAMS : GS_METHOD_ERK;
+        s->exponent_method = auto_method(s);
+        s->options.method = s->exponent_method == GS_METHOD_VERNER ? GS_METHOD_ERK : s->exponent_method;
     }
     s->period = GS_TWO_PI / params->omega;
     if (!live_add(s)) {
@@ -927,7 +955,7 @@ gs_status gs_track_linear_contact(gs_solver_t *s, long n, double H, double *out)
     const double y0[6] = {1.0, 0.0, 1.0, 0.0, 0.0, 1.0};
     gs_options_t o = s->options;
     if (!tr->ready) {
-        gs_status st = track_create(s, tr, 2, 0, 0.0);
+        gs_status st = track_create(s, tr, s->options.method, 2, 0, 0.0);
         if (st != GS_OK) {
             return st;
         }
@@ -1020,7 +1048,7 @@ gs_status gs_simulate(gs_solver_t *s, const gs_sim_request_t *r, gs_sim_output_t
     memset(&o->stats, 0, sizeof o->stats);
     o->n_extrema = 0;
     o->n_kinks = 0;
-    st = gs_track_start(s, tr, 0, 0, r->record_extrema, 0.0, y0);
+    st = gs_track_start(s, tr, s->options.method, 0, 0, r->record_extrema, 0.0, y0);
     if (st != GS_OK) {
         return st;
     }

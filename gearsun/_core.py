@@ -35,15 +35,31 @@ METHOD_CODES = {
     "adams": lib.GS_METHOD_ADAMS,
     "bdf": lib.GS_METHOD_BDF,
     "erk": lib.GS_METHOD_ERK,
+    "verner": lib.GS_METHOD_VERNER,
 }
 
+# the log model's a1 from which it is zoned (the C library's GS_FLAT / GS_ZONED_MAX_EDGE)
+ZONED_A1 = 500.0
 
-def resolved_method(method: str, backlash: Backlash) -> str:
-    """The integrator ``method`` names for ``backlash`` (``"auto"``: Adams for
-    the dead zone, ERK for the smooth models, as the C library decides)."""
+
+def resolved_method(
+    method: str, backlash: Backlash, free_flight: bool = True, contact_basis: bool = True
+) -> str:
+    """The integrator of ``backlash``'s Lyapunov exponents that ``method``
+    names, as the C library decides ``"auto"``: Adams for the dead zone;
+    Dormand-Prince ``"erk"`` where the integration restarts at every kink
+    (the modified cubic) or band (the log model at a1 >= 500 with
+    ``free_flight`` and ``contact_basis``); Verner's ``"verner"`` for the
+    other smooth models.  Every other computation of an ``"auto"`` solver
+    (trajectories, extrema, flows) runs Adams for the dead zone and
+    Dormand-Prince for the smooth models."""
     if method != "auto":
         return method
-    return "adams" if backlash.model == "deadzone" else "erk"
+    if backlash.model == "deadzone":
+        return "adams"
+    kinks = backlash.model == "modcubic" and backlash.a1 != 0.0 and backlash.a2 != 0.0
+    zoned = backlash.model == "log" and backlash.a1 >= ZONED_A1 and free_flight and contact_basis
+    return "erk" if kinks or zoned else "verner"
 
 
 LYAP_CODES = {"benettin": lib.GS_LYAP_BENETTIN, "tangent": lib.GS_LYAP_TANGENT}
@@ -89,11 +105,16 @@ DEAD_ZONE_MODES = {
 class SolverOptions:
     """Integrator settings shared by every computation.
 
-    ``method`` is ``"auto"`` (the default: ``"adams"`` for the dead zone,
-    ``"erk"`` for the smooth models, which measure fastest so) or
-    ``"adams"`` (Adams-Moulton, fixed-point iteration) or
-    ``"bdf"`` (BDF, Newton with a dense linear solver) or ``"erk"`` (ARKODE's
-    explicit Dormand-Prince 5(4) Runge-Kutta, which restarts at full order after a kink).
+    ``method`` is ``"auto"`` (the default, which measures fastest:
+    ``"adams"`` for the dead zone, ``"erk"`` for the smooth models, and for
+    their Lyapunov exponents ``"verner"`` but the modified cubic's and the
+    zoned log model's; see :func:`resolved_method`) or ``"adams"``
+    (Adams-Moulton, fixed-point iteration) or ``"bdf"`` (BDF, Newton with a
+    dense linear solver) or ``"erk"`` (ARKODE's explicit Dormand-Prince 5(4)
+    Runge-Kutta, which restarts at full order after a kink) or ``"verner"``
+    (the same with Verner's 7(6) pair, which lands on every output: ARKODE's
+    interpolant between its longer steps is far less accurate; extrema and
+    kinks are still located on that interpolant).
     ``free_flight``: the dead zone's motion inside the backlash, where f = 0 and
     the equation is linear, is evaluated in closed form.
     ``contact_basis``: the dead zone's contact phases, linear with T-periodic
@@ -204,7 +225,7 @@ class Solver:
         if status != lib.GS_OK:
             raise InputError(status_message(status))
         self._handle = out[0]
-        self._erk = resolved_method(options.method, backlash) == "erk"
+        self._erk = resolved_method(options.method, backlash) in ("erk", "verner")
 
     @contextmanager
     def _use(self) -> Iterator[Any]:

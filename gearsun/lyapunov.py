@@ -138,7 +138,8 @@ def lyapunov(
         Initial state.
     rtol, atol, solver, free_flight, contact_basis:
         Integrator settings (``solver``: ``"auto"``, the default, for Adams
-        on the dead zone and ERK on the smooth models; or ``"adams"``, ``"bdf"``, ``"erk"``;
+        on the dead zone and explicit Runge-Kutta on the smooth models, see
+        :class:`gearsun.SolverOptions`; or ``"adams"``, ``"bdf"``, ``"erk"``, ``"verner"``;
         ``free_flight``: the dead zone's motion inside the backlash in closed
         form; ``contact_basis``: its contact phases from a Floquet basis, see
         :class:`gearsun.SolverOptions`).

@@ -179,7 +179,7 @@ def test_free_flight_does_not_change_periodic_exponents(omega):
     assert a.stats["steps"] < b.stats["steps"]
 
 
-@pytest.mark.parametrize("solver", ["adams", "bdf", "erk"])
+@pytest.mark.parametrize("solver", ["adams", "bdf", "erk", "verner"])
 @pytest.mark.parametrize(
     "backlash", [DZ, Backlash.cubic(), Backlash.modcubic(), Backlash.log(60.0), Backlash.log(6980.0)]
 )
@@ -200,7 +200,7 @@ def test_every_model_with_every_integrator(backlash, solver):
         assert math.isfinite(r.value) and r.value < 0.3
 
 
-@pytest.mark.parametrize("solver", ["adams", "erk"])
+@pytest.mark.parametrize("solver", ["adams", "erk", "verner"])
 @pytest.mark.parametrize(("backlash", "omega"), [(Backlash.log(60.0), 0.5), (Backlash.cubic(), 1.4)])
 def test_smooth_benettin_in_one_integrator_against_scipy(backlash, omega, solver):
     # A smooth model's two trajectories share one integrator (and its steps);

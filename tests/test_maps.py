@@ -181,7 +181,7 @@ def test_worker_failure_marks_its_chunk(monkeypatch):
     assert "chunk 1 (f_e rows 1-1)" in m.failures[0]
 
 
-@pytest.mark.parametrize("solver", ["adams", "bdf", "erk"])
+@pytest.mark.parametrize("solver", ["adams", "bdf", "erk", "verner"])
 @pytest.mark.parametrize(
     ("backlash", "method"), [(Backlash.log(60.0), "benettin"), (Backlash.cubic(), "tangent")]
 )

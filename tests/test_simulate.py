@@ -31,7 +31,7 @@ def test_matches_scipy_over_ten_periods_at_chaotic_point():
     assert np.max(np.abs(traj.v - ref[1])) <= 1e-6
 
 
-@pytest.mark.parametrize("method", ["auto", "adams", "erk"])
+@pytest.mark.parametrize("method", ["auto", "adams", "erk", "verner"])
 @pytest.mark.parametrize(
     "b",
     [Backlash.cubic(), Backlash.modcubic(), Backlash.log(60.0), Backlash.log(685.0), Backlash.log(6980.0)],
@@ -103,7 +103,7 @@ def test_every_model_runs():
     np.testing.assert_allclose(np.abs(b.a2 * traj.kink_x), 1.0, atol=1e-9)
 
 
-@pytest.mark.parametrize("method", ["bdf", "erk"])
+@pytest.mark.parametrize("method", ["bdf", "erk", "verner"])
 def test_other_integrators_match_scipy(method):
     p = PAPER.replace(omega=1.05)
     traj = simulate(
@@ -131,6 +131,53 @@ def test_erk_rejects_few_step_attempts_on_every_sundials_build(backlash):
     p = PAPER.replace(omega=1.05, f_e=0.1)
     r = lyapunov(p, backlash, transient=20, average=30, solver="erk", rtol=1e-8, atol=1e-10)
     assert r.stats["rhs_evals"] / r.stats["steps"] < 7.5
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.05, 1.8])
+def test_verner_pair_takes_fewer_steps_and_lands_nearer_on_every_sundials_build(omega):
+    # Verner's 7(6) pair is not first-same-as-last, but its last c is 1:
+    # ERKStep before SUNDIALS 7 then started each step from the last stage's
+    # f, and the pair took 2-3 times Dormand-Prince's steps and landed about
+    # 100 times further from a tight run. At the same tolerance it takes
+    # fewer than half the steps and lands nearer.
+    p = PAPER.replace(omega=omega, f_e=0.1)
+    b = Backlash.cubic()
+    kw = {"periods": 20, "samples_per_period": 1, "extrema": False, "kinks": False}
+    tight = simulate(p, b, method="erk", rtol=1e-13, atol=1e-15, **kw)
+    err, steps = {}, {}
+    for method in ("erk", "verner"):
+        tr = simulate(p, b, method=method, rtol=1e-8, atol=1e-10, **kw)
+        err[method] = max(np.max(np.abs(tr.x - tight.x)), np.max(np.abs(tr.v - tight.v)))
+        steps[method] = tr.stats["steps"]
+    assert steps["verner"] < 0.5 * steps["erk"]
+    assert err["verner"] < err["erk"]
+
+
+@pytest.mark.parametrize(
+    ("backlash", "free_flight"),
+    [
+        (Backlash.cubic(), True),
+        (Backlash.modcubic(), True),
+        (Backlash.log(60.0), True),
+        (Backlash.log(685.0), True),
+        (Backlash.log(685.0), False),
+    ],
+)
+def test_auto_is_the_integrator_resolved_method_names(backlash, free_flight):
+    # Python's account of "auto" (which the study's report and the flags'
+    # names rely on) is the C library's choice: the same bits, and not those
+    # of the other explicit pair
+    from gearsun._core import resolved_method
+
+    p = PAPER.replace(omega=1.05, f_e=0.1)
+    kw = {"transient": 10, "average": 20, "rtol": 1e-8, "atol": 1e-10, "free_flight": free_flight}
+    named = resolved_method("auto", backlash, free_flight=free_flight)
+    assert named in ("erk", "verner")
+    auto = lyapunov(p, backlash, solver="auto", **kw)
+    same = lyapunov(p, backlash, solver=named, **kw)
+    other = lyapunov(p, backlash, solver="erk" if named == "verner" else "verner", **kw)
+    assert auto.value == same.value and auto.stats == same.stats
+    assert auto.stats["steps"] != other.stats["steps"]
 
 
 @pytest.mark.parametrize("backlash", [Backlash.cubic(), Backlash.log(60.0), Backlash.log(685.0)])

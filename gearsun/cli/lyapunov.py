@@ -40,10 +40,10 @@ def _lyapunov_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--solver",
-        choices=("auto", "adams", "bdf", "erk"),
+        choices=("auto", "adams", "bdf", "erk", "verner"),
         default="auto",
         help="integrator: auto (default: CVODE Adams for the dead zone, ARKODE explicit RK for the "
-        "smooth models), CVODE Adams, CVODE BDF, or ARKODE explicit RK",
+        "smooth models), CVODE Adams, CVODE BDF, ARKODE Dormand-Prince 5(4), or ARKODE Verner 7(6)",
     )
     add_dead_zone_arg(p)
     p.add_argument("--x0", type=float, default=0.0, help="initial x (0)")
