@@ -290,8 +290,9 @@ def _fmt_time(v: Any) -> str:
 
 
 #: How the study computes a map point: the fastest measured configuration at
-#: rtol 1e-8 (benchmarks/RESULTS.md).
-MAP_OPTIONS = {"method": "tangent", "early_stop": True, "solver": "erk", "rtol": 1e-8, "atol": 1e-10}
+#: rtol 1e-8 (benchmarks/RESULTS.md; "auto": each model's fastest integrator
+#: of the exponents, :func:`gearsun._core.resolved_method`).
+MAP_OPTIONS = {"method": "tangent", "early_stop": True, "solver": "auto", "rtol": 1e-8, "atol": 1e-10}
 
 
 def compare(

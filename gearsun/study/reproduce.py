@@ -678,8 +678,10 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         f"(11), renormalised every period. The maps here use the tangent method with early stop (`method="
         f"{lo['method']}`, `early_stop={lo['early_stop']}`: once the stroboscopic point repeats with period "
         f"k <= 16 to 1e-8, the exponent is the Floquet exponent of that orbit's monodromy matrix), "
-        f"`solver={lo['solver']}` (ARKODE Dormand-Prince 5(4) for the approximations; the dead zone's exact "
-        f"path ignores it), rtol {lo['rtol']:g}, atol {lo['atol']:g}, 200 transient + 300 averaging periods. "
+        f"`solver={lo['solver']}` (ARKODE's Verner 7(6) pair for the cubic and the log model at a1 < 500, "
+        "its Dormand-Prince 5(4) for the modified cubic and the zoned log models, CVODE's Adams for the dead "
+        f"zone's contact basis), rtol {lo['rtol']:g}, atol {lo['atol']:g}, 200 transient + 300 averaging "
+        "periods. "
         "On periodic points the two methods agree to 1e-5 (the package's tests); on chaotic points any two "
         "correct computations differ by the finite-time scatter measured below. The cost comparison with the "
         "paper's timings uses the paper's own algorithm (last section).",
