@@ -192,9 +192,13 @@ def test_a_worker_death_in_the_shared_pool_moves_each_sweep_to_a_pool_of_its_own
 
 
 _INTERRUPTED = """
-import sys, time
+import signal, sys, time
 import numpy as np
 from gearsun.sweep import run_chunks, run_concurrently
+
+# Python's own handler, as from a terminal: a suite started in the background
+# of a shell without job control inherits SIGINT ignored, and so would this
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 def nap(i):
     time.sleep(60)
