@@ -32,9 +32,9 @@
 /* Verner's efficient 7(6) pair (10 stages; J. H. Verner, Numer. Algorithms
  * 53 (2010) 383-396, doi 10.1007/s11075-009-9290-3), the coefficients of
  * SUNDIALS 7's ARKODE_VERNER_10_6_7, which Debian's 6.4 does not have.  On
- * the smooth models at rtol 1e-8 it takes 2.3-2.8 times fewer steps a
- * period than Dormand-Prince 5(4) and a third fewer right-hand sides, and
- * lands nearer a tight run (benchmarks/RESULTS.md). */
+ * the smooth models at rtol 1e-8 it takes 1.8-2.8 times fewer steps a
+ * period than Dormand-Prince 5(4) and a fifth to a third fewer right-hand
+ * sides, and lands nearer a tight run (benchmarks/RESULTS.md). */
 static const double verner_a[10][10] = {
     {0.0},
     {0.005},
@@ -676,8 +676,8 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
          * restarts from: every output of such a track is landed on) */
         /* (Verner's steps are 2-3 times Dormand-Prince's, and ARKODE's Hermite
          * interpolant, of degree 5 at most, misses its 7th-order solution
-         * between them by far: the cubic's outputs at rtol 1e-8 land 1e-7 to
-         * 3e-7 from a tight run, against Dormand-Prince's 2e-9 to 5e-9; a
+         * between them by far: the cubic's outputs at rtol 1e-8 land 1.3e-7 to
+         * 3.1e-7 from a tight run, against Dormand-Prince's 1.6e-9 to 5.1e-9; a
          * Verner track lands on every output) */
         if (tr->exact_outputs || tr->owner->params.rect || tr->method == GS_METHOD_VERNER) {
             GS_ARK(SetStopTime)(tr->mem, tout);

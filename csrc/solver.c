@@ -193,8 +193,8 @@ int gs_zoned(gs_solver_t *s)
  * dead zone's integrator builds only its contact basis (or runs between
  * kinks, where Adams is cheaper).  The smooth models integrated throughout
  * take no restart but the renormalisations, where a one-step method keeps
- * its step: Verner's 7(6) pair, 2.3-2.8 times fewer steps than
- * Dormand-Prince 5(4) for a third fewer right-hand sides.  Only there: the
+ * its step: Verner's 7(6) pair, 1.8-2.8 times fewer steps than
+ * Dormand-Prince 5(4) for a fifth to a third fewer right-hand sides.  Only there: the
  * exponents land on every output (a period's end), while trajectories,
  * extrema and flows are read from ARKODE's interpolant between steps, which
  * is far less accurate between Verner's longer ones (integrator.c).  Where
