@@ -226,6 +226,10 @@ void gs_solver_free(gs_solver_t *solver);
 gs_status gs_solver_set_params(gs_solver_t *solver, const gs_params_t *params);
 /* The CVODE flag and the time of the last GS_ERR_SOLVER / GS_ERR_DIVERGED. */
 gs_status gs_solver_error(const gs_solver_t *solver, int *flag, double *t);
+/* The integrators a handle runs, GS_METHOD_AUTO resolved (gs_method values):
+ * *method for trajectories, extrema and flows, *exponent_method for the
+ * Lyapunov exponents (these differ only where "auto" chose Verner's pair). */
+gs_status gs_solver_methods(const gs_solver_t *solver, int *method, int *exponent_method);
 
 gs_status gs_simulate(gs_solver_t *solver, const gs_sim_request_t *request,
                       gs_sim_output_t *output);

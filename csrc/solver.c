@@ -1003,6 +1003,16 @@ gs_status gs_solver_error(const gs_solver_t *s, int *flag, double *t)
     return GS_OK;
 }
 
+gs_status gs_solver_methods(const gs_solver_t *s, int *method, int *exponent_method)
+{
+    if (s == NULL || method == NULL || exponent_method == NULL) {
+        return GS_ERR_NULL;
+    }
+    *method = s->options.method;
+    *exponent_method = s->exponent_method;
+    return GS_OK;
+}
+
 /* Counts are bounded so that products of them stay far from overflow. */
 #define GS_MAX_PERIODS 1000000000L
 #define GS_MAX_SAMPLES_PER_PERIOD 1000000L

@@ -38,28 +38,26 @@ METHOD_CODES = {
     "verner": lib.GS_METHOD_VERNER,
 }
 
-# the log model's a1 from which it is zoned (the C library's GS_FLAT / GS_ZONED_MAX_EDGE)
-ZONED_A1 = 500.0
+METHOD_NAMES = {code: name for name, code in METHOD_CODES.items()}
 
 
 def resolved_method(
     method: str, backlash: Backlash, free_flight: bool = True, contact_basis: bool = True
 ) -> str:
     """The integrator of ``backlash``'s Lyapunov exponents that ``method``
-    names, as the C library decides ``"auto"``: Adams for the dead zone;
+    names, as the C library resolves ``"auto"`` (asked of a handle, see
+    :attr:`Solver.exponent_method`): Adams for the dead zone;
     Dormand-Prince ``"erk"`` where the integration restarts at every kink
     (the modified cubic) or band (the log model at a1 >= 500 with
     ``free_flight`` and ``contact_basis``); Verner's ``"verner"`` for the
     other smooth models.  Every other computation of an ``"auto"`` solver
     (trajectories, extrema, flows) runs Adams for the dead zone and
-    Dormand-Prince for the smooth models."""
-    if method != "auto":
-        return method
-    if backlash.model == "deadzone":
-        return "adams"
-    kinks = backlash.model == "modcubic" and backlash.a1 != 0.0 and backlash.a2 != 0.0
-    zoned = backlash.model == "log" and backlash.a1 >= ZONED_A1 and free_flight and contact_basis
-    return "erk" if kinks or zoned else "verner"
+    Dormand-Prince for the smooth models (:attr:`Solver.method`)."""
+    from gearsun.params import ModelParams  # the model classes import this module
+
+    options = SolverOptions(method=method, free_flight=free_flight, contact_basis=contact_basis)
+    with Solver(ModelParams.paper(), backlash, options) as s:
+        return s.exponent_method
 
 
 LYAP_CODES = {"benettin": lib.GS_LYAP_BENETTIN, "tangent": lib.GS_LYAP_TANGENT}
@@ -225,7 +223,12 @@ class Solver:
         if status != lib.GS_OK:
             raise InputError(status_message(status))
         self._handle = out[0]
-        self._erk = resolved_method(options.method, backlash) in ("erk", "verner")
+        method, exponent_method = ffi.new("int *"), ffi.new("int *")
+        lib.gs_solver_methods(self._handle, method, exponent_method)
+        #: The integrator of trajectories, extrema and flows, "auto" resolved.
+        self.method: str = METHOD_NAMES[method[0]]
+        #: The integrator of the Lyapunov exponents, "auto" resolved.
+        self.exponent_method: str = METHOD_NAMES[exponent_method[0]]
 
     @contextmanager
     def _use(self) -> Iterator[Any]:
@@ -265,7 +268,7 @@ class Solver:
             lib.gs_solver_error(self._handle, flag, t)
             # Flag 0: stopped outside the integrator (a closed-form segment), no flag to name.
             name = flag_name(flag[0]) if flag[0] != 0 else ""
-            if name and self._erk:  # ARKODE's flags have CVODE's numbers
+            if name and self.method in ("erk", "verner"):  # ARKODE's flags have CVODE's numbers
                 name = "ARK_" + name.removeprefix("CV_")
             where = f": {name}" if name else ""
             raise SolverError(

@@ -38,6 +38,13 @@ def test_null_pointers():
     lib.gs_lyap_request_default(lr)
     res = ffi.new("gs_lyap_result_t *")
     assert lib.gs_lyapunov(ffi.NULL, lr, res) == lib.GS_ERR_NULL
+    i, j = ffi.new("int *"), ffi.new("int *")
+    assert lib.gs_solver_methods(ffi.NULL, i, j) == lib.GS_ERR_NULL
+    st, s = _new(p, b, o)
+    assert st == lib.GS_OK
+    assert lib.gs_solver_methods(s, ffi.NULL, j) == lib.GS_ERR_NULL
+    assert lib.gs_solver_methods(s, i, ffi.NULL) == lib.GS_ERR_NULL
+    lib.gs_solver_free(s)
     assert lib.gs_backlash_eval(b, ffi.NULL, 3, ffi.NULL, ffi.NULL) == lib.GS_ERR_NULL
     assert (
         lib.gs_lyapunov_batch(p, 1, b, o, ffi.NULL, ffi.NULL, ffi.NULL, ffi.NULL, ffi.NULL, ffi.NULL)

@@ -180,6 +180,31 @@ def test_auto_is_the_integrator_resolved_method_names(backlash, free_flight):
     assert auto.stats["steps"] != other.stats["steps"]
 
 
+@pytest.mark.parametrize(
+    "backlash, options, method, exponent_method",
+    [
+        (Backlash.deadzone(), {}, "adams", "adams"),
+        (Backlash.cubic(), {}, "erk", "verner"),
+        (Backlash.modcubic(), {}, "erk", "erk"),
+        (Backlash.modcubic(a1=0.0), {}, "erk", "verner"),  # no kinks left
+        (Backlash.log(60.0), {}, "erk", "verner"),
+        (Backlash.log(685.0), {}, "erk", "erk"),  # zoned: integrated band by band
+        (Backlash.log(685.0), {"free_flight": False}, "erk", "verner"),
+        (Backlash.log(685.0), {"contact_basis": False}, "erk", "verner"),
+        (Backlash.cubic(), {"method": "bdf"}, "bdf", "bdf"),
+        (Backlash.deadzone(), {"method": "verner"}, "verner", "verner"),
+    ],
+)
+def test_a_handle_names_the_integrators_auto_resolved_to(backlash, options, method, exponent_method):
+    # The library's own account of "auto", read back from the handle
+    from gearsun._core import Solver, SolverOptions, resolved_method
+
+    opts = SolverOptions(**options)
+    with Solver(PAPER, backlash, opts) as s:
+        assert (s.method, s.exponent_method) == (method, exponent_method)
+    assert resolved_method(opts.method, backlash, opts.free_flight, opts.contact_basis) == exponent_method
+
+
 @pytest.mark.parametrize("backlash", [Backlash.cubic(), Backlash.log(60.0), Backlash.log(685.0)])
 def test_a_tracks_step_control_is_its_own_whatever_ran_before(backlash):
     # The continuation's flows keep ERKStep's kept-step band (Newton differences
