@@ -21,7 +21,7 @@ from gearsun.study.optimize_a1 import (
     paper_eq12_error,
     zone_runs,
 )
-from gearsun.study.reproduce import Resolution, reproduce
+from gearsun.study.reproduce import MAP_MODELS, Resolution, integrators_text, reproduce
 from gearsun.study.uncertainty import compare_values, dimension_convergence, exponent_scatter
 
 
@@ -212,6 +212,19 @@ def test_harmonic_band_leaves_out_the_forcing_line():
     assert np.nanargmax(leak) == np.argmin(np.abs(f - 1.0))
 
 
+def test_the_reports_integrators_are_those_the_c_library_resolves():
+    auto = integrators_text("auto", MAP_MODELS)
+    assert auto == (
+        "ARKODE's Verner 7(6) pair for cubic(a1=-0.1667, a2=0.1667) and log(a1=60), "
+        "ARKODE's Dormand-Prince 5(4) for modcubic(a1=0.0283, a2=1.1569, a3=0.146) and log(a1=685), "
+        "CVODE's Adams for the dead zone's contact basis"
+    )
+    # a named integrator serves every model, the dead zone's contact basis too
+    erk = integrators_text("erk", MAP_MODELS)
+    assert erk.startswith("ARKODE's Dormand-Prince 5(4) for cubic") and erk.count("ARKODE") == 1
+    assert erk.endswith("and the dead zone's contact basis")
+
+
 def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
     res = Resolution.tiny()
     report = reproduce(tmp_path, resolution=res, progress=False, workers=2)
@@ -226,6 +239,7 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
     assert "| a1 for omega1 0.01 below the asymptote (the paper's 1 %) |" in text
     assert "consistent with its eq. (12)" in text and "## Where we differ from the paper" in text
     assert "log(a1=60) (navy)" in text and "deadzone (red)" in text  # captions name the colours drawn
+    assert f"`solver=auto` ({integrators_text('auto', MAP_MODELS)})" in text  # Methods: the C library's rule
     numbers = json.loads((tmp_path / "numbers.json").read_text())
     assert numbers["a1_study"]["jump"]["asymptote"] > 0.4
     assert numbers["a1_study"]["zone_edge"] == "lower"

@@ -13,7 +13,7 @@ import math
 import platform
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from gearsun import paper, plots
+from gearsun._core import resolved_method
 from gearsun.analysis.bifurcation import bifurcation
 from gearsun.analysis.poincare import separation_time, time_histories
 from gearsun.analysis.spectra import harmonic_band_scatter, spectrogram_windows, spectrum, wavelet_bandwidth
@@ -160,6 +161,8 @@ DEADZONE = Backlash.deadzone()
 LOG60 = Backlash.log(60.0)
 LOG685 = Backlash.log(685.0)
 LOG6980 = Backlash.log(6980.0)
+#: The models of Fig. 3's maps and the comparison, the reference last.
+MAP_MODELS = (Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685, DEADZONE)
 
 
 def _fmt(v: Any, digits: int = 4) -> str:
@@ -344,10 +347,9 @@ def reproduce(
 
     # Fig. 3 and 4, and the comparison: maps and bifurcation diagrams of every model
     steps.next()
-    models = [Backlash.cubic(), Backlash.modcubic(), LOG60, LOG685]
     cmp = compare(
-        models,
-        reference=DEADZONE,
+        list(MAP_MODELS[:-1]),
+        reference=MAP_MODELS[-1],
         base=base,
         omega=np.linspace(0.2, 2.0, res.map_omega),
         f_e=np.linspace(0.0, 0.4, res.map_fe),
@@ -660,6 +662,27 @@ def _probe_text(probe: list[dict[str, Any]]) -> tuple[str, str]:
     return ", ".join(f"{w:.2f}" for w in zero) or "none", ", ".join(f"{w:.2f}" for w in other) or "none"
 
 
+#: What each integrator is, for the report's Methods.
+INTEGRATOR_NAMES = {
+    "verner": "ARKODE's Verner 7(6) pair",
+    "erk": "ARKODE's Dormand-Prince 5(4)",
+    "adams": "CVODE's Adams",
+    "bdf": "CVODE's BDF",
+}
+
+
+def integrators_text(solver: str, models: Iterable[Backlash]) -> str:
+    """Which integrator ``solver`` gives each of ``models``' Lyapunov
+    exponents, asked of the C library (:func:`resolved_method`), so the
+    report cannot drift from the rule "auto" follows there; the dead zone's
+    is that of its contact basis (its free flight is in closed form)."""
+    groups: dict[str, list[str]] = {}
+    for m in models:
+        name = "the dead zone's contact basis" if m.model == "deadzone" else m.name
+        groups.setdefault(resolved_method(solver, m), []).append(name)
+    return ", ".join(f"{INTEGRATOR_NAMES[k]} for {' and '.join(v)}" for k, v in groups.items())
+
+
 def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> list[str]:
     lo = cmp.settings["lyapunov"]
     bo = cmp.settings["bifurcation"]
@@ -678,9 +701,8 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         f"(11), renormalised every period. The maps here use the tangent method with early stop (`method="
         f"{lo['method']}`, `early_stop={lo['early_stop']}`: once the stroboscopic point repeats with period "
         f"k <= 16 to 1e-8, the exponent is the Floquet exponent of that orbit's monodromy matrix), "
-        f"`solver={lo['solver']}` (ARKODE's Verner 7(6) pair for the cubic and the log model at a1 < 500, "
-        "its Dormand-Prince 5(4) for the modified cubic and the zoned log models, CVODE's Adams for the dead "
-        f"zone's contact basis), rtol {lo['rtol']:g}, atol {lo['atol']:g}, 200 transient + 300 averaging "
+        f"`solver={lo['solver']}` ({integrators_text(lo['solver'], MAP_MODELS)}), "
+        f"rtol {lo['rtol']:g}, atol {lo['atol']:g}, 200 transient + 300 averaging "
         "periods. "
         "On periodic points the two methods agree to 1e-5 (the package's tests); on chaotic points any two "
         "correct computations differ by the finite-time scatter measured below. The cost comparison with the "
