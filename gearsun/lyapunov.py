@@ -128,8 +128,11 @@ def lyapunov(
         ``tangent`` the spacing of the running estimates (its tangent vectors
         are renormalised only when their norms leave [0.01, 100]).
     method:
-        ``"benettin"``: the paper's two-trajectory method (eq. 11); each
-        trajectory has its own integrator and root-locates its own kinks.
+        ``"benettin"``: the paper's two-trajectory method (eq. 11). A
+        smooth model's two trajectories are one system with one step
+        sequence (the modified cubic's kinks root-located for each of the
+        two); the dead zone's have an integrator each, for their own
+        closed-form segments and kinks.
         ``"tangent"``: the variational equations along the reference
         trajectory. The backlash f is continuous, so the tangent vector is
         continuous across |x| = 1 (the saltation matrix is the identity);
