@@ -61,7 +61,7 @@ add_project_arguments(cc.get_supported_arguments(['-Wshadow', '-Wstrict-prototyp
 inc = include_directories('csrc')
 libgearsun = shared_library(
   'gearsun',
-  ['csrc/backlash.c', 'csrc/excitation.c', 'csrc/flight.c', 'csrc/contact.c', 'csrc/integrator.c', 'csrc/solver.c', 'csrc/lyapunov.c', 'csrc/batch.c', 'csrc/flow.c'],
+  ['csrc/backlash.c', 'csrc/excitation.c', 'csrc/events.c', 'csrc/flight.c', 'csrc/contact.c', 'csrc/integrator.c', 'csrc/solver.c', 'csrc/lyapunov.c', 'csrc/batch.c', 'csrc/flow.c'],
   include_directories: inc,
   dependencies: [sundials_dep, m_dep, dependency('threads')],
   gnu_symbol_visibility: 'default',

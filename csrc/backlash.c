@@ -97,29 +97,6 @@ int gs_has_kinks(const gs_backlash_t *b)
     return b->model == GS_MODEL_DEADZONE || (b->model == GS_MODEL_MODCUBIC && b->a2 != 0.0 && b->a1 != 0.0);
 }
 
-double gs_kink_u(const gs_backlash_t *b, double x)
-{
-    return b->model == GS_MODEL_MODCUBIC ? b->a2 * x : x;
-}
-
-/* The branch of region -1 (u < -1), 0 (|u| <= 1) or +1 (u > 1). */
-double gs_backlash_f_region(const gs_backlash_t *b, double x, int region)
-{
-    if (b->model == GS_MODEL_MODCUBIC) {
-        double lin = region == 0 ? -2.0 * b->a1 * b->a2 * x : -2.0 * b->a1 * (double)region;
-        return lin + b->a3 * x * x * x;
-    }
-    return region == 0 ? 0.0 : x - (double)region;
-}
-
-double gs_backlash_df_region(const gs_backlash_t *b, double x, int region)
-{
-    if (b->model == GS_MODEL_MODCUBIC) {
-        return (region == 0 ? -2.0 * b->a1 * b->a2 : 0.0) + 3.0 * b->a3 * x * x;
-    }
-    return region == 0 ? 0.0 : 1.0;
-}
-
 gs_status gs_backlash_check(const gs_backlash_t *b)
 {
     if (b == NULL) {

@@ -141,46 +141,27 @@ static void flight_eval(gs_segment_t *seg, double t, double *x, double *v, sunre
 }
 
 /* Value whose root is sought: x - level (what = 0) or v (what = 1). */
-static double seg_g(gs_segment_t *seg, double t, int what, double level)
+typedef struct {
+    gs_segment_t *seg;
+    int what;
+    double level;
+} seg_probe_t;
+
+static double seg_g(void *ctx, double t)
 {
+    const seg_probe_t *p = ctx;
     double x, v;
-    seg->eval(seg, t, &x, &v, NULL);
-    return what == 0 ? x - level : v;
+    p->seg->eval(p->seg, t, &x, &v, NULL);
+    return p->what == 0 ? x - p->level : v;
 }
 
-/* Root in [a, b] with g(a), g(b) of opposite signs (Illinois false position),
- * to a few ulps of t; returns the end on g(b)'s side so that the state there
- * has crossed. */
+/* Root in [a, b] with g(a), g(b) of opposite signs, to a few ulps of t; the
+ * end on g(b)'s side, so that the state there has crossed. */
 static double bracket_root(gs_segment_t *seg, double a, double b, double ga, double gb, int what,
                            double level)
 {
-    int side = 0;
-    for (int it = 0; it < 200 && fabs(b - a) > 4.0 * 2.2e-16 * fmax(fabs(a), fabs(b)); it++) {
-        double c = (a * gb - b * ga) / (gb - ga);
-        if (!(c > a && c < b)) {
-            c = 0.5 * (a + b);
-        }
-        double gc = seg_g(seg, c, what, level);
-        if (gc == 0.0) {
-            return c;
-        }
-        if ((gc > 0.0) == (gb > 0.0)) {
-            b = c;
-            gb = gc;
-            if (side == -1) {
-                ga *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = c;
-            ga = gc;
-            if (side == 1) {
-                gb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    return b;
+    seg_probe_t p = {seg, what, level};
+    return gs_illinois(seg_g, &p, a, b, ga, gb, 4.0 * 2.2e-16, 0.0);
 }
 
 /* A crossing of a flank slower than this (in the dead zone's units, where

@@ -8,6 +8,7 @@
  * while a one-step method restarts at full order; with Dormand and Prince's
  * 5(4) pair or Verner's 7(6).
  */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -522,9 +523,12 @@ int gs_integ_create(gs_track_t *tr, SUNContext ctx, const gs_options_t *o, CVRhs
     int dim = (int)N_VGetLength(tr->y);
     tr->method = o->method;
     tr->erk = o->method == GS_METHOD_ERK || o->method == GS_METHOD_VERNER;
+    tr->rhs_fn = rhs;
     if (tr->erk) {
         tr->mem = ERKStepCreate(rhs, t0, tr->y, ctx);
-        if (tr->mem == NULL) {
+        tr->work = N_VClone(tr->y);
+        tr->work2 = N_VClone(tr->y);
+        if (tr->mem == NULL || tr->work == NULL || tr->work2 == NULL) {
             return -1;
         }
 #if SUNDIALS_VERSION_MAJOR < 7
@@ -599,6 +603,14 @@ void gs_integ_free(gs_track_t *tr)
         CVodeFree(&tr->mem);
     }
     tr->mem = NULL;
+    if (tr->work != NULL) {
+        N_VDestroy(tr->work);
+        tr->work = NULL;
+    }
+    if (tr->work2 != NULL) {
+        N_VDestroy(tr->work2);
+        tr->work2 = NULL;
+    }
 #if SUNDIALS_VERSION_MAJOR >= 7
     /* ARKODE does not own a controller it was given. */
     if (tr->controller != NULL) {
@@ -614,6 +626,7 @@ int gs_integ_reinit(gs_track_t *tr, CVRhsFn rhs, double t)
         /* A new trajectory: nothing of the handle's previous use may leak into
          * it (a reused handle would otherwise start from the last point's step
          * size, and the result would depend on the order of the points). */
+        tr->pending = 0;
         int flag = ERKStepReInit(tr->mem, rhs, t, tr->y);
         if (flag == ARK_SUCCESS) {
             flag = GS_ARK(SetInitStep)(tr->mem, 0.0);
@@ -630,6 +643,7 @@ int gs_integ_restart(gs_track_t *tr, double t)
          * method needs no start-up, so the reset keeps the step size, the
          * controller's history and the counters, and drops only the stale
          * first stage. */
+        tr->pending = 0;
         return GS_ARK(Reset)(tr->mem, t, tr->y);
     }
     return CVodeReInit(tr->mem, t, tr->y);
@@ -654,15 +668,233 @@ int gs_integ_weights(gs_track_t *tr, CVEwtFn efun)
 int gs_integ_root_init(gs_track_t *tr, int n_roots, CVRootFn g)
 {
     if (tr->erk) {
-        /* ARKODE keeps the inactive-root warning switch in its root memory,
-         * which only exists once root functions are registered. */
-        int flag = GS_ARK(RootInit)(tr->mem, n_roots, g);
-        if (flag == ARK_SUCCESS && n_roots > 0) {
-            flag = GS_ARK(SetNoInactiveRootWarn)(tr->mem);
-        }
-        return flag;
+        /* registered with ARKODE when the track evolves, unless it seeks its
+         * roots itself (sync_roots) */
+        tr->root_fn = g;
+        return ARK_SUCCESS;
     }
     return CVodeRootInit(tr->mem, n_roots, g);
+}
+
+/* Whether an ERK track seeks its roots itself, between ARKODE's steps: the
+ * exponents' tracks, which land on every output and whose root functions
+ * (kinks, band edges) read positions only.  ARKODE's root finding checks
+ * every step in a general way (its Illinois iterations each evaluate its
+ * interpolant of the whole state, about 8 a root) and was a sixth to a fifth
+ * of such a track's instructions (benchmarks/RESULTS.md); here a step's end
+ * is compared with its start, and only a step where a root function changes
+ * sign is searched, on a quintic in x alone, the state then taken once from
+ * ARKODE's interpolant. */
+static int own_roots(const gs_track_t *tr)
+{
+    return tr->own_roots && tr->exact_outputs && !tr->want_extrema && tr->n_roots > 0;
+}
+
+static int sync_roots(gs_track_t *tr, int own)
+{
+    int want = own ? 0 : tr->n_roots;
+    if (tr->ark_roots == want) {
+        return ARK_SUCCESS;
+    }
+    /* ARKODE keeps the inactive-root warning switch in its root memory,
+     * which only exists once root functions are registered. */
+    int flag = GS_ARK(RootInit)(tr->mem, want, want > 0 ? tr->root_fn : NULL);
+    if (flag == ARK_SUCCESS && want > 0) {
+        flag = GS_ARK(SetNoInactiveRootWarn)(tr->mem);
+    }
+    if (flag == ARK_SUCCESS) {
+        tr->ark_roots = want;
+    }
+    return flag;
+}
+
+static int crosses(sunrealtype lo, sunrealtype hi)
+{
+    /* a function zero where the interval starts is inactive over it, as in ARKODE */
+    return lo != 0.0 && (hi == 0.0 || (lo > 0.0) != (hi > 0.0));
+}
+
+typedef struct {
+    gs_track_t *tr;
+    int i;
+} root_probe_t;
+
+/* Root function i on the pending step's quintic. */
+static double probe(void *ctx, double t)
+{
+    const root_probe_t *p = ctx;
+    gs_track_t *tr = p->tr;
+    sunrealtype g[GS_MAX_ROOTS];
+    gs_quintic_positions(&tr->p_q, t, NV_DATA_S(tr->work));
+    tr->root_fn(t, tr->work, g, tr);
+    return g[p->i];
+}
+
+/* The state at t from ARKODE's interpolant into y, the root functions there into g. */
+static int ark_state(gs_track_t *tr, double t, sunrealtype *g)
+{
+    if (GS_ARK(GetDky)(tr->mem, t, 0, tr->y) != ARK_SUCCESS) {
+        return -1;
+    }
+    return tr->root_fn(t, tr->y, g, tr);
+}
+
+/* Root function i on ARKODE's interpolant. */
+static double probe_ark(void *ctx, double t)
+{
+    const root_probe_t *p = ctx;
+    sunrealtype g[GS_MAX_ROOTS];
+    if (ark_state(p->tr, t, g) != 0) {
+        return NAN;
+    }
+    return g[p->i];
+}
+
+/* Whether a root function has changed sign since the interval's start. */
+static int flipped(const gs_track_t *tr, const sunrealtype *g)
+{
+    for (int i = 0; i < tr->n_roots; i++) {
+        if (crosses(tr->p_glo[i], g[i])) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The first root in the rest of the pending step, (p_tlo, p_t1]: 1 with
+ * the state there in y, its time in *tret and the crossings in found; 0
+ * when there is none. */
+static int own_search(gs_track_t *tr, double *tret)
+{
+    const int n = tr->n_roots;
+    /* ARKODE's root tolerance (arkRootCheck3): 100 roundoffs of |t| + |h| */
+    const double ttol = (fabs(tr->p_t1) + fabs(tr->p_q.h)) * 100.0 * DBL_EPSILON;
+    double t_star = INFINITY, slope = 0.0;
+    int i_star = -1;
+    for (int i = 0; i < n; i++) {
+        if (!crosses(tr->p_glo[i], tr->p_ghi[i])) {
+            continue;
+        }
+        root_probe_t p = {tr, i};
+        double ti = tr->p_ghi[i] == 0.0 ? tr->p_t1
+                                         : gs_illinois(probe, &p, tr->p_tlo, tr->p_t1, tr->p_glo[i],
+                                                       tr->p_ghi[i], 0.0, ttol);
+        if (ti < t_star) {
+            t_star = ti;
+            i_star = i;
+            slope = (tr->p_ghi[i] - tr->p_glo[i]) / (tr->p_t1 - tr->p_tlo);
+        }
+    }
+    if (!(t_star <= tr->p_t1)) {
+        return 0;
+    }
+    /* The state from ARKODE's interpolant, on the far side of a root there
+     * (as ARKODE's own root finding leaves it): the quintic's root lies
+     * within the two interpolants' difference of it, so a point a little
+     * further on is tried when it falls short, and if that falls short too,
+     * the root is bracketed on ARKODE's interpolant itself. */
+    sunrealtype g[GS_MAX_ROOTS];
+    root_probe_t p = {tr, i_star};
+    if (ark_state(tr, t_star, g) != 0) {
+        return -1;
+    }
+    if (!flipped(tr, g)) {
+        t_star = fmin(tr->p_t1, t_star + 2.0 * fabs(g[i_star] / slope) + ttol);
+        if (ark_state(tr, t_star, g) != 0) {
+            return -1;
+        }
+        if (!flipped(tr, g)) {
+            t_star = gs_illinois(probe_ark, &p, t_star, tr->p_t1, g[i_star], tr->p_ghi[i_star], 0.0, ttol);
+            if (ark_state(tr, t_star, g) != 0) {
+                return -1;
+            }
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        tr->found[i] = crosses(tr->p_glo[i], g[i]) ? (tr->p_glo[i] < 0.0 ? 1 : -1) : 0;
+        tr->p_glo[i] = g[i];
+    }
+    tr->p_tlo = t_star;
+    *tret = t_star;
+    return 1;
+}
+
+/* ARK_NORMAL's contract with the roots sought here: steps to tout (landed
+ * on), returning ARK_ROOT_RETURN at each root on the way. */
+static int own_evolve(gs_track_t *tr, double tout, double *tret)
+{
+    sunrealtype *y = NV_DATA_S(tr->y);
+    const int dim = (int)NV_LENGTH_S(tr->y), n = tr->n_roots;
+    double t = tr->t;
+    GS_ARK(SetStopTime)(tr->mem, tout);
+    if (tr->pending) {
+        int found = own_search(tr, tret);
+        if (found != 0) {
+            return found > 0 ? ARK_ROOT_RETURN : ARK_VECTOROP_ERR;
+        }
+        tr->pending = 0;
+        memcpy(y, tr->p_y1, (size_t)dim * sizeof *y);
+        memcpy(tr->p_glo, tr->p_ghi, (size_t)n * sizeof *tr->p_glo);
+        t = tr->p_t1;
+        if (t >= tout) {
+            *tret = t;
+            return ARK_SUCCESS;
+        }
+    } else {
+        tr->root_fn(t, tr->y, tr->p_glo, tr);
+    }
+    for (long steps = 0;; steps++) {
+        if (steps >= tr->owner->options.max_steps) {
+            *tret = t;
+            return ARK_TOO_MUCH_WORK;
+        }
+        double t0 = t, y0[GS_MAX_DIM];
+        memcpy(y0, y, (size_t)dim * sizeof *y);
+        int flag = GS_ARK(Evolve)(tr->mem, tout, tr->y, &t, ARK_ONE_STEP);
+        if (flag < 0) {
+            *tret = t;
+            return flag;
+        }
+        tr->root_fn(t, tr->y, tr->p_ghi, tr);
+        int any = 0;
+        for (int i = 0; i < n; i++) {
+            any |= crosses(tr->p_glo[i], tr->p_ghi[i]);
+        }
+        if (any) {
+            /* x'' at both ends for the quintic (the step's own are ARKODE's) */
+            double f0[GS_MAX_DIM];
+            sunrealtype *w = NV_DATA_S(tr->work), *f = NV_DATA_S(tr->work2);
+            memcpy(w, y0, (size_t)dim * sizeof *y);
+            if (tr->rhs_fn(t0, tr->work, tr->work2, tr) != 0) {
+                *tret = t0;
+                return ARK_RHSFUNC_FAIL;
+            }
+            memcpy(f0, f, (size_t)dim * sizeof *f);
+            if (tr->rhs_fn(t, tr->y, tr->work2, tr) != 0) {
+                *tret = t;
+                return ARK_RHSFUNC_FAIL;
+            }
+            tr->stats.rhs_evals += 2;
+            gs_quintic_fit(&tr->p_q, dim / 2, t0, t, y0, f0, y, f);
+            /* the velocities the root functions do not read: finite, from the step's end */
+            memcpy(w, y, (size_t)dim * sizeof *y);
+            memcpy(tr->p_y1, y, (size_t)dim * sizeof *y);
+            tr->p_tlo = t0;
+            tr->p_t1 = t;
+            tr->pending = 1;
+            int found = own_search(tr, tret);
+            if (found != 0) {
+                return found > 0 ? ARK_ROOT_RETURN : ARK_VECTOROP_ERR;
+            }
+            tr->pending = 0; /* (a sign change the search cannot place: a NaN) */
+            memcpy(y, tr->p_y1, (size_t)dim * sizeof *y);
+        }
+        memcpy(tr->p_glo, tr->p_ghi, (size_t)n * sizeof *tr->p_glo);
+        if (flag == ARK_TSTOP_RETURN || t >= tout) {
+            *tret = t;
+            return ARK_SUCCESS;
+        }
+    }
 }
 
 int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
@@ -670,6 +902,15 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
     sunrealtype t = tr->t;
     int flag;
     if (tr->erk) {
+        int own = own_roots(tr);
+        flag = sync_roots(tr, own);
+        if (flag != ARK_SUCCESS) {
+            *tret = t;
+            return flag;
+        }
+        if (own) {
+            return own_evolve(tr, tout, tret);
+        }
         /* Land on tout instead of interpolating: the Lyapunov renormalisations
          * and restarts then start from a step end, not a Hermite interpolant. */
         /* (a rectangular stiffness's switches are outputs the integrator
@@ -695,6 +936,10 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret)
 
 int gs_integ_root_info(gs_track_t *tr, int *found)
 {
+    if (tr->erk && own_roots(tr)) {
+        memcpy(found, tr->found, (size_t)tr->n_roots * sizeof *found);
+        return ARK_SUCCESS;
+    }
     if (tr->erk) {
         return GS_ARK(GetRootInfo)(tr->mem, found);
     }

@@ -21,6 +21,10 @@
 #include "gearsun.h"
 
 #define GS_MAX_TANGENT 2
+/* A track's state: (x, v), a Benettin partner or the tangent vectors */
+#define GS_MAX_DIM (2 + 2 * (GS_MAX_TANGENT + 1))
+/* A track's root functions: two per trajectory's kinks or band edges, and x' for extrema */
+#define GS_MAX_ROOTS 5
 #define GS_TWO_PI 6.283185307179586476925286766559
 
 /* SUNContext_Create's communicator argument: 7.x names "none" */
@@ -61,6 +65,13 @@ static inline void gs_excitation(const gs_params_t *p, double t, double *k, doub
 
 struct gs_solver;
 
+/* events.c: the quintic Hermite interpolant of a step's positions */
+typedef struct {
+    double t0, h;
+    int pairs;                       /* (x, v) pairs of the state: x interpolated */
+    double c[GS_MAX_DIM / 2][6];     /* x in powers of s = (t - t0) / h */
+} gs_quintic_t;
+
 /* One integrated trajectory: the reference state (x, v) followed by up to
  * GS_MAX_TANGENT tangent vectors (dx, dv).  Each track owns its CVODE memory
  * and its own dead-zone region, so a restart of one trajectory never touches
@@ -95,6 +106,19 @@ typedef struct {
     int method;          /* the integrator it runs (enum gs_method, never GS_METHOD_AUTO) */
     int exact_outputs;   /* ERK: step exactly to each output time */
     gs_stats_t stats;    /* accumulated over restarts */
+    /* ERK tracks whose root functions read positions only (the exponents'):
+     * the roots are sought here between ARKODE's steps (integrator.c) */
+    int own_roots;
+    int ark_roots;       /* root functions registered with ARKODE */
+    CVRhsFn rhs_fn;
+    CVRootFn root_fn;
+    N_Vector work, work2;
+    int pending;         /* own_roots: a root inside the last step returned, the rest of the step unsearched */
+    double p_tlo, p_t1;  /* ... from the root returned to the step's end */
+    double p_y1[GS_MAX_DIM];
+    sunrealtype p_glo[GS_MAX_ROOTS], p_ghi[GS_MAX_ROOTS];
+    gs_quintic_t p_q;
+    int found[GS_MAX_ROOTS];
 } gs_track_t;
 
 /* The dead zone's contact flow over one forcing period (contact.c): with
@@ -201,6 +225,17 @@ int gs_integ_evolve(gs_track_t *tr, double tout, double *tret);
 int gs_integ_root_info(gs_track_t *tr, int *found);
 void gs_integ_counters(const gs_track_t *tr, long *steps, long *rhs_evals);
 
+/* events.c: Illinois false position for a root of g in [a, b], g(a) and
+ * g(b) of opposite signs, until b - a is within rel |a or b| or tol; returns
+ * the end on g(b)'s side (so that the state there has crossed), or a point
+ * where g is zero */
+typedef double (*gs_scalar_fn)(void *ctx, double t);
+double gs_illinois(gs_scalar_fn g, void *ctx, double a, double b, double ga, double gb, double rel, double tol);
+void gs_quintic_fit(gs_quintic_t *q, int pairs, double t0, double t1, const double *y0, const double *f0,
+                    const double *y1, const double *f1);
+/* the positions y[0], y[2], ... at t (the velocities are left as they are) */
+void gs_quintic_positions(const gs_quintic_t *q, double t, double *y);
+
 /* flight.c: closed-form segments of the dead zone (the free flight, and the
  * contact phases of contact.c); advance returns at tout or at the segment's end */
 int gs_closed_applies(struct gs_solver *s, const gs_track_t *tr);
@@ -238,9 +273,31 @@ double gs_backlash_f_df(const gs_backlash_t *b, double x, double *df);
  * evaluated on the stored region's branch, extended past it, so no step
  * straddles a kink. */
 int gs_has_kinks(const gs_backlash_t *b);
-double gs_kink_u(const gs_backlash_t *b, double x);
-double gs_backlash_f_region(const gs_backlash_t *b, double x, int region);
-double gs_backlash_df_region(const gs_backlash_t *b, double x, int region);
+static inline double gs_kink_u(const gs_backlash_t *b, double x)
+{
+    return b->model == GS_MODEL_MODCUBIC ? b->a2 * x : x;
+}
+
+/* The branch of region -1 (u < -1), 0 (|u| <= 1) or +1 (u > 1); inline, as
+ * gs_kink_u, for the right-hand side and the root functions call them at
+ * every evaluation. */
+static inline double gs_backlash_f_region(const gs_backlash_t *b, double x, int region)
+{
+    if (b->model == GS_MODEL_MODCUBIC) {
+        double lin = region == 0 ? -2.0 * b->a1 * b->a2 * x : -2.0 * b->a1 * (double)region;
+        return lin + b->a3 * x * x * x;
+    }
+    return region == 0 ? 0.0 : x - (double)region;
+}
+
+static inline double gs_backlash_df_region(const gs_backlash_t *b, double x, int region)
+{
+    if (b->model == GS_MODEL_MODCUBIC) {
+        return (region == 0 ? -2.0 * b->a1 * b->a2 : 0.0) + 3.0 * b->a3 * x * x;
+    }
+    return region == 0 ? 0.0 : 1.0;
+}
+
 
 int gs_region_at(const struct gs_solver *s, double t, double x, double v);
 /* Whether this solver's tracks are zoned (the log model outside its bands in

@@ -105,7 +105,7 @@ static gs_status floquet(gs_solver_t *s, gs_track_t *tr, long n, double x, doubl
     const double T = s->period;
     double y0[6] = {x, v, 1.0, 0.0, 0.0, 1.0};
     gs_status st = gs_track_start(s, tr, s->options.method, 2, 0, 0, (double)n * T, y0);
-    tr->exact_outputs = 1;
+    tr->exact_outputs = tr->own_roots = 1;
     if (st == GS_OK) {
         st = gs_track_advance(s, tr, (double)(n + k) * T, NULL);
     }
@@ -195,9 +195,9 @@ gs_status gs_lyapunov(gs_solver_t *s, const gs_lyap_request_t *r, gs_lyap_result
     if (st == GS_OK && pert != NULL) {
         st = gs_track_start(s, pert, s->exponent_method, 0, 0, 0, 0.0, y_pert);
     }
-    ref->exact_outputs = 1;
+    ref->exact_outputs = ref->own_roots = 1;
     if (pert != NULL) {
-        pert->exact_outputs = 1;
+        pert->exact_outputs = pert->own_roots = 1;
     }
     double acc1 = 0.0, acc2 = 0.0;
     strobe_history_t hist;

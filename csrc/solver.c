@@ -326,7 +326,7 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void *user_data)
         /* The stored region, never the sign of x: inside a step CVODE may
          * probe x just across a boundary it has not yet located. */
         f = gs_backlash_f_region(&s->backlash, x, tr->region);
-        df = gs_backlash_df_region(&s->backlash, x, tr->region);
+        df = tr->n_tangent > 0 ? gs_backlash_df_region(&s->backlash, x, tr->region) : 0.0;
     } else if (tr->n_tangent > 0) {
         f = gs_backlash_f_df(&s->backlash, x, &df);
     } else {
@@ -520,7 +520,7 @@ gs_status gs_track_start(gs_solver_t *s, gs_track_t *tr, int method, int n_tange
     gs_track_locate(s, tr, 0);
     tr->stiff_high = s->params.rect ? gs_rect_high(&s->params, t0) : 0;
     tr->escaped = 0;
-    tr->exact_outputs = 0;
+    tr->exact_outputs = tr->own_roots = 0;
     memset(&tr->stats, 0, sizeof tr->stats);
     if (gs_integ_reinit(tr, rhs, t0) != CV_SUCCESS || gs_integ_step_control(tr, 0) != 0) {
         return GS_ERR_SOLVER;
@@ -744,7 +744,7 @@ gs_status gs_track_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_recor
             }
             return GS_ERR_SOLVER;
         }
-        int found[5] = {0, 0, 0, 0, 0};
+        int found[GS_MAX_ROOTS] = {0};
         if (gs_integ_root_info(tr, found) != CV_SUCCESS) {
             return GS_ERR_SOLVER;
         }

@@ -233,6 +233,35 @@ def test_modified_cubic_kinks_are_located_for_both_trajectories():
     assert spec.stats["kinks"] > 0
 
 
+@pytest.mark.parametrize("omega", [0.5, 1.05, 1.8])
+def test_the_exponents_tracks_find_every_kink_the_trajectory_does(omega):
+    # The exponents' tracks look for their kinks themselves between ARKODE's
+    # steps (a quintic in x, then ARKODE's interpolant); a trajectory finds
+    # them by ARKODE's root finding.  The same orbit crosses |a2 x| = 1 as
+    # often in both, by either method of the exponents.
+    p = PAPER.replace(omega=omega, f_e=0.1)
+    b = Backlash.modcubic()
+    opts = {"transient": 20, "average": 30, "rtol": 1e-10, "atol": 1e-12}
+    benettin = lyapunov(p, b, method="benettin", **opts)
+    tangent = lyapunov(p, b, method="tangent", early_stop=False, **opts)
+    trajectory = simulate(p, b, periods=50, rtol=1e-10, atol=1e-12, method="erk")
+    assert trajectory.stats["kinks"] > 50
+    assert benettin.stats["kinks"] == tangent.stats["kinks"] == trajectory.stats["kinks"]
+
+
+def test_a_step_through_a_band_and_past_its_far_edge_is_located():
+    # At rtol 1e-6 one step of log a1 = 6980 (bands 0.0057 wide) runs from
+    # contact through the band and out of its inner edge: the edge it leaves
+    # contact by must be placed inside the step, not at its end (where the
+    # trajectory is already in the flight and its region would be lost).
+    p = PAPER.replace(omega=0.6262589118729796, f_e=0.23286481442574714)
+    b = Backlash.log(6980.0)
+    coarse = lyapunov(p, b, transient=20, average=30, rtol=1e-6, atol=1e-8, method="benettin")
+    fine = lyapunov(p, b, transient=20, average=30, rtol=1e-9, atol=1e-11, method="benettin")
+    assert coarse.stats["closed_form_steps"] > 0
+    assert coarse.value == pytest.approx(fine.value, abs=2e-3)
+
+
 @pytest.mark.parametrize(
     "backlash",
     [
