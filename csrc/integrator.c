@@ -750,11 +750,14 @@ static double probe_ark(void *ctx, double t)
     return g[p->i];
 }
 
-/* Whether a root function has changed sign since the interval's start. */
+/* Whether a root function has changed sign since the interval's start,
+ * strictly: a state exactly on an edge would start the next interval with
+ * that function zero, inactive, and a prompt return across the edge (a
+ * short excursion beyond it) would go unseen. */
 static int flipped(const gs_track_t *tr, const sunrealtype *g)
 {
     for (int i = 0; i < tr->n_roots; i++) {
-        if (crosses(tr->p_glo[i], g[i])) {
+        if (crosses(tr->p_glo[i], g[i]) && g[i] != 0.0) {
             return 1;
         }
     }
@@ -810,6 +813,14 @@ static int own_search(gs_track_t *tr, double *tret)
             }
         }
     }
+    /* (a crossing so slow that the interpolant stays on the edge to
+     * rounding over the tolerance: on, doubling, to the step's end) */
+    for (int k = 0; !flipped(tr, g) && t_star < tr->p_t1; k++) {
+        t_star = k < 60 ? fmin(tr->p_t1, t_star + ldexp(ttol, k)) : tr->p_t1;
+        if (ark_state(tr, t_star, g) != 0) {
+            return -1;
+        }
+    }
     for (int i = 0; i < n; i++) {
         tr->found[i] = crosses(tr->p_glo[i], g[i]) ? (tr->p_glo[i] < 0.0 ? 1 : -1) : 0;
         tr->p_glo[i] = g[i];
@@ -856,11 +867,12 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
             return flag;
         }
         tr->root_fn(t, tr->y, tr->p_ghi, tr);
-        int any = 0;
+        int any = 0, zero = 0;
         for (int i = 0; i < n; i++) {
             any |= crosses(tr->p_glo[i], tr->p_ghi[i]);
+            zero |= tr->p_glo[i] == 0.0;
         }
-        if (any) {
+        if (any || zero) {
             /* x'' at both ends for the quintic (the step's own are ARKODE's) */
             double f0[GS_MAX_DIM];
             sunrealtype *w = NV_DATA_S(tr->work), *f = NV_DATA_S(tr->work2);
@@ -879,6 +891,25 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
             /* the velocities the root functions do not read: finite, from the step's end */
             memcpy(w, y, (size_t)dim * sizeof *y);
             memcpy(tr->p_y1, y, (size_t)dim * sizeof *y);
+            if (zero) {
+                /* As ARKODE's arkRootCheck1: a function zero where the step
+                 * starts (a state left exactly on an edge) takes its sign a
+                 * rounding-sized way into the step, so that a prompt return
+                 * across the edge is seen; still zero, it stays inactive. */
+                sunrealtype gp[GS_MAX_ROOTS];
+                double tp = t0 + (fabs(t0) + fabs(t - t0)) * 100.0 * DBL_EPSILON;
+                gs_quintic_positions(&tr->p_q, tp, w);
+                tr->root_fn(tp, tr->work, gp, tr);
+                any = 0;
+                for (int i = 0; i < n; i++) {
+                    if (tr->p_glo[i] == 0.0) {
+                        tr->p_glo[i] = gp[i];
+                    }
+                    any |= crosses(tr->p_glo[i], tr->p_ghi[i]);
+                }
+            }
+        }
+        if (any) {
             tr->p_tlo = t0;
             tr->p_t1 = t;
             tr->pending = 1;

@@ -262,6 +262,18 @@ def test_a_step_through_a_band_and_past_its_far_edge_is_located():
     assert coarse.value == pytest.approx(fine.value, abs=2e-3)
 
 
+def test_a_short_excursion_past_a_band_edge_is_seen():
+    # At rtol 1e-6 the partner of log a1 = 6980 leaves its band into contact
+    # so slowly that the interpolant sits on the outer edge to rounding, and
+    # returns into the band within the next step: the edge's root must leave
+    # the state strictly past the edge, or the return goes unseen (found by
+    # the reproduction's work-precision step, its 86th random point).
+    p = PAPER.replace(omega=1.522070429219713, f_e=0.06682117151290888)
+    r = lyapunov(p, Backlash.log(6980.0), rtol=1e-6, atol=1e-8, method="benettin", early_stop=False)
+    assert math.isfinite(r.value) and r.value > 0  # chaotic, as at rtol 1e-9
+    assert r.stats["closed_form_steps"] > 0
+
+
 @pytest.mark.parametrize(
     "backlash",
     [
