@@ -708,6 +708,13 @@ static int sync_roots(gs_track_t *tr, int own)
     return flag;
 }
 
+/* ARKODE's root tolerance and its displacement off a zero (arkRootCheck1,
+ * arkRootCheck3): 100 roundoffs of |t| + |h|. */
+static double root_tol(double t, double h)
+{
+    return (fabs(t) + fabs(h)) * 100.0 * DBL_EPSILON;
+}
+
 static int crosses(sunrealtype lo, sunrealtype hi)
 {
     /* a function zero where the interval starts is inactive over it, as in ARKODE */
@@ -770,8 +777,7 @@ static int flipped(const gs_track_t *tr, const sunrealtype *g)
 static int own_search(gs_track_t *tr, double *tret)
 {
     const int n = tr->n_roots;
-    /* ARKODE's root tolerance (arkRootCheck3): 100 roundoffs of |t| + |h| */
-    const double ttol = (fabs(tr->p_t1) + fabs(tr->p_q.h)) * 100.0 * DBL_EPSILON;
+    const double ttol = root_tol(tr->p_t1, tr->p_q.h);
     double t_star = INFINITY, slope = 0.0;
     int i_star = -1;
     for (int i = 0; i < n; i++) {
@@ -897,7 +903,7 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
                  * rounding-sized way into the step, so that a prompt return
                  * across the edge is seen; still zero, it stays inactive. */
                 sunrealtype gp[GS_MAX_ROOTS];
-                double tp = t0 + (fabs(t0) + fabs(t - t0)) * 100.0 * DBL_EPSILON;
+                double tp = t0 + root_tol(t0, t - t0);
                 gs_quintic_positions(&tr->p_q, tp, w);
                 tr->root_fn(tp, tr->work, gp, tr);
                 any = 0;

@@ -298,7 +298,6 @@ static inline double gs_backlash_df_region(const gs_backlash_t *b, double x, int
     return region == 0 ? 0.0 : 1.0;
 }
 
-
 int gs_region_at(const struct gs_solver *s, double t, double x, double v);
 /* Whether this solver's tracks are zoned (the log model outside its bands in
  * the dead zone's closed forms), and a track's region and band from its state. */
