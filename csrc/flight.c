@@ -10,7 +10,10 @@
  * flank) and the extrema v = 0 are located by a bracketing root finder on the
  * closed form, and the next segment (or the integrator, restarted) takes over.
  * Grazing (x touching a flank between two evaluation points) is caught
- * because every extremum of x is located and tested.
+ * because every extremum of x is located and tested.  The flight's
+ * evaluation points lie further apart where a bound on |v'| proves that
+ * nothing can hide between them (safe_step; what it saves is measured in
+ * benchmarks/RESULTS.md).
  *
  * A zoned log model (internal.h, gs_flat_edge) uses the same segments
  * outside its bands, where its equation is the dead zone's in double
@@ -27,6 +30,12 @@
  * at most one sign change of v. */
 #define GS_FLIGHT_POINTS_PER_PERIOD 64
 #define GS_FLIGHT_MAX_DT 0.25
+/* Where a bound on |v'| proves that no crossing can hide inside a step (the
+ * flight, safe_step), the step grows past the fixed one: by this fraction of
+ * what the bound allows (the margin for rounding), at most GS_SAFE_STEP_MAX
+ * fixed steps (a root's bracket, and so its Illinois iterations, stays short). */
+#define GS_SAFE_STEP_FRACTION 0.9
+#define GS_SAFE_STEP_MAX 16.0
 /* As the integrator's GS_STATE_LIMIT: beyond it the motion has escaped. */
 #define GS_CLOSED_STATE_LIMIT 1e100
 
@@ -318,11 +327,24 @@ static void piece_segment(const gs_solver_t *s, const gs_member_t *tr, gs_segmen
     gs_contact_levels(seg, q->r, tr->zoned, gs_flat_edge(&s->backlash));
 }
 
+/* A bound on |v'| over the flight (t >= t0): v' is the particular
+ * solution's derivative, harmonic by harmonic at most w (|P| + |Q|), plus
+ * -k c e^{-k tau}, at most k |c| (k = 2h > 0 where the flight is closed-form). */
+static double flight_vdot_max(const flight_t *f)
+{
+    double m = f->w * (fabs(f->P) + fabs(f->Q)) + f->k * fabs(f->c);
+    for (int j = 0; j < f->n_extra; j++) {
+        m += f->extra[j].w * (fabs(f->extra[j].P) + fabs(f->extra[j].Q));
+    }
+    return m;
+}
+
 static void flight_segment(const gs_solver_t *s, const gs_member_t *tr, gs_segment_t *seg, flight_t *f)
 {
     flight_init(f, s, tr);
     seg->eval = flight_eval;
     seg->data = f;
+    seg->vdot_max = flight_vdot_max(f);
     seg->n_levels = 2;
     /* the dead zone's flanks, or a zoned track's bands' inner edges */
     double edge = tr->zoned ? 1.0 - gs_flat_edge(&s->backlash) : 1.0;
@@ -370,6 +392,30 @@ static double closed_dt(const gs_solver_t *s)
     return fmin(s->period / (GS_FLIGHT_POINTS_PER_PERIOD * gs_excitation_order(&s->params)), GS_FLIGHT_MAX_DT);
 }
 
+/* How far past a (where x = xa, v = va) the segment can be stepped with its
+ * crossings still found from the step's two ends, when its |v'| is bounded
+ * by M (0 where the segment has no bound: the fixed step alone).  Within
+ * |va| / M of a, v keeps its sign, so x is monotone and crosses each level
+ * at most once (and an extremum, which v's sign change brackets, cannot lie
+ * inside); without extrema to record, x cannot reach a level at all within
+ * the d where |va| d + M d^2 / 2 is the distance to the nearest one. */
+static double safe_step(const gs_segment_t *seg, double xa, double va, int extrema)
+{
+    const double M = seg->vdot_max;
+    if (!(M > 0.0)) {
+        return 0.0;
+    }
+    double av = fabs(va), d = av / M;
+    if (!extrema) {
+        double dist = INFINITY;
+        for (int i = 0; i < seg->n_levels; i++) {
+            dist = fmin(dist, fabs(xa - seg->level[i]));
+        }
+        d = fmax(d, 2.0 * dist / (av + sqrt(av * av + 2.0 * M * dist)));
+    }
+    return GS_SAFE_STEP_FRACTION * d;
+}
+
 /* Advances a track in closed form: one member, or a zoned Benettin pair
  * (a log model's two trajectories in one integrator, y = (x, v, x', v'))
  * while both lie outside the bands, each in its own segment over the same
@@ -404,8 +450,13 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
         va[j] = y[2 * j + 1];
     }
     *exited = 0;
+    const int extrema = n == 1 && tr->want_extrema && rec != NULL;
     while (a < tout) {
-        double b = fmin(fmin(a + dt, tout), t_switch);
+        double step = GS_SAFE_STEP_MAX * dt;
+        for (int j = 0; j < n; j++) {
+            step = fmin(step, fmax(dt, safe_step(&k[j].seg, xa[j], va[j], extrema)));
+        }
+        double b = fmin(fmin(a + step, tout), t_switch);
         if (!(b > a)) {
             s->last_flag = 0; /* dt lost against a: no progress is possible */
             s->fail_time = a;

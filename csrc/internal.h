@@ -166,6 +166,7 @@ typedef struct gs_segment {
     int next_region[2];  /* region entered through each level */
     int next_band[2];    /* zoned tracks: the band entered through each level (0 for the dead zone) */
     int out_sign[2];     /* sign of v leaving through each level */
+    double vdot_max;     /* a bound on |v'| over the whole segment (the flight's), or 0: none */
 } gs_segment_t;
 
 /* The log model with a1 > GS_FLAT: where a1 |x -/+ 1| > GS_FLAT its f and
@@ -194,6 +195,7 @@ typedef struct {
 static inline void gs_contact_levels(gs_segment_t *seg, double r, int zoned, double edge)
 {
     seg->n_levels = 1;
+    seg->vdot_max = 0.0; /* contact is sampled at the fixed step */
     seg->level[0] = zoned ? r * (1.0 + edge) : r;
     seg->next_region[0] = zoned ? (int)r : 0;
     seg->next_band[0] = zoned ? (int)r : 0;

@@ -232,7 +232,7 @@ def test_time_histories_separate_in_chaos_not_in_periodic_motion(tmp_path):
 def test_compare_sections_relative_error():
     from gearsun import compare_sections
 
-    out = compare_sections(PAPER, [Backlash.log(6980.0)], n_points=1500)
+    out = compare_sections(PAPER, [Backlash.log(6980.0)], n_points=3000)
     ref, row = out["reference"], out["models"][0]
     assert ref["model"] == "deadzone" and row["model"] == "log(a1=6980)"
     assert row["relative_error"] == pytest.approx(

@@ -320,22 +320,55 @@ def test_closed_form_free_flight_matches_integrated_flight(omega):
     assert a.stats["steps"] < b.stats["steps"]
 
 
+@pytest.mark.parametrize("extrema", [True, False])
 @pytest.mark.parametrize("depth", [1e-4, 1e-8])
-def test_free_flight_catches_grazing_contact(depth):
+def test_free_flight_catches_grazing_contact(depth, extrema):
     # No load, no stiffness variation, started on the free-flight steady state
     # x = A sin(w t - phi) with A = 1 + depth: x only grazes the flank, by
     # `depth`, once per period. Every extremum of the flight is located and
-    # tested, so even a penetration of 1e-8 is found.
+    # tested, so even a penetration of 1e-8 is found, with the flight's steps
+    # longer than the fixed ones wherever a bound on |v'| shows that v keeps
+    # its sign (extrema recorded) or that x cannot reach a flank (not recorded).
     p = PAPER.replace(f_av=0.0, alpha=0.0, omega=1.0)
     w, k = p.omega, 2 * p.h
     f_e = (1 + depth) * math.hypot(w, k) / w
     b = f_e * w**2
     P, Q = k * b / (w**2 + k**2), w * b / (w**2 + k**2)
-    traj = simulate(p.replace(f_e=f_e), Backlash.deadzone(), periods=1, samples_per_period=0, x0=-Q / w, v0=P)
+    traj = simulate(
+        p.replace(f_e=f_e),
+        Backlash.deadzone(),
+        periods=1,
+        samples_per_period=0,
+        x0=-Q / w,
+        v0=P,
+        extrema=extrema,
+    )
     assert traj.kink_times.size >= 2
     assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
     t_max = (math.atan2(Q, P) + math.pi / 2) / w  # v = P cos + Q sin turns negative: the peak
     assert traj.kink_times[0] == pytest.approx(t_max, abs=2 * math.sqrt(2 * depth) / w + 1e-6)
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.0, 1.5, 2.0])
+@pytest.mark.parametrize("ratio", [0.9, 0.99, 0.995])
+def test_the_flights_long_steps_keep_a_close_pair_of_extrema(omega, ratio):
+    # Started on its steady state, the flight's v = a_k + A w cos(w t - psi)
+    # with a_k = ratio A w dips below zero once a period: x has a maximum and
+    # a minimum 2 acos(ratio) / w apart (2 to 9 of the fixed evaluation steps
+    # here). The flight steps past the fixed step only within |v| / M of where
+    # v is known, M a bound on |v'|; with a bound four times too small the
+    # steps cross such pairs, and both extrema are lost (measured).
+    A, k = 0.15, 2 * PAPER.h
+    a_k = ratio * A * omega
+    b = A * omega * math.hypot(omega, k)  # f_e omega^2: v's oscillation has amplitude A omega
+    P, Q = k * b / (omega**2 + k**2), omega * b / (omega**2 + k**2)
+    p = PAPER.replace(alpha=0.0, omega=omega, f_e=b / omega**2, f_av=a_k * k)
+    traj = simulate(p, Backlash.deadzone(), periods=1, samples_per_period=0, x0=-0.5, v0=a_k + P)
+    psi, d, T = math.atan2(Q, P), math.acos(-ratio), 2 * math.pi / omega
+    assert traj.kink_times.size == 0
+    np.testing.assert_allclose(
+        traj.extrema_t, sorted(((psi + s * d) / omega) % T for s in (1, -1)), atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("free_flight", [True, False])
