@@ -21,6 +21,9 @@ Run: ``python benchmarks/count_instructions.py [--models "log a1=685,cubic"]
 yardstick's counts from an earlier run of the same points instead of
 counting them again (its code and the point unchanged, callgrind's counts
 are the same from run to run); only gearsun is counted then.
+``--gearsun-only`` counts gearsun alone, and admits the dead zone
+(``--models deadzone``), which the yardstick does not integrate: for
+comparing gearsun's builds with each other (its closed forms).
 """
 
 from __future__ import annotations
@@ -37,6 +40,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from bench_lyapunov import machine
 from bench_peers import F_E, MODELS, PAPER, kinks_located, run_gearsun, run_yardstick, yardstick
 
+from gearsun import Backlash
+
 CONTENDERS = {
     # name: (toggle-collect function, gearsun method or yardstick variant)
     "gearsun benettin": ("gs_lyapunov", "benettin"),
@@ -45,6 +50,14 @@ CONTENDERS = {
     "yardstick shared": ("shared_or_tangent", "shared"),
     "yardstick tangent": ("shared_or_tangent", "tangent"),
 }
+
+
+#: Models only gearsun integrates (``--gearsun-only``).
+GEARSUN_ONLY = {"deadzone": Backlash.deadzone()}
+
+
+def model_of(name: str) -> Backlash:
+    return GEARSUN_ONLY[name] if name in GEARSUN_ONLY else MODELS[name]
 
 
 def yard_variant(model: str, what: str) -> str:
@@ -56,7 +69,7 @@ def yard_variant(model: str, what: str) -> str:
 def child(contender: str, model: str, omega: float, lib_path: str) -> None:
     """One point, as the parent's valgrind counts it."""
     p = PAPER.replace(omega=omega, f_e=F_E)
-    b = MODELS[model]
+    b = model_of(model)
     kind, what = contender.split()[0], CONTENDERS[contender][1]
     if kind == "gearsun":
         run_gearsun(b, p, what, early_stop=False)
@@ -101,7 +114,13 @@ def main() -> None:
     ap.add_argument("--omegas", default="0.5,1.05,1.4,1.8")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--yardstick-from", type=Path, default=None, help="an earlier run's JSON")
+    ap.add_argument(
+        "--gearsun-only", action="store_true", help="count gearsun alone (the dead zone admitted)"
+    )
     args = ap.parse_args()
+    if args.gearsun_only:
+        gearsun_only(args)
+        return
     earlier = {}
     if args.yardstick_from:
         for row in json.loads(args.yardstick_from.read_text())["points"]:
@@ -134,6 +153,27 @@ def main() -> None:
             print(
                 f"| {label} | {omega:g} | {gb / 1e6:.1f} M | {ys / 1e6:.1f} M | {gb / ys:.2f} "
                 f"| {gt / 1e6:.1f} M | {yt / 1e6:.1f} M | {gt / yt:.2f} |",
+                flush=True,
+            )
+    if args.out:
+        args.out.write_text(json.dumps(report, indent=1))
+
+
+def gearsun_only(args: argparse.Namespace) -> None:
+    """gearsun's two methods alone at each point."""
+    report: dict = {"machine": machine(), "points": []}
+    print("| model | omega | gearsun benettin | gearsun tangent |")
+    print("|---|---|---|---|")
+    for model in args.models.split(","):
+        model_of(model)  # a KeyError names an unknown model before any count
+        for omega in (float(w) for w in args.omegas.split(",")):
+            row = {"model": model, "omega": omega}
+            for c in ("gearsun benettin", "gearsun tangent"):
+                row[c] = count(c, model, omega, Path(""))
+            report["points"].append(row)
+            print(
+                f"| {model} | {omega:g} | {row['gearsun benettin'] / 1e6:.1f} M "
+                f"| {row['gearsun tangent'] / 1e6:.1f} M |",
                 flush=True,
             )
     if args.out:
