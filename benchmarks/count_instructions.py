@@ -118,62 +118,53 @@ def main() -> None:
         "--gearsun-only", action="store_true", help="count gearsun alone (the dead zone admitted)"
     )
     args = ap.parse_args()
-    if args.gearsun_only:
-        gearsun_only(args)
-        return
+    alone = args.gearsun_only
+    contenders = [c for c in CONTENDERS if c.startswith("gearsun")] if alone else list(CONTENDERS)
     earlier = {}
     if args.yardstick_from:
         for row in json.loads(args.yardstick_from.read_text())["points"]:
             earlier[(row["model"], row["omega"])] = row
-    lib_dir = Path(tempfile.mkdtemp(prefix="gearsun-yardstick-"))
-    lib_path = lib_dir / "libdopri5.so"
-    yardstick(lib_path)  # compiled once, loaded by each child
+    lib_path = Path("")
+    if not alone:
+        lib_path = Path(tempfile.mkdtemp(prefix="gearsun-yardstick-")) / "libdopri5.so"
+        yardstick(lib_path)  # compiled once, loaded by each child
     report: dict = {"machine": machine(), "points": []}
-    if args.yardstick_from:
+    if args.yardstick_from and not alone:
         report["yardstick_from"] = str(args.yardstick_from)
-    print(
-        "| model | omega | gearsun benettin | yardstick shared | ratio | gearsun tangent "
-        "| yardstick tangent | ratio |"
-    )
-    print("|---|---|---|---|---|---|---|---|")
+    if alone:
+        print("| model | omega | gearsun benettin | gearsun tangent |")
+        print("|---|---|---|---|")
+    else:
+        print(
+            "| model | omega | gearsun benettin | yardstick shared | ratio | gearsun tangent "
+            "| yardstick tangent | ratio |"
+        )
+        print("|---|---|---|---|---|---|---|---|")
     for model in args.models.split(","):
+        # (looked up first: an unknown name, or the dead zone beside the yardstick, stops before any count)
+        b = model_of(model) if alone else MODELS[model]
+        located = not alone and kinks_located(b)
         for omega in (float(w) for w in args.omegas.split(",")):
-            located = kinks_located(MODELS[model])
-            row = {"model": model, "omega": omega, "yardstick kinks located": located}
+            row: dict = {"model": model, "omega": omega}
+            if not alone:
+                row["yardstick kinks located"] = located
             old = earlier.get((model, omega))
             reuse = old is not None and old.get("yardstick kinks located", False) == located
-            for c in CONTENDERS:
+            for c in contenders:
                 if c.startswith("yardstick") and reuse:
-                    row[c] = earlier[(model, omega)][c]
+                    row[c] = old[c]
                 else:
                     row[c] = count(c, model, omega, lib_path)
             report["points"].append(row)
-            gb, gt, ys, yt = (row[c] for c in CONTENDERS)
+            gb, gt = row["gearsun benettin"], row["gearsun tangent"]
+            if alone:
+                print(f"| {model} | {omega:g} | {gb / 1e6:.1f} M | {gt / 1e6:.1f} M |", flush=True)
+                continue
+            ys, yt = row["yardstick shared"], row["yardstick tangent"]
             label = f"{model} (kinks located)" if located else model
             print(
                 f"| {label} | {omega:g} | {gb / 1e6:.1f} M | {ys / 1e6:.1f} M | {gb / ys:.2f} "
                 f"| {gt / 1e6:.1f} M | {yt / 1e6:.1f} M | {gt / yt:.2f} |",
-                flush=True,
-            )
-    if args.out:
-        args.out.write_text(json.dumps(report, indent=1))
-
-
-def gearsun_only(args: argparse.Namespace) -> None:
-    """gearsun's two methods alone at each point."""
-    report: dict = {"machine": machine(), "points": []}
-    print("| model | omega | gearsun benettin | gearsun tangent |")
-    print("|---|---|---|---|")
-    for model in args.models.split(","):
-        model_of(model)  # a KeyError names an unknown model before any count
-        for omega in (float(w) for w in args.omegas.split(",")):
-            row = {"model": model, "omega": omega}
-            for c in ("gearsun benettin", "gearsun tangent"):
-                row[c] = count(c, model, omega, Path(""))
-            report["points"].append(row)
-            print(
-                f"| {model} | {omega:g} | {row['gearsun benettin'] / 1e6:.1f} M "
-                f"| {row['gearsun tangent'] / 1e6:.1f} M |",
                 flush=True,
             )
     if args.out:
