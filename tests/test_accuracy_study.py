@@ -179,7 +179,9 @@ def test_the_comparison_has_a_noise_floor_and_a_margin_from_the_contour():
     )
     s = c.settings
     assert s["margin_from"] == "contour" and len(s["contour_scatter"]) == 4
-    assert s["margin"] == pytest.approx(2 * max(a["std"] for a in s["contour_scatter"]))
+    stds = [a["std"] for a in s["contour_scatter"]]
+    assert s["margin"] == pytest.approx(2 * np.quantile(stds, 0.9))
+    assert s["contour_margin"]["largest"] == max(stds) and s["contour_margin"]["points"] == 4
     floor = s["noise_floor"]
     assert floor["map"]["accuracy"] >= 0.8 and floor["agreement"]["kappa"] > 0.5
     d = floor["tangent_minus_eq11"]
@@ -399,3 +401,28 @@ def test_the_study_work_precision_on_the_pool_is_each_cases_own():
         np.testing.assert_array_equal(w.error, here.error)
         np.testing.assert_array_equal(w.points, here.points)
         assert w.settings == here.settings and (w.seconds > 0).all()
+
+
+def test_the_margin_is_a_quantile_that_one_wandering_point_does_not_move():
+    from gearsun.errors import InputError
+    from gearsun.study.compare import contour_margin
+
+    rng = np.random.default_rng(3)
+    stds = rng.lognormal(np.log(1e-3), 1.0, 1000)
+    lams = rng.normal(0.0, 0.02, 1000)
+    m = contour_margin(stds, lams)
+    assert m["margin"] == pytest.approx(2 * np.quantile(stds, 0.9))
+    lo, hi = m["margin_interval"]
+    assert lo < m["margin"] < hi and hi - lo < 0.3 * m["margin"]
+    # one point on the edge of chaos, where six starts wander by 0.08
+    moved = contour_margin(np.append(stds, 0.08), np.append(lams, 0.03))
+    assert moved["largest"] == 0.08
+    assert abs(moved["margin"] - m["margin"]) < 0.03 * m["margin"]
+    assert 0.08 > 2 * m["largest"]  # where a margin from the largest scatter would have doubled
+    chaotic = stds[lams > 0]
+    assert m["chaotic_points"] == chaotic.size
+    assert m["chaotic_rms"] == pytest.approx(np.sqrt(np.mean(chaotic**2)))
+    with pytest.raises(InputError):
+        contour_margin([], [])
+    with pytest.raises(InputError):
+        contour_margin([1e-3, np.nan], [0.1, 0.2])

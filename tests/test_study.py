@@ -243,6 +243,10 @@ def test_reproduce_tiny_writes_every_linked_file(tmp_path, monkeypatch):
     numbers = json.loads((tmp_path / "numbers.json").read_text())
     assert numbers["a1_study"]["jump"]["asymptote"] > 0.4
     assert numbers["a1_study"]["zone_edge"] == "lower"
+    # the sign test's margin: a quantile of the scatters next to the contour, said in Methods
+    cs = numbers["comparison"]["settings"]
+    assert cs["margin"] == cs["contour_margin"]["margin"] > 0
+    assert f"within {cs['margin']:.3g} of zero (= 2 x the 90th percentile" in text
     # the log model's folds close in on the dead zone's as a1 grows
     dist = [r["distance"] for r in numbers["folds"]["log"]]
     assert all(a > b for a, b in itertools.pairwise(dist)) and dist[-1] < 1e-4

@@ -143,13 +143,63 @@ def _chaotic_pair(a: np.ndarray, b: np.ndarray, threshold: float) -> tuple[np.nd
     return (np.where(failed, False, a > threshold), np.where(failed, False, b > threshold))
 
 
+#: The quantile of the exponent scatters next to the contour that sets the
+#: sign test's margin.  Their distribution has a long tail (at points on the
+#: edge of a chaotic zone a finite-time exponent wanders by 0.03-0.08, where
+#: most scatter by 1e-3), so its largest value grows with the number of
+#: points sampled and moves with any rounding of the map; a high quantile
+#: of many points does not.
+MARGIN_QUANTILE = 0.9
+
+
+def contour_margin(
+    stds: Any, lambdas: Any, threshold: float = 0.0, quantile: float = MARGIN_QUANTILE, resamples: int = 400
+) -> dict[str, Any]:
+    """The sign test's margin from the exponent scatters ``stds`` (with their
+    mean exponents ``lambdas``) at points next to the reference's contour:
+    ``SIGNIFICANCE`` times their ``quantile``, with a 90 % bootstrap interval
+    of that quantile (fixed seed: the same scatters give the same interval).
+    Also the median and largest scatter, and the root mean square over the
+    chaotic ones (mean exponent above ``threshold``), the scatter a pooled
+    difference of two samples of chaotic exponents is to be read against.
+
+    Examples
+    --------
+    >>> m = contour_margin([0.0, 0.001, 0.002, 0.003, 0.1], [-1, 1, 1, 1, 1], quantile=0.5)
+    >>> m["scatter"], m["margin"], m["largest"]
+    (0.002, 0.004, 0.1)
+    """
+    s = np.asarray(stds, dtype=float)
+    lam = np.asarray(lambdas, dtype=float)
+    if s.size == 0 or s.shape != lam.shape or not np.all(np.isfinite(s)):
+        raise InputError(
+            f"contour_margin needs finite scatters, one per exponent, got {s.size} and {lam.size}"
+        )
+    rng = np.random.default_rng(0)
+    boot = np.quantile(rng.choice(s, size=(resamples, s.size)), quantile, axis=1)
+    chaotic = s[lam > threshold]
+    q = float(np.quantile(s, quantile))
+    return {
+        "points": int(s.size),
+        "quantile": quantile,
+        "scatter": q,
+        "margin": SIGNIFICANCE * q,
+        "margin_interval": [SIGNIFICANCE * float(v) for v in np.quantile(boot, [0.05, 0.95])],
+        "median": float(np.median(s)),
+        "largest": float(s.max()),
+        "chaotic_points": int(chaotic.size),
+        "chaotic_rms": float(np.sqrt(np.mean(chaotic**2))) if chaotic.size else math.nan,
+    }
+
+
 def _noise_floor(
-    first: np.ndarray, again: np.ndarray, threshold: float, margin: float, scatter: list[float]
+    first: np.ndarray, again: np.ndarray, threshold: float, margin: float, scatter: float
 ) -> dict[str, Any]:
     """The reference against itself recomputed by eq. (11): the map metrics
     and agreement (the floor any model is read against), and on the points
     both call chaotic the differences of the exponents, tangent method minus
-    eq. (11), beside the finite-time scatter."""
+    eq. (11), beside ``scatter``, the finite-time scatter of one chaotic
+    exponent."""
     chaotic = np.isfinite(first) & np.isfinite(again) & (first > threshold) & (again > threshold)
     diff = (first - again)[chaotic]
     return {
@@ -162,7 +212,7 @@ def _noise_floor(
             "median_abs": float(np.median(np.abs(diff))) if diff.size else math.nan,
             "p90_abs": float(np.percentile(np.abs(diff), 90)) if diff.size else math.nan,
             # two independent finite-time samples differ by sqrt(2) times one's scatter
-            "expected_std": float(math.sqrt(2.0) * max(scatter)),
+            "expected_std": float(math.sqrt(2.0) * scatter),
         },
     }
 
@@ -175,8 +225,9 @@ def _npsi_class(n: int, chaos: int) -> int:
 TABLE_MARKS = (
     "Marks: `*` after a correlation-dimension error: significant, more than twice its combined "
     "uncertainty (the model's and the dead zone's); `-`: not computed, or no value (no chaotic "
-    "point, no separation); marginal points: exponents within twice one finite-time exponent's "
-    "scatter of zero, left out of the decided accuracy; `none`: no chaotic zone along F_e = 0.1; "
+    "point, no separation); marginal points: exponents within the margin of zero (twice the 90th "
+    "percentile of one finite-time exponent's scatter next to the dead zone's lambda = 0 contour), "
+    "left out of the decided accuracy; `none`: no chaotic zone along F_e = 0.1; "
     "kappa and MCC: agreement of the chaotic/periodic classes beyond chance, intervals from a "
     "moving-block bootstrap of the map (blocks three correlation lengths wide)."
 )
@@ -198,8 +249,8 @@ class Comparison:
         """A markdown table of the metrics, with the paper's compute times beside ours.
 
         The map accuracy is given over all points and over the points whose
-        exponents are farther than the margin (twice the scatter of one
-        finite-time exponent) from zero; a dimension error is marked * where
+        exponents are farther than the margin (twice the 90th percentile of
+        one finite-time exponent's scatter next to the contour) from zero; a dimension error is marked * where
         it is significant (more than twice its combined uncertainty)."""
         head = (
             "| model | map accuracy: all / decided (marginal points) | kappa (90 % CI) | MCC (90 % CI) | "
@@ -310,7 +361,7 @@ def compare(
     separation_omegas: tuple[float, float] = (1.05, 0.5),
     separation_tol: float = 0.05,
     npsi_chaos: int = plots.NPSI_CHAOS,
-    contour_sample: int = 12,
+    contour_sample: int = 1000,
     noise_floor: bool = True,
     executor: Any = None,
     store: str | Path | None = None,
@@ -330,11 +381,11 @@ def compare(
     ``corrdim_omegas``; the time after which the time histories separate by
     ``separation_tol`` at a chaotic and a periodic omega; compute times.
 
-    The margin of the sign test is twice the largest scatter of a finite-time
-    exponent (six perturbed starts) at ``contour_sample`` points of the
-    reference map next to its lambda = 0 contour, where the test is
-    decided.  With ``noise_floor`` the reference is computed a second time
-    by the paper's two-trajectory algorithm (eq. 11, no early stop): its
+    The margin of the sign test is twice the 90th percentile of the scatter
+    of a finite-time exponent (six perturbed starts) over ``contour_sample``
+    points of the reference map next to its lambda = 0 contour, where the
+    test is decided (see :func:`contour_margin`).  With ``noise_floor`` the
+    reference is computed a second time by the paper's two-trajectory algorithm (eq. 11, no early stop): its
     agreement with the first computation is what any model's agreement is
     to be read against, and its exponents at the chaotic points measure the
     tangent method against eq. (11).
@@ -405,13 +456,19 @@ def compare(
         at_contour.append(
             {"omega": float(omega[c]), "f_e": float(f_e[r]), "lambda": sc["mean"], "std": sc["std"]}
         )
-    contour_stds = [a["std"] for a in at_contour]
     fallback = max(s["std"] for s in scatter[reference.name].values())
-    margin = SIGNIFICANCE * (max(contour_stds) if contour_stds else fallback)
+    if at_contour:
+        spread = contour_margin([a["std"] for a in at_contour], [a["lambda"] for a in at_contour], threshold)
+        margin, chaotic_scatter = spread["margin"], spread["chaotic_rms"]
+        if not math.isfinite(chaotic_scatter):
+            chaotic_scatter = fallback
+    else:
+        # no contour on the map: the scatter at the chaotic frequencies
+        spread, margin, chaotic_scatter = None, SIGNIFICANCE * fallback, fallback
     floor = None
     if noise_floor:
         again = study_map(reference, "-eq11", method="benettin", early_stop=False)
-        floor = _noise_floor(ref_values, again.values, threshold, margin, contour_stds or [fallback])
+        floor = _noise_floor(ref_values, again.values, threshold, margin, chaotic_scatter)
 
     def history(model: Backlash, w: float) -> Any:
         return time_histories(base.replace(omega=w), [model], periods=200, transient=0)[0]
@@ -480,7 +537,8 @@ def compare(
         "corrdim_points": corrdim_points,
         "separation_tol": separation_tol,
         "base": base.to_dict(),
-        "margin_from": "contour" if contour_stds else "chaotic points",
+        "margin_from": "contour" if at_contour else "chaotic points",
+        "contour_margin": spread,
         "contour_scatter": at_contour,
         "noise_floor": floor,
     }

@@ -683,6 +683,22 @@ def integrators_text(solver: str, models: Iterable[Backlash]) -> str:
     return ", ".join(f"{INTEGRATOR_NAMES[k]} for {' and '.join(v)}" for k, v in groups.items())
 
 
+def _margin_source(settings: dict[str, Any]) -> str:
+    """Where the sign test's margin came from, for the methods section."""
+    m = settings.get("contour_margin")
+    if not m:
+        return f"= {SIGNIFICANCE:g} x the dead zone's largest exponent scatter at the chaotic frequencies"
+    lo, hi = m["margin_interval"]
+    return (
+        f"= {SIGNIFICANCE:g} x the {100 * m['quantile']:g}th percentile, {m['scatter']:.3g}, of the dead "
+        f"zone's scatter at {m['points']} points of its map next to the lambda = 0 contour, where the "
+        f"sign test is decided; 90 % bootstrap interval of the margin {lo:.3g}-{hi:.3g}. The median "
+        f"scatter there is {m['median']:.3g} and the largest {m['largest']:.3g}: at points on the edge of "
+        "a chaotic zone a finite-time exponent wanders far more than elsewhere, so the largest scatter "
+        "grows with the number of points sampled and is not a margin"
+    )
+
+
 def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> list[str]:
     lo = cmp.settings["lyapunov"]
     bo = cmp.settings["bifurcation"]
@@ -744,10 +760,7 @@ def _methods(cmp: Any, study: Any, res: Resolution, numbers: dict[str, Any]) -> 
         "- **Detection rules and uncertainties**: a point is chaotic when lambda > 0. The scatter of one "
         "finite-time exponent is the standard deviation over 6 starts x0 = 0, 1e-4, ..., 5e-4 computed as a "
         f"map point is; the maps' decided accuracy leaves out points within {cmp.settings['margin']:.3g} "
-        f"of zero (= {SIGNIFICANCE:g} x the dead zone's largest scatter at "
-        f"{len(cmp.settings.get('contour_scatter', []))} points of its map next to the lambda = 0 contour, "
-        "where the sign test is decided). A difference is significant when "
-        "it "
+        f"of zero ({_margin_source(cmp.settings)}). A difference is significant when it "
         f"exceeds {SIGNIFICANCE:g} combined standard uncertainties. Trajectories separate when |x_a - x_b| > "
         f"{cmp.settings['separation_tol']:g}, from zero initial conditions; times in forcing periods T.",
         "- **Agreement beyond chance**: a map that calls every point periodic scores the share of periodic "
@@ -897,10 +910,10 @@ def _noise_floor_text(cmp: Any) -> list[str]:
         f"{d['std']:.4f} (median |difference| {d['median_abs']:.4g}, 90 % below {d['p90_abs']:.4g}). Both "
         "follow the same reference trajectory from the same start, so they average the same finite-time "
         "sample: their difference is the methods' own, to be read against the "
-        f"{d['expected_std']:.4f} by which two independent samples differ (sqrt 2 x the scatter at the "
-        "contour). The tangent method is valid for the dead zone: f is continuous at |x| = 1 (only "
-        "its slope jumps), so the saltation matrix at a kink is the identity and the tangent equations need "
-        "no jump there.",
+        f"{d['expected_std']:.4f} by which two independent samples differ (sqrt 2 x the root mean square "
+        "scatter of the chaotic exponents next to the contour). The tangent method is valid for the dead "
+        "zone: f is continuous at |x| = 1 (only its slope jumps), so the saltation matrix at a kink is "
+        "the identity and the tangent equations need no jump there.",
         "",
     ]
 
