@@ -35,7 +35,10 @@
 void gs_basis_free(gs_basis_t *b)
 {
     free(b->node);
+    free(b->zdd);
     b->node = NULL;
+    b->zdd = NULL;
+    b->n_blocks = 0;
     b->cap = 0;
     b->state = 0;
 }
@@ -74,14 +77,21 @@ static int build(gs_solver_t *s)
     if (n < n_min) {
         n = n_min;
     }
+    long n_blocks = (n + GS_BASIS_BLOCK - 1) / GS_BASIS_BLOCK;
     if (b->cap < n + 1) {
         double *node = realloc(b->node, (size_t)(n + 1) * 12 * sizeof *node);
         if (node == NULL) {
             return -1;
         }
         b->node = node;
-        b->cap = n + 1;
+        double *zdd = realloc(b->zdd, (size_t)n_blocks * 3 * sizeof *zdd);
+        if (zdd == NULL) {
+            return -1;
+        }
+        b->zdd = zdd;
+        b->cap = n + 1; /* both arrays hold n + 1 nodes' worth */
     }
+    b->n_blocks = n_blocks;
     b->n = n;
     b->H = T / (double)n;
     /* Integrated as the contact state (x = 1 + z) with two tangent vectors:
@@ -123,6 +133,24 @@ static int build(gs_solver_t *s)
     }
     for (int i = 0; i < 4; i++) {
         b->phi_T[i] = P[i];
+    }
+    /* A bound on |z''| per block of intervals (local: over a long period
+     * Phi decays by e^{-h T}): between nodes |z''| exceeds its nodes'
+     * largest by at most H |z'''| and H^2 / 2 |z''''|; at the contact's
+     * frequencies (about 1, H <= 0.1) the second is below a tenth of the
+     * first, so twice H max |z'''| on top bounds both (the interpolant's
+     * own error, 1e-11, aside). */
+    for (long blk = 0; blk < n_blocks; blk++) {
+        long i1 = (blk + 1) * GS_BASIS_BLOCK < n ? (blk + 1) * GS_BASIS_BLOCK : n;
+        for (int col = 0; col < 3; col++) {
+            double m2 = 0.0, m3 = 0.0;
+            for (long i = blk * GS_BASIS_BLOCK; i <= i1; i++) {
+                const double *z = node_at(b, i, col);
+                m2 = fmax(m2, fabs(z[2]));
+                m3 = fmax(m3, fabs(z[3]));
+            }
+            b->zdd[3 * blk + col] = m2 + 2.0 * b->H * m3;
+        }
     }
     free(raw);
     return 0;
@@ -221,6 +249,70 @@ static void contact_eval(gs_segment_t *seg, double t, double *x, double *v, sunr
     }
 }
 
+/* A bound on |v'| = |z''| over [t, t + w] from the state at t, z_t = x - r
+ * and v_t = z'(t), by the equation itself: there |z'| <= |v_t| + M w and
+ * |z| <= |z_t| + |v_t| w + M w^2 / 2 for M the largest |z''| in the window,
+ * so z'' = F - 2h z' - k z gives M <= (F_max + 2h |v_t| + k_max (|z_t| +
+ * |v_t| w)) / (1 - 2h w - k_max w^2 / 2).  (Phi and p give no tight bound: near resonance p is far
+ * larger than z, and Phi c cancels most of it.) */
+static double equation_bound(const gs_contact_t *c, double x, double v)
+{
+    const double w = c->window, av = fabs(v);
+    return (c->f_max + 2.0 * c->h * av + c->k_max * (fabs(x - c->r) + av * w)) /
+           (1.0 - 2.0 * c->h * w - 0.5 * c->k_max * w * w);
+}
+
+/* ... and from the basis, |z''| = |p'' + Phi'' c_m| at most the blocks'
+ * bounds over the window, in period offset m and (past the period's end)
+ * m + 1, whose coefficients the cache holds once asked for m + 1: tight
+ * where the equation's is not, at a low forcing frequency (z'' of order
+ * omega^2 z). */
+static double basis_bound(gs_contact_t *c, double t)
+{
+    const gs_basis_t *b = c->b;
+    double nf = floor(t / c->T);
+    long m = (long)nf - c->n0;
+    coefficients(c, m + 1);
+    double s = fmax(t - nf * c->T, 0.0);
+    long first = (long)(s / b->H) / GS_BASIS_BLOCK;
+    long last = (long)((s + c->window) / b->H) / GS_BASIS_BLOCK + 1; /* one more: rounding of s / H */
+    if (first >= b->n_blocks) {
+        first = b->n_blocks - 1; /* s within rounding of T */
+    }
+    if (last >= 2 * b->n_blocks) {
+        last = 2 * b->n_blocks - 1;
+    }
+    double M = 0.0;
+    for (long blk = first; blk <= last; blk++) {
+        int k = blk >= b->n_blocks; /* past the period's end: offset m + 1 */
+        const double *zm = b->zdd + 3 * (k ? blk - b->n_blocks : blk);
+        M = fmax(M, zm[2] + zm[0] * fabs(c->cm[k][0][0]) + zm[1] * fabs(c->cm[k][0][1]));
+    }
+    return M;
+}
+
+static double contact_vdot_bound(const gs_segment_t *seg, double t, double x, double v, double *window)
+{
+    gs_contact_t *c = seg->data;
+    *window = c->window;
+    return fmin(equation_bound(c, x, v), basis_bound(c, t));
+}
+
+/* Bounds on |k(t)| and |F(t)| from the harmonics' amplitudes. */
+static void excitation_bounds(const gs_params_t *p, double *k_max, double *f_max)
+{
+    double k = 1.0 + fabs(p->alpha), f = fabs(p->f_av) + fabs(p->f_e) * p->omega * p->omega;
+    for (int j = 0; j < p->n_stiffness; j++) {
+        k += fabs(p->stiffness_amp[j]);
+    }
+    for (int j = 0; j < p->n_error; j++) {
+        double wj = (double)(j + 1) * p->omega;
+        f += fabs(p->error_amp[j]) * wj * wj;
+    }
+    *k_max = k;
+    *f_max = f;
+}
+
 void gs_contact_segment(gs_solver_t *s, const gs_member_t *m, gs_segment_t *seg, gs_contact_t *c)
 {
     const sunrealtype *y = m->y;
@@ -251,5 +343,12 @@ void gs_contact_segment(gs_solver_t *s, const gs_member_t *m, gs_segment_t *seg,
     coefficients(c, 0);
     seg->eval = contact_eval;
     seg->data = c;
+    /* the window where 2h w + k_max w^2 / 2 = 1/2 (the bound at most twice
+     * its numerator), within a quarter period (the longest step, so that
+     * the basis's bound needs period offsets m and m + 1 only) */
+    c->h = s->params.h;
+    excitation_bounds(&s->params, &c->k_max, &c->f_max);
+    c->window = fmin(1.0 / (2.0 * c->h + sqrt(4.0 * c->h * c->h + c->k_max)), 0.25 * c->T);
+    seg->vdot_bound = c->h >= 0.0 ? contact_vdot_bound : NULL;
     gs_contact_levels(seg, c->r, m->zoned, gs_flat_edge(&s->backlash));
 }

@@ -10,9 +10,9 @@
  * flank) and the extrema v = 0 are located by a bracketing root finder on the
  * closed form, and the next segment (or the integrator, restarted) takes over.
  * Grazing (x touching a flank between two evaluation points) is caught
- * because every extremum of x is located and tested.  The flight's
- * evaluation points lie further apart where a bound on |v'| proves that
- * nothing can hide between them (safe_step; what it saves is measured in
+ * because every extremum of x is located and tested.  The evaluation points
+ * lie further apart where a bound on |v'| proves that nothing can hide
+ * between them (reach; what it saves is measured in
  * benchmarks/RESULTS.md).
  *
  * A zoned log model (internal.h, gs_flat_edge) uses the same segments
@@ -31,11 +31,15 @@
 #define GS_FLIGHT_POINTS_PER_PERIOD 64
 #define GS_FLIGHT_MAX_DT 0.25
 /* Where a bound on |v'| proves that no crossing can hide inside a step (the
- * flight, safe_step), the step grows past the fixed one: by this fraction of
- * what the bound allows (the margin for rounding), at most GS_SAFE_STEP_MAX
- * fixed steps (a root's bracket, and so its Illinois iterations, stays short). */
+ * flight and the contact basis, reach), the step grows past the fixed
+ * one: by this fraction of what the bound allows (the margin for rounding),
+ * at most GS_SAFE_STEP_MAX fixed steps (a root's bracket, and so its Illinois
+ * iterations, stays short; 16 x 1/64 keeps a step within a quarter period). */
 #define GS_SAFE_STEP_FRACTION 0.9
 #define GS_SAFE_STEP_MAX 16.0
+/* A step is halved at most this often to rule out a close pair of extrema
+ * (pair_may_hide): 2^-52 of the fixed step is below the time's rounding. */
+#define GS_MAX_HALVINGS 52
 /* As the integrator's GS_STATE_LIMIT: beyond it the motion has escaped. */
 #define GS_CLOSED_STATE_LIMIT 1e100
 
@@ -48,6 +52,7 @@ typedef struct {
     double a_k, P, Q, k, w;     /* F_av / 2h, particular-solution coefficients, 2h, omega */
     double sin0, cos0;
     double dx0[GS_MAX_TANGENT], dv0[GS_MAX_TANGENT];
+    double vdot_harmonics;      /* the harmonics' part of a bound on |v'| (flight_vdot_harmonics) */
     int n_tangent;
     int n_extra;                /* the transmission error's higher harmonics */
     harmonic_t extra[GS_MAX_HARMONICS];
@@ -202,6 +207,15 @@ static int find_exit(gs_segment_t *seg, double a, double xa, double va, double b
         }
         t_lo = te;
         x_lo = xe;
+        for (int i = 0; i < seg->n_levels; i++) {
+            if (xa == seg->level[i] && (xe - xa) * seg->out_sign[i] >= 0.0) {
+                /* Entered exactly on the flank, and the extremum right after
+                 * is not inside: the excursion past the flank is rounding, so
+                 * the extremum counts as on it (below, the segment then ends
+                 * there if x goes on outside, and goes on if x comes back). */
+                x_lo = xa;
+            }
+        }
     }
     for (int i = 0; i < seg->n_levels; i++) {
         double lev = seg->level[i];
@@ -324,27 +338,42 @@ static void piece_segment(const gs_solver_t *s, const gs_member_t *tr, gs_segmen
     }
     seg->eval = piece_eval;
     seg->data = q;
+    seg->vdot_bound = NULL; /* sampled at the fixed step */
     gs_contact_levels(seg, q->r, tr->zoned, gs_flat_edge(&s->backlash));
 }
 
-/* A bound on |v'| over the flight (t >= t0): v' is the particular
- * solution's derivative, harmonic by harmonic at most w (|P| + |Q|), plus
- * -k c e^{-k tau}, at most k |c| (k = 2h > 0 where the flight is closed-form). */
-static double flight_vdot_max(const flight_t *f)
+/* The particular solution's part of a bound on |v'| over the flight: its
+ * derivative is, harmonic by harmonic, at most w (|P| + |Q|). */
+static double flight_vdot_harmonics(const flight_t *f)
 {
-    double m = f->w * (fabs(f->P) + fabs(f->Q)) + f->k * fabs(f->c);
+    double m = f->w * (fabs(f->P) + fabs(f->Q));
     for (int j = 0; j < f->n_extra; j++) {
         m += f->extra[j].w * (fabs(f->extra[j].P) + fabs(f->extra[j].Q));
     }
     return m;
 }
 
+/* A bound on |v'| from t on: the harmonics' part plus the decaying part's
+ * -k c e^{-k (t - t0)}, at most k |c| e^{-k (t - t0)} from t on (k = 2h > 0
+ * where the flight is closed-form); local, since a long flight's decayed
+ * part would otherwise hold the bound (and pair_may_hide's steps) at the
+ * size of its start. */
+static double flight_vdot_bound(const gs_segment_t *seg, double t, double x, double v, double *window)
+{
+    (void)x; /* from the closed form's coefficients, valid for all later times */
+    (void)v;
+    const flight_t *f = seg->data;
+    *window = INFINITY;
+    return f->vdot_harmonics + f->k * fabs(f->c) * exp(-f->k * fmax(t - f->t0, 0.0));
+}
+
 static void flight_segment(const gs_solver_t *s, const gs_member_t *tr, gs_segment_t *seg, flight_t *f)
 {
     flight_init(f, s, tr);
+    f->vdot_harmonics = flight_vdot_harmonics(f);
     seg->eval = flight_eval;
     seg->data = f;
-    seg->vdot_max = flight_vdot_max(f);
+    seg->vdot_bound = flight_vdot_bound;
     seg->n_levels = 2;
     /* the dead zone's flanks, or a zoned track's bands' inner edges */
     double edge = tr->zoned ? 1.0 - gs_flat_edge(&s->backlash) : 1.0;
@@ -392,28 +421,35 @@ static double closed_dt(const gs_solver_t *s)
     return fmin(s->period / (GS_FLIGHT_POINTS_PER_PERIOD * gs_excitation_order(&s->params)), GS_FLIGHT_MAX_DT);
 }
 
-/* How far past a (where x = xa, v = va) the segment can be stepped with its
- * crossings still found from the step's two ends, when its |v'| is bounded
- * by M (0 where the segment has no bound: the fixed step alone).  Within
- * |va| / M of a, v keeps its sign, so x is monotone and crosses each level
- * at most once (and an extremum, which v's sign change brackets, cannot lie
- * inside); without extrema to record, x cannot reach a level at all within
- * the d where |va| d + M d^2 / 2 is the distance to the nearest one. */
-static double safe_step(const gs_segment_t *seg, double xa, double va, int extrema)
+/* What a bound M on |v'| over [a, a + *window] (0 where the segment has
+ * none) proves past a, where x = xa, v = va, within the window: within
+ * *d_sign = |va| / M v keeps its sign, so x is monotone and crosses each
+ * level at most once (and no extremum lies inside); within *d_level, where
+ * |va| d + M d^2 / 2 is the distance to the nearest level, x cannot reach a
+ * level at all. */
+static double reach(const gs_segment_t *seg, double a, double xa, double va, double *d_sign,
+                    double *d_level, double *window)
 {
-    const double M = seg->vdot_max;
+    *d_sign = *d_level = *window = 0.0;
+    const double M = seg->vdot_bound != NULL ? seg->vdot_bound(seg, a, xa, va, window) : 0.0;
     if (!(M > 0.0)) {
         return 0.0;
     }
-    double av = fabs(va), d = av / M;
-    if (!extrema) {
-        double dist = INFINITY;
-        for (int i = 0; i < seg->n_levels; i++) {
-            dist = fmin(dist, fabs(xa - seg->level[i]));
-        }
-        d = fmax(d, 2.0 * dist / (av + sqrt(av * av + 2.0 * M * dist)));
+    double av = fabs(va), dist = INFINITY;
+    for (int i = 0; i < seg->n_levels; i++) {
+        dist = fmin(dist, fabs(xa - seg->level[i]));
     }
-    return GS_SAFE_STEP_FRACTION * d;
+    *d_sign = av / M;
+    *d_level = 2.0 * dist / (av + sqrt(av * av + 2.0 * M * dist));
+    return M;
+}
+
+/* Whether v, of one sign at both ends of [a, b] (va, vb), may change sign
+ * twice inside (a close pair of extrema, which the ends do not show): only
+ * where it has the time to reach zero and come back, |va| + |vb| <= M (b - a). */
+static int pair_may_hide(double M, double a, double va, double b, double vb)
+{
+    return M > 0.0 && va * vb > 0.0 && fabs(va) + fabs(vb) <= M * (b - a);
 }
 
 /* Advances a track in closed form: one member, or a zoned Benettin pair
@@ -452,9 +488,14 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
     *exited = 0;
     const int extrema = n == 1 && tr->want_extrema && rec != NULL;
     while (a < tout) {
-        double step = GS_SAFE_STEP_MAX * dt;
+        /* the fixed step, longer where the bound proves that nothing can hide
+         * (with extrema to record, only that v keeps its sign) */
+        double step = GS_SAFE_STEP_MAX * dt, M[2], d_sign[2], d_level[2];
         for (int j = 0; j < n; j++) {
-            step = fmin(step, fmax(dt, safe_step(&k[j].seg, xa[j], va[j], extrema)));
+            double window;
+            M[j] = reach(&k[j].seg, a, xa[j], va[j], &d_sign[j], &d_level[j], &window);
+            double d = extrema ? d_sign[j] : fmax(d_sign[j], d_level[j]);
+            step = fmin(step, fmax(dt, fmin(GS_SAFE_STEP_FRACTION * d, window)));
         }
         double b = fmin(fmin(a + step, tout), t_switch);
         if (!(b > a)) {
@@ -463,16 +504,33 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             return GS_ERR_KINK;
         }
         double xb[2], vb[2];
-        for (int j = 0; j < n; j++) {
-            k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], NULL);
-            if (!(fabs(xb[j]) < GS_CLOSED_STATE_LIMIT && fabs(vb[j]) < GS_CLOSED_STATE_LIMIT)) {
-                /* Only a contact phase can grow (a parametrically unstable one). */
-                s->last_flag = 0;
-                s->fail_time = b;
-                return GS_ERR_DIVERGED;
+        for (int halving = 0;; halving++) {
+            for (int j = 0; j < n; j++) {
+                k[j].seg.eval(&k[j].seg, b, &xb[j], &vb[j], NULL);
+                if (!(fabs(xb[j]) < GS_CLOSED_STATE_LIMIT && fabs(vb[j]) < GS_CLOSED_STATE_LIMIT)) {
+                    /* Only a contact phase can grow (a parametrically unstable one). */
+                    s->last_flag = 0;
+                    s->fail_time = b;
+                    return GS_ERR_DIVERGED;
+                }
             }
+            tr->stats.closed_steps += n;
+            /* Even the fixed step can hold a close pair of extrema (v dipping
+             * across zero and back) and a crossing between them: where the
+             * bound leaves room for one, and it matters (extrema to record, or
+             * a level within reach), the step is halved until the bound rules
+             * it out or v's sign shows it.  (With no sign change in (a, b)
+             * the halving ends after log2(M dt / |va|) halvings.) */
+            int hidden = 0;
+            for (int j = 0; j < n; j++) {
+                hidden |= pair_may_hide(M[j], a, va[j], b, vb[j]) &&
+                          (extrema || b - a > GS_SAFE_STEP_FRACTION * d_level[j]);
+            }
+            if (!hidden || halving == GS_MAX_HALVINGS) {
+                break;
+            }
+            b = a + 0.5 * (b - a);
         }
-        tr->stats.closed_steps += n;
         /* the first exit of any member (a single track's extrema recorded on the way) */
         double t_exit = INFINITY;
         int who = -1, which = 0;

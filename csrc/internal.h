@@ -134,7 +134,10 @@ typedef struct {
     double *node;        /* (n + 1) nodes x 3 columns (Phi e1, Phi e2, p) x 4 derivatives 0..3 of z */
     long cap;            /* nodes allocated */
     double phi_T[4];     /* Phi(T), row-major */
+    double *zdd;         /* per block of GS_BASIS_BLOCK intervals, a bound on |z''| of each column */
+    long n_blocks;
 } gs_basis_t;
+#define GS_BASIS_BLOCK 16
 
 #define GS_TRACK_BASIS 3
 #define GS_N_TRACKS 4
@@ -166,7 +169,9 @@ typedef struct gs_segment {
     int next_region[2];  /* region entered through each level */
     int next_band[2];    /* zoned tracks: the band entered through each level (0 for the dead zone) */
     int out_sign[2];     /* sign of v leaving through each level */
-    double vdot_max;     /* a bound on |v'| over the whole segment (the flight's), or 0: none */
+    /* A bound on |v'| over [t, t + *window] from the state x, v at t
+     * (flight.c, reach), or NULL: none, the segment is sampled at the fixed step */
+    double (*vdot_bound)(const struct gs_segment *seg, double t, double x, double v, double *window);
 } gs_segment_t;
 
 /* The log model with a1 > GS_FLAT: where a1 |x -/+ 1| > GS_FLAT its f and
@@ -195,7 +200,6 @@ typedef struct {
 static inline void gs_contact_levels(gs_segment_t *seg, double r, int zoned, double edge)
 {
     seg->n_levels = 1;
-    seg->vdot_max = 0.0; /* contact is sampled at the fixed step */
     seg->level[0] = zoned ? r * (1.0 + edge) : r;
     seg->next_region[0] = zoned ? (int)r : 0;
     seg->next_band[0] = zoned ? (int)r : 0;
@@ -256,6 +260,7 @@ typedef struct {
     int n_vec;                            /* 1 + number of tangent vectors */
     double c[1 + GS_MAX_TANGENT][2];
     double cm[2][1 + GS_MAX_TANGENT][2];
+    double h, k_max, f_max, window;       /* damping, bounds on |k(t)| and |F(t)|, their step (reach) */
 } gs_contact_t;
 int gs_contact_ready(struct gs_solver *s);
 void gs_contact_segment(struct gs_solver *s, const gs_member_t *m, gs_segment_t *seg, gs_contact_t *c);

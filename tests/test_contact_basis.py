@@ -55,23 +55,64 @@ def test_parametrically_unstable_contact():
     assert np.max(np.abs(a.x - b.x)) <= 1e-7 * np.max(np.abs(b.x))
 
 
+@pytest.mark.parametrize("extrema", [True, False])
 @pytest.mark.parametrize("depth", [1e-4, 1e-8])
-def test_catches_grazing_separation(depth):
+def test_catches_grazing_separation(depth, extrema):
     # alpha = 0, started on the contact steady state z = f_av + A cos(w t - phi)
     # with f_av = A - depth: z dips below 0 by `depth` once per period, between
     # two evaluation points. Every extremum in contact is located and tested,
-    # so even a separation of 1e-8 is found.
+    # so even a separation of 1e-8 is found, with contact's steps longer than
+    # the fixed ones where a bound on |v'| shows that v keeps its sign (extrema
+    # recorded) or that x cannot reach the flank (not recorded).
     w, h = 1.0, PAPER.h
     f_e = 0.2
     amp = f_e * w**2 / math.hypot(1 - w**2, 2 * h * w)
     phi = math.atan2(2 * h * w, 1 - w**2)
     p = PAPER.replace(alpha=0.0, f_av=amp - depth, f_e=f_e, omega=w)
     z0, v0 = p.f_av + amp * math.cos(-phi), -amp * w * math.sin(-phi)
-    traj = simulate(p, DZ, periods=1, samples_per_period=0, x0=1 + z0, v0=v0)
+    traj = simulate(p, DZ, periods=1, samples_per_period=0, x0=1 + z0, v0=v0, extrema=extrema)
     assert traj.kink_times.size >= 2
     assert np.all(np.abs(np.abs(traj.kink_x) - 1) <= 1e-9)
     t_min = (math.pi + phi) / w
     assert traj.kink_times[0] == pytest.approx(t_min, abs=2 * math.sqrt(2 * depth / (amp * w**2)) + 1e-6)
+
+
+def _ringing_contact(omega, ring, **kw):
+    # alpha = 0, deep in contact (f_av = 3): z = 3 + cos(w t + theta) + a decaying
+    # free oscillation of amplitude `ring` at the natural frequency 1. Where the
+    # two parts' slopes about cancel, v = z' dips across zero and back: a close
+    # pair of extrema, born at one amplitude.
+    d = complex(1 - omega**2, 2 * PAPER.h * omega)
+    p = PAPER.replace(alpha=0.0, omega=omega, f_e=abs(d) / omega**2, f_av=3.0)
+    th = math.atan2(d.imag, d.real)
+    x0, v0 = 4.0 + math.cos(th) + ring, omega * math.sin(th)
+    return simulate(p, DZ, periods=3, samples_per_period=0, x0=x0, v0=v0, **kw)
+
+
+@pytest.mark.parametrize("above", [1e-3, 1e-5, 1e-7])
+def test_keeps_a_close_pair_of_extrema_within_one_fixed_step(above):
+    # The pair is found from the integrated contact (CVODE's root on v, at a
+    # tight tolerance): the amplitude where it is born by bisection on the
+    # number of extrema, then `above` past it the pair is 0.15 to 0.33 fixed
+    # evaluation steps apart. The closed form steps only where the bound on
+    # |v'| rules out a pair hiding between the step's ends (with the fixed
+    # step alone both extrema were lost at all three, measured).
+    omega = 0.3
+    dt = 2 * math.pi / omega / 64
+    lo, hi = 0.85, 0.95
+    n_lo = _ringing_contact(omega, lo, contact_basis=False, **TIGHT).extrema_t.size
+    assert _ringing_contact(omega, hi, contact_basis=False, **TIGHT).extrema_t.size == n_lo + 2
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        n = _ringing_contact(omega, mid, contact_basis=False, **TIGHT).extrema_t.size
+        lo, hi = (mid, hi) if n == n_lo else (lo, mid)
+    ring = hi + above
+    b = _ringing_contact(omega, ring, contact_basis=False, **TIGHT)
+    a = _ringing_contact(omega, ring, **TIGHT)
+    assert b.extrema_t.size == n_lo + 2 and np.min(np.diff(b.extrema_t)) < 0.4 * dt
+    assert a.kink_times.size == 0 and a.stats["steps"] == 0
+    np.testing.assert_allclose(a.extrema_t, b.extrema_t, atol=1e-8)
+    np.testing.assert_allclose(a.extrema_x, b.extrema_x, atol=1e-9)
 
 
 @pytest.mark.parametrize("omega", [0.5, 0.7, 1.8])

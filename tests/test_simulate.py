@@ -350,14 +350,17 @@ def test_free_flight_catches_grazing_contact(depth, extrema):
 
 
 @pytest.mark.parametrize("omega", [0.5, 1.0, 1.5, 2.0])
-@pytest.mark.parametrize("ratio", [0.9, 0.99, 0.995])
+@pytest.mark.parametrize("ratio", [0.9, 0.99, 0.995, 0.999, 0.9999, 0.999999])
 def test_the_flights_long_steps_keep_a_close_pair_of_extrema(omega, ratio):
     # Started on its steady state, the flight's v = a_k + A w cos(w t - psi)
     # with a_k = ratio A w dips below zero once a period: x has a maximum and
-    # a minimum 2 acos(ratio) / w apart (2 to 9 of the fixed evaluation steps
-    # here). The flight steps past the fixed step only within |v| / M of where
-    # v is known, M a bound on |v'|; with a bound four times too small the
-    # steps cross such pairs, and both extrema are lost (measured).
+    # a minimum 2 acos(ratio) / w apart (9 fixed evaluation steps down to 0.03
+    # of one here). The flight steps past the fixed step only within |v| / M
+    # of where v is known, M a bound on |v'|; with a bound four times too small
+    # the steps cross such pairs, and both extrema are lost (measured). A pair
+    # within one fixed step is kept because a step whose ends leave v the time
+    # to reach zero and come back is halved (with the fixed step alone, 8 of
+    # the 12 closest pairs were lost, measured).
     A, k = 0.15, 2 * PAPER.h
     a_k = ratio * A * omega
     b = A * omega * math.hypot(omega, k)  # f_e omega^2: v's oscillation has amplitude A omega
