@@ -63,6 +63,21 @@ static void derivatives(const gs_params_t *p, double s, int forced, double *z)
     z[3] = dF - 2.0 * p->h * z[2] - dk * z[0] - k * z[1];
 }
 
+/* Bounds on |k(t)| and |F(t)| from the harmonics' amplitudes. */
+static void excitation_bounds(const gs_params_t *p, double *k_max, double *f_max)
+{
+    double k = 1.0 + fabs(p->alpha), f = fabs(p->f_av) + fabs(p->f_e) * p->omega * p->omega;
+    for (int j = 0; j < p->n_stiffness; j++) {
+        k += fabs(p->stiffness_amp[j]);
+    }
+    for (int j = 0; j < p->n_error; j++) {
+        double wj = (double)(j + 1) * p->omega;
+        f += fabs(p->error_amp[j]) * wj * wj;
+    }
+    *k_max = k;
+    *f_max = f;
+}
+
 static int build(gs_solver_t *s)
 {
     gs_basis_t *b = &s->basis;
@@ -152,6 +167,13 @@ static int build(gs_solver_t *s)
             b->zdd[3 * blk + col] = m2 + 2.0 * b->H * m3;
         }
     }
+    /* The equation's bound holds over a window where 2h w + k_max w^2 / 2 =
+     * 1/2 (the bound at most twice its numerator), within a quarter period
+     * (the longest step, so that the basis's bound needs period offsets m
+     * and m + 1 only). */
+    b->h = s->params.h;
+    excitation_bounds(&s->params, &b->k_max, &b->f_max);
+    b->window = fmin(1.0 / (2.0 * b->h + sqrt(4.0 * b->h * b->h + b->k_max)), 0.25 * T);
     free(raw);
     return 0;
 }
@@ -253,13 +275,15 @@ static void contact_eval(gs_segment_t *seg, double t, double *x, double *v, sunr
  * and v_t = z'(t), by the equation itself: there |z'| <= |v_t| + M w and
  * |z| <= |z_t| + |v_t| w + M w^2 / 2 for M the largest |z''| in the window,
  * so z'' = F - 2h z' - k z gives M <= (F_max + 2h |v_t| + k_max (|z_t| +
- * |v_t| w)) / (1 - 2h w - k_max w^2 / 2).  (Phi and p give no tight bound: near resonance p is far
- * larger than z, and Phi c cancels most of it.) */
+ * |v_t| w)) / (1 - 2h w - k_max w^2 / 2).  It is the tighter of the two near
+ * resonance, where p is far larger than z and Phi c cancels most of it,
+ * which the basis's bound below does not see. */
 static double equation_bound(const gs_contact_t *c, double x, double v)
 {
-    const double w = c->window, av = fabs(v);
-    return (c->f_max + 2.0 * c->h * av + c->k_max * (fabs(x - c->r) + av * w)) /
-           (1.0 - 2.0 * c->h * w - 0.5 * c->k_max * w * w);
+    const gs_basis_t *b = c->b;
+    const double w = b->window, av = fabs(v);
+    return (b->f_max + 2.0 * b->h * av + b->k_max * (fabs(x - c->r) + av * w)) /
+           (1.0 - 2.0 * b->h * w - 0.5 * b->k_max * w * w);
 }
 
 /* ... and from the basis, |z''| = |p'' + Phi'' c_m| at most the blocks'
@@ -275,7 +299,7 @@ static double basis_bound(gs_contact_t *c, double t)
     coefficients(c, m + 1);
     double s = fmax(t - nf * c->T, 0.0);
     long first = (long)(s / b->H) / GS_BASIS_BLOCK;
-    long last = (long)((s + c->window) / b->H) / GS_BASIS_BLOCK + 1; /* one more: rounding of s / H */
+    long last = (long)((s + b->window) / b->H) / GS_BASIS_BLOCK + 1; /* one more: rounding of s / H */
     if (first >= b->n_blocks) {
         first = b->n_blocks - 1; /* s within rounding of T */
     }
@@ -294,23 +318,8 @@ static double basis_bound(gs_contact_t *c, double t)
 static double contact_vdot_bound(const gs_segment_t *seg, double t, double x, double v, double *window)
 {
     gs_contact_t *c = seg->data;
-    *window = c->window;
+    *window = c->b->window;
     return fmin(equation_bound(c, x, v), basis_bound(c, t));
-}
-
-/* Bounds on |k(t)| and |F(t)| from the harmonics' amplitudes. */
-static void excitation_bounds(const gs_params_t *p, double *k_max, double *f_max)
-{
-    double k = 1.0 + fabs(p->alpha), f = fabs(p->f_av) + fabs(p->f_e) * p->omega * p->omega;
-    for (int j = 0; j < p->n_stiffness; j++) {
-        k += fabs(p->stiffness_amp[j]);
-    }
-    for (int j = 0; j < p->n_error; j++) {
-        double wj = (double)(j + 1) * p->omega;
-        f += fabs(p->error_amp[j]) * wj * wj;
-    }
-    *k_max = k;
-    *f_max = f;
 }
 
 void gs_contact_segment(gs_solver_t *s, const gs_member_t *m, gs_segment_t *seg, gs_contact_t *c)
@@ -343,12 +352,6 @@ void gs_contact_segment(gs_solver_t *s, const gs_member_t *m, gs_segment_t *seg,
     coefficients(c, 0);
     seg->eval = contact_eval;
     seg->data = c;
-    /* the window where 2h w + k_max w^2 / 2 = 1/2 (the bound at most twice
-     * its numerator), within a quarter period (the longest step, so that
-     * the basis's bound needs period offsets m and m + 1 only) */
-    c->h = s->params.h;
-    excitation_bounds(&s->params, &c->k_max, &c->f_max);
-    c->window = fmin(1.0 / (2.0 * c->h + sqrt(4.0 * c->h * c->h + c->k_max)), 0.25 * c->T);
-    seg->vdot_bound = c->h >= 0.0 ? contact_vdot_bound : NULL;
+    seg->vdot_bound = c->b->h >= 0.0 ? contact_vdot_bound : NULL;
     gs_contact_levels(seg, c->r, m->zoned, gs_flat_edge(&s->backlash));
 }

@@ -136,6 +136,8 @@ typedef struct {
     double phi_T[4];     /* Phi(T), row-major */
     double *zdd;         /* per block of GS_BASIS_BLOCK intervals, a bound on |z''| of each column */
     long n_blocks;
+    double h, k_max, f_max; /* damping, bounds on |k(t)| and |F(t)| (contact's step bounds) */
+    double window;       /* the span of those bounds, a step's longest reach */
 } gs_basis_t;
 #define GS_BASIS_BLOCK 16
 
@@ -260,7 +262,6 @@ typedef struct {
     int n_vec;                            /* 1 + number of tangent vectors */
     double c[1 + GS_MAX_TANGENT][2];
     double cm[2][1 + GS_MAX_TANGENT][2];
-    double h, k_max, f_max, window;       /* damping, bounds on |k(t)| and |F(t)|, their step (reach) */
 } gs_contact_t;
 int gs_contact_ready(struct gs_solver *s);
 void gs_contact_segment(struct gs_solver *s, const gs_member_t *m, gs_segment_t *seg, gs_contact_t *c);
