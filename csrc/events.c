@@ -74,3 +74,10 @@ void gs_quintic_positions(const gs_quintic_t *q, double t, double *y)
         y[2 * j] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
     }
 }
+
+double gs_quintic_slope(const gs_quintic_t *q, int j, double t)
+{
+    const double s = (t - q->t0) / q->h;
+    const double *c = q->c[j];
+    return (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) / q->h;
+}

@@ -737,10 +737,49 @@ static double probe(void *ctx, double t)
     return g[p->i];
 }
 
-/* The state at t from ARKODE's interpolant into y, the root functions there into g. */
+/* The state at t inside the pending step by one step of Verner's pair
+ * from the step's start, into tr->y: ARKODE's Hermite interpolant misses
+ * the pair's solution between its long steps by about 1e-7 (integrator.c's
+ * gs_integ_evolve), and a kink's state read from it moved the modified
+ * cubic's Benettin exponent, whose separation is 1e-5, by 2e-4 at rtol
+ * 1e-8.  The step's first stage is the one the quintic used; the last
+ * enters only the embedded solution (verner_b[9] = 0). */
+static int verner_state(gs_track_t *tr, double t)
+{
+    const int dim = (int)NV_LENGTH_S(tr->y);
+    const double h = t - tr->p_t0;
+    double k[9][GS_MAX_DIM];
+    sunrealtype *w = NV_DATA_S(tr->work), *f = NV_DATA_S(tr->work2), *y = NV_DATA_S(tr->y);
+    memcpy(k[0], tr->p_f0, (size_t)dim * sizeof *k[0]);
+    for (int i = 1; i <= 9; i++) {
+        const double *a = i < 9 ? verner_a[i] : verner_b;
+        sunrealtype *out = i < 9 ? w : y;
+        for (int c = 0; c < dim; c++) {
+            double sum = 0.0;
+            for (int j = 0; j < i; j++) {
+                sum += a[j] * k[j][c];
+            }
+            out[c] = tr->p_y0[c] + h * sum;
+        }
+        if (i == 9) {
+            break;
+        }
+        if (tr->rhs_fn(tr->p_t0 + verner_c[i] * h, tr->work, tr->work2, tr) != 0) {
+            return -1;
+        }
+        memcpy(k[i], f, (size_t)dim * sizeof *f);
+    }
+    tr->stats.rhs_evals += 8;
+    return 0;
+}
+
+/* The state at t in the pending step into y (from ARKODE's interpolant, or
+ * for Verner's pair from a step landed there), the root functions there
+ * into g. */
 static int ark_state(gs_track_t *tr, double t, sunrealtype *g)
 {
-    if (GS_ARK(GetDky)(tr->mem, t, 0, tr->y) != ARK_SUCCESS) {
+    if (tr->method == GS_METHOD_VERNER ? verner_state(tr, t) != 0
+                                       : GS_ARK(GetDky)(tr->mem, t, 0, tr->y) != ARK_SUCCESS) {
         return -1;
     }
     return tr->root_fn(t, tr->y, g, tr);
@@ -771,6 +810,80 @@ static int flipped(const gs_track_t *tr, const sunrealtype *g)
     return 0;
 }
 
+typedef struct {
+    const gs_quintic_t *q;
+    int j;
+} slope_probe_t;
+
+static double slope_probe(void *ctx, double t)
+{
+    const slope_probe_t *p = ctx;
+    return gs_quintic_slope(p->q, p->j, t);
+}
+
+/* Whether a trajectory's velocity (the state's and a Benettin partner's,
+ * the positions the root functions read) changes sign over the step. */
+static int turns(const gs_track_t *tr, const double *y0, const double *y1)
+{
+    for (int j = 0; j <= tr->partner; j++) {
+        if (y0[2 * j + 1] * y1[2 * j + 1] < 0.0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Whether a root function has the sign at g opposite to the one it has at
+ * both ends of the step (neither zero). */
+static int beyond(const gs_track_t *tr, const sunrealtype *g)
+{
+    for (int i = 0; i < tr->n_roots; i++) {
+        const sunrealtype lo = tr->p_glo[i];
+        if (lo != 0.0 && g[i] != 0.0 && (lo > 0.0) == (tr->p_ghi[i] > 0.0) && (lo > 0.0) != (g[i] > 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* A pair of roots inside the step just fitted that its ends do not show:
+ * a root function of the same sign at both ends and the other at an
+ * extremum of a trajectory between them, which crosses an edge and turns
+ * back (at a grazing maximum 0.0016 past the modified cubic's kink,
+ * omega 1.4, F_e 0.1, inside one of Verner's steps: both kinks were lost).
+ * The edges are levels of a position, so two roots of one function need an
+ * extremum between them; an extremum lies where the velocity changes sign,
+ * and the quintic gives its time and the positions there.  Sets p_tmid and
+ * p_gmid at the earliest such extremum and returns 1, or returns 0. */
+static int hidden_pair(gs_track_t *tr, const double *y0, const double *y1)
+{
+    const gs_quintic_t *q = &tr->p_q;
+    const double ttol = root_tol(q->t0 + q->h, q->h);
+    sunrealtype g[GS_MAX_ROOTS];
+    tr->p_tmid = -INFINITY;
+    for (int j = 0; j <= tr->partner; j++) {
+        const double v0 = y0[2 * j + 1], v1 = y1[2 * j + 1];
+        if (!(v0 * v1 < 0.0)) {
+            continue;
+        }
+        slope_probe_t p = {q, j};
+        double tm = gs_illinois(slope_probe, &p, q->t0, q->t0 + q->h, v0, v1, 0.0, ttol);
+        if (tr->p_tmid > -INFINITY && tm >= tr->p_tmid) {
+            continue;
+        }
+        gs_quintic_positions(q, tm, NV_DATA_S(tr->work));
+        tr->root_fn(tm, tr->work, g, tr);
+        if (beyond(tr, g) && ark_state(tr, tm, g) == 0 && beyond(tr, g)) {
+            /* (confirmed on the track's own state, which then brackets the
+             * first root) */
+            tr->p_tmid = tm;
+            memcpy(tr->p_gmid, g, (size_t)tr->n_roots * sizeof *g);
+        }
+        memcpy(NV_DATA_S(tr->y), tr->p_y1, (size_t)NV_LENGTH_S(tr->y) * sizeof *tr->p_y1);
+    }
+    return tr->p_tmid > -INFINITY;
+}
+
 /* The first root in the rest of the pending step, (p_tlo, p_t1]: 1 with
  * the state there in y, its time in *tret and the crossings in found; 0
  * when there is none. */
@@ -778,42 +891,49 @@ static int own_search(gs_track_t *tr, double *tret)
 {
     const int n = tr->n_roots;
     const double ttol = root_tol(tr->p_t1, tr->p_q.h);
-    double t_star = INFINITY, slope = 0.0;
+    double t_star = INFINITY, slope = 0.0, th_star = tr->p_t1, gh_star = 0.0;
     int i_star = -1;
     for (int i = 0; i < n; i++) {
-        if (!crosses(tr->p_glo[i], tr->p_ghi[i])) {
+        /* the first of a hidden pair is bracketed by the extremum */
+        double th = tr->p_t1, gh = tr->p_ghi[i];
+        if (!crosses(tr->p_glo[i], gh) && tr->p_tmid > tr->p_tlo && crosses(tr->p_glo[i], tr->p_gmid[i])) {
+            th = tr->p_tmid;
+            gh = tr->p_gmid[i];
+        }
+        if (!crosses(tr->p_glo[i], gh)) {
             continue;
         }
         root_probe_t p = {tr, i};
-        double ti = tr->p_ghi[i] == 0.0 ? tr->p_t1
-                                         : gs_illinois(probe, &p, tr->p_tlo, tr->p_t1, tr->p_glo[i],
-                                                       tr->p_ghi[i], 0.0, ttol);
+        double ti = gh == 0.0 ? th : gs_illinois(probe, &p, tr->p_tlo, th, tr->p_glo[i], gh, 0.0, ttol);
         if (ti < t_star) {
             t_star = ti;
             i_star = i;
-            slope = (tr->p_ghi[i] - tr->p_glo[i]) / (tr->p_t1 - tr->p_tlo);
+            th_star = th;
+            gh_star = gh;
+            slope = (gh - tr->p_glo[i]) / (th - tr->p_tlo);
         }
     }
     if (!(t_star <= tr->p_t1)) {
         return 0;
     }
-    /* The state from ARKODE's interpolant, on the far side of a root there
-     * (as ARKODE's own root finding leaves it): the quintic's root lies
-     * within the two interpolants' difference of it, so a point a little
-     * further on is tried when it falls short, and if that falls short too,
-     * the root is bracketed on ARKODE's interpolant itself. */
+    /* The state from ARKODE's interpolant (or Verner's landed step), on the
+     * far side of a root there (as ARKODE's own root finding leaves it): the
+     * quintic's root lies within the two interpolants' difference of it, so
+     * a point a little further on is tried when it falls short, and if that
+     * falls short too, the root is bracketed on that state itself, up to the
+     * step's end or the hidden pair's extremum, where it is known past. */
     sunrealtype g[GS_MAX_ROOTS];
     root_probe_t p = {tr, i_star};
     if (ark_state(tr, t_star, g) != 0) {
         return -1;
     }
     if (!flipped(tr, g)) {
-        t_star = fmin(tr->p_t1, t_star + 2.0 * fabs(g[i_star] / slope) + ttol);
+        t_star = fmin(th_star, t_star + 2.0 * fabs(g[i_star] / slope) + ttol);
         if (ark_state(tr, t_star, g) != 0) {
             return -1;
         }
         if (!flipped(tr, g)) {
-            t_star = gs_illinois(probe_ark, &p, t_star, tr->p_t1, g[i_star], tr->p_ghi[i_star], 0.0, ttol);
+            t_star = gs_illinois(probe_ark, &p, t_star, th_star, g[i_star], gh_star, 0.0, ttol);
             if (ark_state(tr, t_star, g) != 0) {
                 return -1;
             }
@@ -821,8 +941,8 @@ static int own_search(gs_track_t *tr, double *tret)
     }
     /* (a crossing so slow that the interpolant stays on the edge to
      * rounding over the tolerance: on, doubling, to the step's end) */
-    for (int k = 0; !flipped(tr, g) && t_star < tr->p_t1; k++) {
-        t_star = k < 60 ? fmin(tr->p_t1, t_star + ldexp(ttol, k)) : tr->p_t1;
+    for (int k = 0; !flipped(tr, g) && t_star < th_star; k++) {
+        t_star = k < 60 ? fmin(th_star, t_star + ldexp(ttol, k)) : th_star;
         if (ark_state(tr, t_star, g) != 0) {
             return -1;
         }
@@ -865,7 +985,7 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
             *tret = t;
             return ARK_TOO_MUCH_WORK;
         }
-        double t0 = t, y0[GS_MAX_DIM];
+        double t0 = t, y0[GS_MAX_DIM], f0[GS_MAX_DIM];
         memcpy(y0, y, (size_t)dim * sizeof *y);
         int flag = GS_ARK(Evolve)(tr->mem, tout, tr->y, &t, ARK_ONE_STEP);
         if (flag < 0) {
@@ -873,14 +993,14 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
             return flag;
         }
         tr->root_fn(t, tr->y, tr->p_ghi, tr);
-        int any = 0, zero = 0;
+        int any = 0, zero = 0, turn = turns(tr, y0, y);
         for (int i = 0; i < n; i++) {
             any |= crosses(tr->p_glo[i], tr->p_ghi[i]);
             zero |= tr->p_glo[i] == 0.0;
         }
-        if (any || zero) {
+        tr->p_tmid = -INFINITY;
+        if (any || zero || turn) {
             /* x'' at both ends for the quintic (the step's own are ARKODE's) */
-            double f0[GS_MAX_DIM];
             sunrealtype *w = NV_DATA_S(tr->work), *f = NV_DATA_S(tr->work2);
             memcpy(w, y0, (size_t)dim * sizeof *y);
             if (tr->rhs_fn(t0, tr->work, tr->work2, tr) != 0) {
@@ -894,6 +1014,9 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
             }
             tr->stats.rhs_evals += 2;
             gs_quintic_fit(&tr->p_q, dim / 2, t0, t, y0, f0, y, f);
+            tr->p_t0 = t0;
+            memcpy(tr->p_y0, y0, (size_t)dim * sizeof *y0);
+            memcpy(tr->p_f0, f0, (size_t)dim * sizeof *f0);
             /* the velocities the root functions do not read: finite, from the step's end */
             memcpy(w, y, (size_t)dim * sizeof *y);
             memcpy(tr->p_y1, y, (size_t)dim * sizeof *y);
@@ -913,6 +1036,9 @@ static int own_evolve(gs_track_t *tr, double tout, double *tret)
                     }
                     any |= crosses(tr->p_glo[i], tr->p_ghi[i]);
                 }
+            }
+            if (turn) {
+                any |= hidden_pair(tr, y0, y);
             }
         }
         if (any) {

@@ -115,8 +115,12 @@ typedef struct {
     N_Vector work, work2;
     int pending;         /* own_roots: a root inside the last step returned, the rest of the step unsearched */
     double p_tlo, p_t1;  /* ... from the root returned to the step's end */
+    double p_t0;         /* ... which started at p_t0 from p_y0, its first stage p_f0 */
+    double p_y0[GS_MAX_DIM], p_f0[GS_MAX_DIM];
     double p_y1[GS_MAX_DIM];
     sunrealtype p_glo[GS_MAX_ROOTS], p_ghi[GS_MAX_ROOTS];
+    double p_tmid;       /* ... an extremum inside it where root functions have the other sign, or -inf */
+    sunrealtype p_gmid[GS_MAX_ROOTS]; /* ... the root functions there */
     gs_quintic_t p_q;
     int found[GS_MAX_ROOTS];
 } gs_track_t;
@@ -243,6 +247,8 @@ void gs_quintic_fit(gs_quintic_t *q, int pairs, double t0, double t1, const doub
                     const double *y1, const double *f1);
 /* the positions y[0], y[2], ... at t (the velocities are left as they are) */
 void gs_quintic_positions(const gs_quintic_t *q, double t, double *y);
+/* the derivative of position j (y[2 j]) at t */
+double gs_quintic_slope(const gs_quintic_t *q, int j, double t);
 
 /* flight.c: closed-form segments of the dead zone (the free flight, and the
  * contact phases of contact.c); advance returns at tout or at the segment's end */

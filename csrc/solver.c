@@ -197,11 +197,14 @@ int gs_zoned(gs_solver_t *s)
  * Dormand-Prince 5(4) for a fifth to a third fewer right-hand sides.  Only there: the
  * exponents land on every output (a period's end), while trajectories,
  * extrema and flows are read from ARKODE's interpolant between steps, which
- * is far less accurate between Verner's longer ones (integrator.c).  Where
- * the integration restarts at every kink (the modified cubic) or band (the
- * zoned log model, integrated a few steps at a time), Dormand-Prince's
- * cheaper steps measure faster.  (The log model whose zoning gs_zoned
- * declines after all, h <= 1e-8 or no contact basis, keeps Dormand-Prince.) */
+ * is far less accurate between Verner's longer ones (integrator.c; a
+ * kink's state inside a step is taken from a step of the pair landed
+ * there).  The modified cubic restarts at every kink and still takes 1.3-1.6
+ * times less time on the pair (benchmarks/RESULTS.md); the zoned log model,
+ * integrated a few steps at a time across its bands, takes 1.2-1.4 times
+ * more, and keeps Dormand-Prince's cheaper steps.  (The log model whose
+ * zoning gs_zoned declines after all, h <= 1e-8 or no contact basis, keeps
+ * Dormand-Prince.) */
 static int auto_method(const gs_solver_t *s)
 {
     const gs_backlash_t *b = &s->backlash;
@@ -210,7 +213,7 @@ static int auto_method(const gs_solver_t *s)
     }
     int zoned = b->model == GS_MODEL_LOG && b->a1 >= GS_FLAT / GS_ZONED_MAX_EDGE && s->options.free_flight &&
                 s->options.contact_basis;
-    return gs_has_kinks(b) || zoned ? GS_METHOD_ERK : GS_METHOD_VERNER;
+    return zoned ? GS_METHOD_ERK : GS_METHOD_VERNER;
 }
 
 /* A zoned trajectory's region and band from its state: a closed-form

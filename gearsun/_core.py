@@ -47,10 +47,10 @@ def resolved_method(
     """The integrator of ``backlash``'s Lyapunov exponents that ``method``
     names, as the C library resolves ``"auto"`` (asked of a handle, see
     :attr:`Solver.exponent_method`): Adams for the dead zone;
-    Dormand-Prince ``"erk"`` where the integration restarts at every kink
-    (the modified cubic) or band (the log model at a1 >= 500 with
-    ``free_flight`` and ``contact_basis``); Verner's ``"verner"`` for the
-    other smooth models.  Every other computation of an ``"auto"`` solver
+    Dormand-Prince ``"erk"`` where the integration runs band by band (the
+    log model at a1 >= 500 with ``free_flight`` and ``contact_basis``);
+    Verner's ``"verner"`` for the other smooth models, the modified cubic
+    with its kinks included.  Every other computation of an ``"auto"`` solver
     (trajectories, extrema, flows) runs Adams for the dead zone and
     Dormand-Prince for the smooth models (:attr:`Solver.method`)."""
     from gearsun.params import ModelParams  # the model classes import this module
@@ -105,8 +105,8 @@ class SolverOptions:
 
     ``method`` is ``"auto"`` (the default, which measures fastest:
     ``"adams"`` for the dead zone, ``"erk"`` for the smooth models, and for
-    their Lyapunov exponents ``"verner"`` but the modified cubic's and the
-    zoned log model's; see :func:`resolved_method`) or ``"adams"``
+    their Lyapunov exponents ``"verner"`` but the zoned log model's; see
+    :func:`resolved_method`) or ``"adams"``
     (Adams-Moulton, fixed-point iteration) or ``"bdf"`` (BDF, Newton with a
     dense linear solver) or ``"erk"`` (ARKODE's explicit Dormand-Prince 5(4)
     Runge-Kutta, which restarts at full order after a kink) or ``"verner"``

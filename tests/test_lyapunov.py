@@ -249,6 +249,38 @@ def test_the_exponents_tracks_find_every_kink_the_trajectory_does(omega):
     assert benettin.stats["kinks"] == tangent.stats["kinks"] == trajectory.stats["kinks"]
 
 
+@pytest.mark.parametrize("solver", ["auto", "erk", "verner"])
+def test_a_grazing_maximum_past_a_kink_inside_one_step_is_two_kinks(solver):
+    # In the fifth period of the transient at omega 1.4, F_e 0.1 the maximum
+    # of x passes the modified cubic's kink by 0.0016 and turns back within
+    # one of Verner's steps at rtol 1e-8: both ends of the step lie below the
+    # kink, and the pair was lost (and with it the Benettin exponent, 2e-4
+    # from a tight run's). The extremum between the ends shows the pair.
+    p = PAPER.replace(omega=1.4, f_e=0.1)
+    b = Backlash.modcubic()
+    trajectory = simulate(p, b, periods=6, rtol=1e-12, atol=1e-14, method="erk")
+    short = lyapunov(p, b, transient=5, average=1, rtol=1e-8, atol=1e-10, solver=solver)
+    assert short.stats["kinks"] == trajectory.stats["kinks"] > 0
+    default = lyapunov(p, b, rtol=1e-8, atol=1e-10, solver=solver)
+    tight = lyapunov(p, b, rtol=1e-11, atol=1e-13, solver="erk")
+    assert default.value == pytest.approx(tight.value, abs=1e-7)
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.05, 1.8])
+def test_a_kinks_state_on_verners_pair_is_the_pairs_own(omega):
+    # A kink inside one of Verner's steps starts the next branch from the
+    # state there: from ARKODE's interpolant, which misses the pair's
+    # solution between its long steps by about 1e-7, the Benettin exponent
+    # (a separation of 1e-5) landed 8e-9 to 2.8e-8 from a tight run at rtol
+    # 1e-8; from a step of the pair landed on the kink, within 2e-9.
+    p = PAPER.replace(omega=omega, f_e=0.1)
+    b = Backlash.modcubic()
+    ours = lyapunov(p, b, rtol=1e-8, atol=1e-10, solver="verner")
+    tight = lyapunov(p, b, rtol=1e-11, atol=1e-13, solver="erk")
+    assert ours.stats["kinks"] > 0
+    assert ours.value == pytest.approx(tight.value, abs=4e-9)
+
+
 def test_a_step_through_a_band_and_past_its_far_edge_is_located():
     # At rtol 1e-6 one step of log a1 = 6980 (bands 0.0057 wide) runs from
     # contact through the band and out of its inner edge: the edge it leaves

@@ -185,8 +185,7 @@ def test_auto_is_the_integrator_resolved_method_names(backlash, free_flight):
     [
         (Backlash.deadzone(), {}, "adams", "adams"),
         (Backlash.cubic(), {}, "erk", "verner"),
-        (Backlash.modcubic(), {}, "erk", "erk"),
-        (Backlash.modcubic(a1=0.0), {}, "erk", "verner"),  # no kinks left
+        (Backlash.modcubic(), {}, "erk", "verner"),  # its kinks' states from landed steps
         (Backlash.log(60.0), {}, "erk", "verner"),
         (Backlash.log(685.0), {}, "erk", "erk"),  # zoned: integrated band by band
         (Backlash.log(685.0), {"free_flight": False}, "erk", "verner"),

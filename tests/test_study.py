@@ -215,8 +215,9 @@ def test_harmonic_band_leaves_out_the_forcing_line():
 def test_the_reports_integrators_are_those_the_c_library_resolves():
     auto = integrators_text("auto", MAP_MODELS)
     assert auto == (
-        "ARKODE's Verner 7(6) pair for cubic(a1=-0.1667, a2=0.1667) and log(a1=60), "
-        "ARKODE's Dormand-Prince 5(4) for modcubic(a1=0.0283, a2=1.1569, a3=0.146) and log(a1=685), "
+        "ARKODE's Verner 7(6) pair for cubic(a1=-0.1667, a2=0.1667) and "
+        "modcubic(a1=0.0283, a2=1.1569, a3=0.146) and log(a1=60), "
+        "ARKODE's Dormand-Prince 5(4) for log(a1=685), "
         "CVODE's Adams for the dead zone's contact basis"
     )
     # a named integrator serves every model, the dead zone's contact basis too
