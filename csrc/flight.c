@@ -181,6 +181,32 @@ static double bracket_root(gs_segment_t *seg, double a, double b, double ga, dou
 /* A crossing of a flank slower than this (in the dead zone's units, where
  * the backlash is 1 and speeds are of order omega) is a touch. */
 #define GS_TOUCH_SPEED 1e-9
+/* ... and so is one whose excursion past the flank, v^2 / 2|x''| with x''
+ * turning it back, is at most this deep.  The force beyond the flank is at
+ * most k times the depth, over the excursion's 2 sqrt(2 depth / |x''|): a
+ * velocity change below 1e-16 for any |x''| above 1e-6, far inside any
+ * tolerance; and an integrated phase started on the flank (its root
+ * function zero there, so inactive until it moves away) missed the exit of
+ * such an excursion, a few ulps deep, within its first step. */
+#define GS_TOUCH_DEPTH 1e-12
+
+/* Whether reaching the level x at t with velocity v, out of the segment's
+ * region along out_sign, is a grazing touch. */
+static int touches(const gs_solver_t *s, const gs_track_t *tr, double t, double x, double v, double out_sign)
+{
+    const double v_out = v * out_sign;
+    if (v_out <= GS_TOUCH_SPEED) {
+        return 1;
+    }
+    const gs_params_t *p = &s->params;
+    double k, F;
+    gs_excitation(p, t, &k, &F);
+    if (p->rect) {
+        k = tr->stiff_high ? p->rect_high : p->rect_low;
+    }
+    const double a_out = (F - 2.0 * p->h * v - k * gs_backlash_f(&s->backlash, x)) * out_sign;
+    return a_out < 0.0 && v_out * v_out <= -2.0 * a_out * GS_TOUCH_DEPTH;
+}
 
 /* Earliest end of the segment in (a, b] given x, v at both ends; returns 1
  * and the index of the level reached in *which and its time in *t_exit when
@@ -559,11 +585,10 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             int from = *region[who];
             *region[who] = seg->next_region[which];
             *band[who] = seg->next_band[which];
-            if (n == 1 && t_exit > a && v * seg->out_sign[which] <= GS_TOUCH_SPEED && !gs_closed_applies(s, tr)) {
+            if (n == 1 && t_exit > a && touches(s, tr, t_exit, seg->level[which], v, seg->out_sign[which]) && !gs_closed_applies(s, tr)) {
                 /* Reached the flank at an extremum, crossing at most at
-                 * GS_TOUCH_SPEED: a grazing touch, whose excursion (depth
-                 * v^2 / 2|x''|, below 1e-17 for any x'' above 1e-2) no
-                 * integrator resolves.  An integrated phase cannot start
+                 * GS_TOUCH_SPEED or at most GS_TOUCH_DEPTH deep: a grazing
+                 * touch, whose excursion no integrator resolves.  An integrated phase cannot start
                  * there: its root function is zero on the flank, CVODE
                  * deactivates such a root until it moves away, and would
                  * take the motion's leaving for its start.  This segment

@@ -144,3 +144,24 @@ def test_a_grazing_touch_of_the_flank_is_the_same_on_every_path():
         assert tr.kink_times[-1] == pytest.approx(6.247043, abs=1e-5)  # the one real impact
         ends.append((tr.x[-1], tr.v[-1]))
     np.testing.assert_allclose(ends, [ends[2]] * 3, atol=1e-7)
+
+
+def test_a_start_nudged_off_the_grazing_touch_is_the_same_on_every_path():
+    # The same orbit from starts 1-8 ulps and 1e-15 to 3e-6 off: the touch
+    # becomes an excursion past the flank a few ulps deep or more (or none).
+    # An integrated contact phase started on the flank (its root function
+    # zero, inactive until it moves away) missed the exit of an excursion a
+    # few ulps deep within its first step, and went to another state (2e-2
+    # away, at 8 of the 17 ulp nudges and 4 of the offsets); an excursion at
+    # most 1e-12 deep is now a touch, and every path ends in the same state.
+    p = PAPER.replace(omega=0.921937829080606, f_e=0.10375000000000001)
+    x0, v0 = 0.7145649192589912, 0.0006765007285562725
+    opts = {"periods": 1, "samples_per_period": 1, "rtol": 1e-10, "atol": 1e-12, "v0": v0}
+    starts = [x0 + k * np.spacing(x0) for k in range(-8, 9)]
+    starts += [x0 + sign * c * 10.0**e for e in range(-15, -5) for c in (1, 3) for sign in (1, -1)]
+    for start in starts:
+        ends = []
+        for free_flight, contact_basis in ((True, True), (True, False), (False, False)):
+            tr = simulate(p, DZ, free_flight=free_flight, contact_basis=contact_basis, x0=start, **opts)
+            ends.append((tr.x[-1], tr.v[-1]))
+        np.testing.assert_allclose(ends, [ends[2]] * 3, atol=1e-7, err_msg=f"x0 = {start!r}")
