@@ -472,10 +472,17 @@ static double reach(const gs_segment_t *seg, double a, double xa, double va, dou
 
 /* Whether v, of one sign at both ends of [a, b] (va, vb), may change sign
  * twice inside (a close pair of extrema, which the ends do not show): only
- * where it has the time to reach zero and come back, |va| + |vb| <= M (b - a). */
+ * where it has the time to reach zero and come back, |va| + |vb| <= M (b - a),
+ * and where such a pair could matter: between two zeros of v at most d =
+ * b - a apart x moves by at most M d^2 / 4, so a pair (and a flank touched
+ * between them) at most GS_TOUCH_DEPTH deep is a touch.  Without that floor
+ * a step starting just past an extremum (va a rounding away from zero, so
+ * |va| + |vb| about |x''| d <= M d at any d) was halved to an ulp, and the
+ * next one too: a flow on the dead zone's grazing curve crawled for hours. */
 static int pair_may_hide(double M, double a, double va, double b, double vb)
 {
-    return M > 0.0 && va * vb > 0.0 && fabs(va) + fabs(vb) <= M * (b - a);
+    const double d = b - a;
+    return M > 0.0 && va * vb > 0.0 && fabs(va) + fabs(vb) <= M * d && 0.25 * M * d * d > GS_TOUCH_DEPTH;
 }
 
 /* Advances a track in closed form: one member, or a zoned Benettin pair

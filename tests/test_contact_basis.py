@@ -165,3 +165,39 @@ def test_a_start_nudged_off_the_grazing_touch_is_the_same_on_every_path():
             tr = simulate(p, DZ, free_flight=free_flight, contact_basis=contact_basis, x0=start, **opts)
             ends.append((tr.x[-1], tr.v[-1]))
         np.testing.assert_allclose(ends, [ends[2]] * 3, atol=1e-7, err_msg=f"x0 = {start!r}")
+
+
+def test_a_flow_starting_on_the_grazing_curve_does_not_crawl():
+    # A Newton iterate on the dead zone's period-1 grazing curve (found by
+    # the reproduction's curves step): the flow reaches the flank's extremum
+    # with v a rounding away from zero, and the close-pair test, which asks
+    # whether v has the time to reach zero and come back, halved every step
+    # after it down to an ulp: the flow crawled for hours. A pair whose
+    # excursion is at most 1e-12 is a touch, and the flow takes milliseconds
+    # and ends where the integrated one does. (In a child process, so that
+    # a crawl fails the test instead of hanging the suite.)
+    import json
+    import subprocess
+    import sys
+
+    code = """
+import json
+from gearsun import Backlash, ModelParams
+from gearsun._core import Solver, SolverOptions
+p = ModelParams.paper().replace(omega=0.48672907799680254, f_e=0.1363709368756392)
+out = []
+for ff, cb in ((True, True), (True, False), (False, False)):
+    opts = SolverOptions(rtol=1e-10, atol=1e-12, free_flight=ff, contact_basis=cb)
+    with Solver(p, Backlash.deadzone(), opts) as s:
+        end, jac, stats = s.flow(1.0897717929579476, 0.007565024086974755, 1)
+    out.append([float(end[0]), float(end[1]), stats["kinks"], bool((abs(jac) < 1e300).all())])
+print(json.dumps(out))
+"""
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    rows = json.loads(run.stdout)
+    assert all(kinks > 0 and finite for _, _, kinks, finite in rows)
+    # (the end states only: on the grazing curve the monodromy matrix is
+    # singular in the start, a square root of its distance to the graze, so
+    # the paths' Jacobians differ by their roundings' share of it, 2e-4)
+    ends = [row[:2] for row in rows]
+    np.testing.assert_allclose(ends, [ends[2]] * 3, atol=1e-8)
