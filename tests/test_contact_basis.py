@@ -167,7 +167,7 @@ def test_a_start_nudged_off_the_grazing_touch_is_the_same_on_every_path():
         np.testing.assert_allclose(ends, [ends[2]] * 3, atol=1e-7, err_msg=f"x0 = {start!r}")
 
 
-def test_a_flow_starting_on_the_grazing_curve_does_not_crawl():
+def test_a_flow_starting_on_the_grazing_curve_does_not_crawl(tmp_path):
     # A Newton iterate on the dead zone's period-1 grazing curve (found by
     # the reproduction's curves step): the flow reaches the flank's extremum
     # with v a rounding away from zero, and the close-pair test, which asks
@@ -193,7 +193,13 @@ for ff, cb in ((True, True), (True, False), (False, False)):
     out.append([float(end[0]), float(end[1]), stats["kinks"], bool((abs(jac) < 1e300).all())])
 print(json.dumps(out))
 """
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    # (run outside the source tree: "-c" puts the working directory first on
+    # the path, where the sources without their compiled library would shadow
+    # the installed package)
+    run = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path
+    )
+    assert run.returncode == 0, run.stderr
     rows = json.loads(run.stdout)
     assert all(kinks > 0 and finite for _, _, kinks, finite in rows)
     # (the end states only: on the grazing curve the monodromy matrix is
