@@ -592,11 +592,12 @@ gs_status gs_closed_advance(gs_solver_t *s, gs_track_t *tr, double tout, gs_reco
             int from = *region[who];
             *region[who] = seg->next_region[which];
             *band[who] = seg->next_band[which];
-            if (n == 1 && t_exit > a && touches(s, tr, t_exit, seg->level[which], v, seg->out_sign[which]) && !gs_closed_applies(s, tr)) {
+            if (n == 1 && t_exit > a && touches(s, tr, t_exit, seg->level[which], v, seg->out_sign[which]) &&
+                !gs_closed_applies(s, tr)) {
                 /* Reached the flank at an extremum, crossing at most at
                  * GS_TOUCH_SPEED or at most GS_TOUCH_DEPTH deep: a grazing
-                 * touch, whose excursion no integrator resolves.  An integrated phase cannot start
-                 * there: its root function is zero on the flank, CVODE
+                 * touch, whose excursion no integrator resolves.  An
+                 * integrated phase cannot start there: its root function is zero on the flank, CVODE
                  * deactivates such a root until it moves away, and would
                  * take the motion's leaving for its start.  This segment
                  * goes on from the flank instead. */
